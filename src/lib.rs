@@ -7,22 +7,14 @@
 //! streams rows to the [`output`] writers and feeds the [`check`]s, which verify the plateau,
 //! the 1/d² falloff and the transition distances against exact results.
 
-pub mod bench;
 pub mod camera;
-pub mod check;
-pub mod compare;
+pub mod commands;
 pub mod config;
-pub mod convergence;
-pub mod demo;
 pub mod error;
-pub mod frames;
-pub mod geometry;
 pub mod integrate;
+pub mod numeric;
 pub mod output;
 pub mod photometry;
-pub mod render;
-pub mod run;
+pub mod pipeline;
 pub mod scene;
-pub mod sequence;
-pub mod stress;
 pub mod trajectory;

@@ -91,7 +91,7 @@ enum Command {
         /// `geometric`: every model gets the configuration's geometric albedo (its albedo
         /// parameter differs); `parameter`: every model gets the configured albedo parameter
         #[arg(long, value_enum, default_value = "geometric")]
-        albedo: lunacam::compare::AlbedoSemantics,
+        albedo: lunacam::commands::compare::AlbedoSemantics,
         /// Write here instead of outputs/<name>-compare/
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
@@ -170,20 +170,21 @@ fn main_inner(cli: Cli) -> Result<i32, Failure> {
             resume,
         } => {
             let plan = lunacam::config::load_plan(&config)?;
-            lunacam::sequence::preflight(&plan)?;
+            lunacam::pipeline::sequence::preflight(&plan)?;
             let target = out.unwrap_or_else(|| default_out(&plan));
             let mut files = vec!["curve.csv", "curve.png", "curve.svg", "run.json"];
             if plan.outputs.renders_frames() {
-                files.push(lunacam::frames::FRAMES_DIR);
+                files.push(lunacam::output::frame_sink::FRAMES_DIR);
             }
             let mut dir = if resume {
                 OutputDir::resume(&target, force)?
             } else {
                 OutputDir::prepare(&target, force, &files)?
             };
-            dir.owns_folder(lunacam::frames::FRAMES_DIR);
+            dir.owns_folder(lunacam::output::frame_sink::FRAMES_DIR);
             let cancel = cancel_flag();
-            let report = lunacam::run::run_resumable(&plan, Some(&dir), &cancel, !quiet, resume)?;
+            let report =
+                lunacam::commands::run::run_resumable(&plan, Some(&dir), &cancel, !quiet, resume)?;
             if report.interrupted {
                 let kept = dir.abandon();
                 eprintln!(
@@ -199,7 +200,10 @@ fn main_inner(cli: Cli) -> Result<i32, Failure> {
             }
             let written = dir.commit()?;
             if !quiet {
-                print!("{}", lunacam::run::summary(&report, Some(&written)));
+                print!(
+                    "{}",
+                    lunacam::commands::run::summary(&report, Some(&written))
+                );
             }
             Ok(verdict(report.all_checks_passed))
         }
@@ -212,13 +216,14 @@ fn main_inner(cli: Cli) -> Result<i32, Failure> {
             quiet,
         } => {
             let plan = lunacam::config::load_plan(&config)?;
-            lunacam::sequence::preflight(&plan)?;
-            let surfaces = lunacam::compare::surfaces(&plan, &models, albedo)?;
+            lunacam::pipeline::sequence::preflight(&plan)?;
+            let surfaces = lunacam::commands::compare::surfaces(&plan, &models, albedo)?;
             let target =
                 out.unwrap_or_else(|| Path::new("outputs").join(format!("{}-compare", plan.name)));
-            let dir = OutputDir::prepare(&target, force, &lunacam::compare::FILES)?;
+            let dir = OutputDir::prepare(&target, force, &lunacam::commands::compare::FILES)?;
             let cancel = cancel_flag();
-            let report = lunacam::compare::compare(&plan, &surfaces, albedo, Some(&dir), &cancel)?;
+            let report =
+                lunacam::commands::compare::compare(&plan, &surfaces, albedo, Some(&dir), &cancel)?;
             if report.interrupted {
                 let kept = dir.abandon();
                 eprintln!(
@@ -230,18 +235,24 @@ fn main_inner(cli: Cli) -> Result<i32, Failure> {
             }
             let written = dir.commit()?;
             if !quiet {
-                print!("{}", lunacam::compare::summary(&report, Some(&written)));
+                print!(
+                    "{}",
+                    lunacam::commands::compare::summary(&report, Some(&written))
+                );
             }
             Ok(verdict(report.all_checks_passed))
         }
         Command::Stress { out, force } => {
             let target = out.unwrap_or_else(|| Path::new("outputs").join("stress"));
             let dir = OutputDir::prepare(&target, force, &["stress.csv", "stress.md"])?;
-            let report = lunacam::stress::run();
-            dir.write("stress.csv", &lunacam::stress::csv(&report)?)?;
-            dir.write("stress.md", lunacam::stress::markdown(&report).as_bytes())?;
+            let report = lunacam::commands::stress::run();
+            dir.write("stress.csv", &lunacam::commands::stress::csv(&report)?)?;
+            dir.write(
+                "stress.md",
+                lunacam::commands::stress::markdown(&report).as_bytes(),
+            )?;
             let written = dir.commit()?;
-            print!("{}", lunacam::stress::summary(&report));
+            print!("{}", lunacam::commands::stress::summary(&report));
             println!("  wrote     {}/ (stress.csv, stress.md)", written.display());
             Ok(verdict(report.all_passed))
         }
@@ -264,18 +275,18 @@ fn main_inner(cli: Cli) -> Result<i32, Failure> {
                     "convergence.md",
                 ],
             )?;
-            let opt = lunacam::convergence::Options {
+            let opt = lunacam::commands::convergence::Options {
                 max_log2_samples,
                 min_time_s: min_time.clamp(0.0, 60.0),
                 ..Default::default()
             };
-            let (frames, points) = lunacam::convergence::study(&plan, opt)?;
-            let table = lunacam::convergence::table(&frames, &points);
+            let (frames, points) = lunacam::commands::convergence::study(&plan, opt)?;
+            let table = lunacam::commands::convergence::table(&frames, &points);
             let title = format!("{}: relative error against wall time per frame", plan.name);
-            let panels = lunacam::convergence::panels(&points);
+            let panels = lunacam::commands::convergence::panels(&points);
             dir.write(
                 "convergence.csv",
-                lunacam::convergence::csv(&points).as_bytes(),
+                lunacam::commands::convergence::csv(&points).as_bytes(),
             )?;
             dir.write(
                 "convergence.png",
@@ -296,12 +307,12 @@ fn main_inner(cli: Cli) -> Result<i32, Failure> {
         }
         Command::Demo { config, out, force } => {
             let plan = lunacam::config::load_plan(&config)?;
-            lunacam::sequence::preflight(&plan)?;
+            lunacam::pipeline::sequence::preflight(&plan)?;
             let target = out.unwrap_or_else(|| default_out(&plan));
             let files = ["demo.gif", "figure8.png", "figure8.svg"];
             let dir = OutputDir::prepare(&target, force, &files)?;
             let cancel = cancel_flag();
-            let demo = lunacam::demo::demo(&plan, &cancel)?;
+            let demo = lunacam::commands::demo::demo(&plan, &cancel)?;
             dir.write("demo.gif", &demo.gif)?;
             dir.write("figure8.png", &demo.figure8_png)?;
             dir.write("figure8.svg", demo.figure8_svg.as_bytes())?;
@@ -319,20 +330,20 @@ fn main_inner(cli: Cli) -> Result<i32, Failure> {
         }
         Command::Bench { min_time, frames } => {
             let md = if frames {
-                lunacam::bench::run_frame_bench(min_time, &[101, 201, 501, 1001, 2001]).1
+                lunacam::commands::bench::run_frame_bench(min_time, &[101, 201, 501, 1001, 2001]).1
             } else {
-                lunacam::bench::run_all(min_time).1
+                lunacam::commands::bench::run_all(min_time).1
             };
             print!("{md}");
             Ok(0)
         }
         Command::Check { config, quiet } => {
             let plan = lunacam::config::load_plan(&config)?;
-            lunacam::sequence::preflight(&plan)?;
+            lunacam::pipeline::sequence::preflight(&plan)?;
             let cancel = cancel_flag();
-            let report = lunacam::run::run(&plan, None, &cancel, !quiet)?;
+            let report = lunacam::commands::run::run(&plan, None, &cancel, !quiet)?;
             if !quiet {
-                print!("{}", lunacam::run::summary(&report, None));
+                print!("{}", lunacam::commands::run::summary(&report, None));
             }
             Ok(verdict(report.all_checks_passed))
         }

@@ -2,8 +2,8 @@
 //! own error estimate.
 
 use assert_cmd::Command;
+use lunacam::camera::regime::SphereView;
 use lunacam::camera::{Rect, Weighting};
-use lunacam::geometry::SphereView;
 use lunacam::integrate::exact::coverage;
 use lunacam::integrate::footprint::Footprint;
 use lunacam::integrate::sampled::sampled_value;

@@ -8,7 +8,7 @@
 //! tried is printed (`--nocapture`) for docs/reliability.md.
 
 use lunacam::config::parse_plan;
-use lunacam::sequence::{preflight, PixelEvaluator};
+use lunacam::pipeline::sequence::{preflight, PixelEvaluator};
 use proptest::prelude::*;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};

@@ -10,8 +10,8 @@
 //! Case counts are modest (64–128 per property) to keep the suite fast; failures print the
 //! seed-independent minimal scene.
 
+use lunacam::camera::regime::{falloff_start_distance, plateau_end_distance, SphereView};
 use lunacam::camera::{Camera, Rect, Weighting};
-use lunacam::geometry::{falloff_start_distance, plateau_end_distance, SphereView};
 use lunacam::integrate::exact::coverage;
 use lunacam::integrate::footprint::{Footprint, PixelValue};
 use lunacam::integrate::sampled::sampled_value;

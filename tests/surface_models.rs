@@ -3,15 +3,15 @@
 //! form, lunar-Lambert's two limits, and the honesty of the quadrature's error estimates where
 //! the terminator meets the limb (μ₀ = μ = 0).
 
+use lunacam::camera::regime::{Regime, SphereView};
 use lunacam::camera::{Rect, Weighting};
 use lunacam::config::parse_plan;
-use lunacam::geometry::{Regime, SphereView};
 use lunacam::integrate::footprint::Footprint;
 use lunacam::integrate::gauss_kronrod::{integrate, Tolerance};
-use lunacam::scene::reference::{grid_pixel_value, iterated_pixel_value};
+use lunacam::integrate::raycast::{grid_pixel_value, iterated_pixel_value};
+use lunacam::pipeline::sequence::{run_frames, FrameRecord};
 use lunacam::scene::surface::Surface;
 use lunacam::scene::Sun;
-use lunacam::sequence::{run_frames, FrameRecord};
 use std::f64::consts::PI;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;

@@ -6,7 +6,9 @@ mod locate;
 mod raw;
 mod validate;
 
+pub use crate::integrate::method::{IntegratorMethod, IntegratorPlan};
+pub use crate::trajectory::TrajectoryPlan;
 pub use validate::{
-    line_of, load_plan, parse_plan, FrameFormat, FrameRange, FrameSchedule, IntegratorMethod,
-    IntegratorPlan, OutputsPlan, Plan, Spacing, TrajectoryPlan, MAX_FRAMES, MAX_FRAME_PIXELS,
+    line_of, load_plan, parse_plan, FrameFormat, FrameRange, FrameSchedule, OutputsPlan, Plan,
+    Spacing, MAX_FRAMES, MAX_FRAME_PIXELS,
 };

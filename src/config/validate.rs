@@ -4,9 +4,11 @@ use super::locate::Locator;
 use super::raw::*;
 use crate::camera::{Camera, Weighting};
 use crate::error::ConfigError;
+use crate::integrate::method::{IntegratorMethod, IntegratorPlan};
 use crate::photometry::{PhotometryPlan, Spectrum};
 use crate::scene::surface::Surface;
 use crate::scene::Sun;
+use crate::trajectory::TrajectoryPlan;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -60,109 +62,6 @@ impl FrameSchedule {
             Spacing::Log => (a.ln() + (b.ln() - a.ln()) * x).exp(),
         }
     }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "lowercase")]
-pub enum TrajectoryPlan {
-    /// d(t) = start + speed·t
-    Linear {
-        start_distance_m: f64,
-        speed_m_s: f64,
-    },
-    /// radial motion under gravity
-    Ballistic {
-        start_distance_m: f64,
-        speed_m_s: f64,
-        gm_m3_s2: f64,
-        tolerance: f64,
-        /// End the sequence at the last frame before the camera reaches the surface (with a
-        /// note) instead of refusing the configuration.
-        stop_at_impact: bool,
-    },
-}
-
-impl TrajectoryPlan {
-    pub fn start_distance_m(&self) -> f64 {
-        match *self {
-            TrajectoryPlan::Linear {
-                start_distance_m, ..
-            }
-            | TrajectoryPlan::Ballistic {
-                start_distance_m, ..
-            } => start_distance_m,
-        }
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum IntegratorMethod {
-    Auto,
-    Exact,
-    Adaptive,
-    Grid,
-    GaussLegendre,
-    Random,
-    Stratified,
-    Sobol,
-}
-
-impl IntegratorMethod {
-    pub const NAMES: &'static str = "\"auto\", \"exact\", \"adaptive\", \"grid\", \"gauss-legendre\", \"random\", \"stratified\", \"sobol\"";
-    pub fn as_str(self) -> &'static str {
-        match self {
-            IntegratorMethod::Auto => "auto",
-            IntegratorMethod::Exact => "exact",
-            IntegratorMethod::Adaptive => "adaptive",
-            IntegratorMethod::Grid => "grid",
-            IntegratorMethod::GaussLegendre => "gauss-legendre",
-            IntegratorMethod::Random => "random",
-            IntegratorMethod::Stratified => "stratified",
-            IntegratorMethod::Sobol => "sobol",
-        }
-    }
-    fn parse(s: &str) -> Option<IntegratorMethod> {
-        Some(match s {
-            "auto" => IntegratorMethod::Auto,
-            "exact" => IntegratorMethod::Exact,
-            "adaptive" => IntegratorMethod::Adaptive,
-            "grid" => IntegratorMethod::Grid,
-            "gauss-legendre" => IntegratorMethod::GaussLegendre,
-            "random" => IntegratorMethod::Random,
-            "stratified" => IntegratorMethod::Stratified,
-            "sobol" => IntegratorMethod::Sobol,
-            _ => return None,
-        })
-    }
-    pub fn is_sampling(self) -> bool {
-        matches!(
-            self,
-            IntegratorMethod::Grid
-                | IntegratorMethod::GaussLegendre
-                | IntegratorMethod::Random
-                | IntegratorMethod::Stratified
-                | IntegratorMethod::Sobol
-        )
-    }
-    pub fn is_random(self) -> bool {
-        matches!(
-            self,
-            IntegratorMethod::Random | IntegratorMethod::Stratified | IntegratorMethod::Sobol
-        )
-    }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct IntegratorPlan {
-    pub method: IntegratorMethod,
-    /// Relative tolerance of the adaptive quadrature.
-    pub tolerance: f64,
-    /// Sample budget per pixel (sampling methods).
-    pub samples: u64,
-    /// Independent replicas for the standard error (random methods).
-    pub replicas: u32,
-    pub seed: u64,
 }
 
 /// A validated run: every value known good.

@@ -9,8 +9,8 @@
 //! 1e-9 rad pixel, a Moon 1e15 radii away): each term is written as an explicit multiple of
 //! sin²α or u², and acos(u/r) is taken as atan2(√((r−u)(r+u)), u), exact as r → u.
 
+use crate::camera::regime::{Regime, SphereView};
 use crate::camera::Weighting;
-use crate::geometry::{Regime, SphereView};
 use std::f64::consts::PI;
 
 /// Weighted fraction of the centre pixel [−u, u]² covered by the sphere's disk.

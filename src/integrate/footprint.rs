@@ -24,8 +24,8 @@
 //! crossing the rectangle's edges, the terminator crossing the edges (the intersection of two
 //! planes with the sphere), and the terminator meeting the limb.
 
+use crate::camera::regime::SphereView;
 use crate::camera::{Rect, Weighting};
-use crate::geometry::SphereView;
 use crate::integrate::gauss_kronrod::{integrate, integrate_with_error, Estimate, Tolerance};
 use crate::scene::surface::Surface;
 use glam::DVec3;
@@ -751,8 +751,10 @@ mod tests {
         // absolute and the terminator's γ_t ≈ π/2 likewise (1.6e-12 relative error before
         // the χ = π/2 − ψ and η_t = π/2 − γ_t forms). Reference: the 1-D surface integral in
         // double-double (stress::reference).
-        use crate::stress::dd::DD;
-        use crate::stress::reference::{pixel_weight, sunlit_whole_disk, RefView, RefWeighting};
+        use crate::commands::stress::reference::{
+            pixel_weight, sunlit_whole_disk, RefView, RefWeighting,
+        };
+        use crate::numeric::dd::DD;
         let surface = Surface::Lambertian {
             albedo: 1.0,
             irradiance_w_m2: PI,
@@ -858,7 +860,7 @@ mod tests {
 #[cfg(test)]
 mod brute_force {
     use super::*;
-    use crate::scene::reference::grid_pixel_value;
+    use crate::integrate::raycast::grid_pixel_value;
     use crate::scene::Sun;
 
     #[test]

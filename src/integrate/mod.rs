@@ -1,7 +1,11 @@
-//! Ways to integrate a pixel's footprint: closed forms, adaptive quadrature, sampling.
+//! Ways to integrate a pixel's footprint: closed forms ([`exact`]), adaptive quadrature
+//! ([`footprint`] on [`gauss_kronrod`]), sampling ([`sampling`], [`sampled`]), and the
+//! brute-force ray-casting reference ([`raycast`]). [`method`] names the method a run uses.
 
 pub mod exact;
 pub mod footprint;
 pub mod gauss_kronrod;
+pub mod method;
+pub mod raycast;
 pub mod sampled;
 pub mod sampling;

@@ -1,7 +1,7 @@
 //! curve.csv: one row per frame, full f64 precision in shortest round-trip form.
 
-use super::fmt_f64;
-use crate::sequence::FrameRecord;
+use crate::numeric::fmt::fmt_f64;
+use crate::pipeline::sequence::FrameRecord;
 use std::io::Write;
 
 /// The header, with `exact_w_m2_sr` only where the scene has a closed form, and the photometric
@@ -91,7 +91,7 @@ impl<W: Write> CurveWriter<W> {
 /// columns it does not know are ignored. `tolerance` decides whether an adaptive frame had
 /// converged (its error estimate within tolerance × value), which the CSV does not store.
 pub fn parse_row(header: &[&str], line: &str, tolerance: f64) -> Option<FrameRecord> {
-    use crate::geometry::Regime;
+    use crate::camera::regime::Regime;
     let cells: Vec<&str> = line.split(',').collect();
     if cells.len() != header.len() {
         return None;

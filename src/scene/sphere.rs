@@ -95,7 +95,7 @@ mod tests {
         // t·w_x with t ≈ 1e-12; formed as perp − √Δ·w it was the difference of two numbers
         // of size ~1 (D cos θ and √Δ), leaving ~1e-4 relative error in n_x — what a sunlit
         // pixel at phase 90° measures. Reference: sin γ = sin(ψ − θ) in double-double.
-        use crate::stress::dd::DD;
+        use crate::numeric::dd::DD;
         for &dm1 in &[1e-12, 1e-6, 1e-3] {
             let d = 1.0 + dm1;
             let origin = DVec3::new(0.0, 0.0, d);

@@ -76,7 +76,7 @@ impl Surface {
             Surface::Uniform { radiance_w_m2_sr } => {
                 format!(
                     "uniform emitter, L₀ = {} W m⁻² sr⁻¹",
-                    crate::output::human(radiance_w_m2_sr)
+                    crate::numeric::fmt::human(radiance_w_m2_sr)
                 )
             }
             Surface::Lambertian {

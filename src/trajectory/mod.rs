@@ -5,7 +5,41 @@
 
 pub mod ballistic;
 
-use crate::config::TrajectoryPlan;
+use serde::Serialize;
+
+/// A validated trajectory (`[trajectory]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum TrajectoryPlan {
+    /// d(t) = start + speed·t
+    Linear {
+        start_distance_m: f64,
+        speed_m_s: f64,
+    },
+    /// radial motion under gravity
+    Ballistic {
+        start_distance_m: f64,
+        speed_m_s: f64,
+        gm_m3_s2: f64,
+        tolerance: f64,
+        /// End the sequence at the last frame before the camera reaches the surface (with a
+        /// note) instead of refusing the configuration.
+        stop_at_impact: bool,
+    },
+}
+
+impl TrajectoryPlan {
+    pub fn start_distance_m(&self) -> f64 {
+        match *self {
+            TrajectoryPlan::Linear {
+                start_distance_m, ..
+            }
+            | TrajectoryPlan::Ballistic {
+                start_distance_m, ..
+            } => start_distance_m,
+        }
+    }
+}
 
 /// A streaming evaluator of the trajectory: times must be non-decreasing across calls.
 pub enum Trajectory {

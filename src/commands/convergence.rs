@@ -7,14 +7,14 @@
 //! at its tightest tolerance, confirmed against the independent iterated Gauss–Legendre
 //! ray-cast rule), and the integrator's own error estimate.
 
+use crate::camera::regime::{Regime, SphereView};
 use crate::config::Plan;
-use crate::geometry::{Regime, SphereView};
 use crate::integrate::footprint::PixelValue;
+use crate::integrate::raycast::iterated_pixel_value;
 use crate::integrate::sampled::sampled_value;
 use crate::integrate::sampling::SamplerKind;
 use crate::output::plot::{ConvergencePanel, ConvergenceSeries};
-use crate::scene::reference::iterated_pixel_value;
-use crate::sequence::PixelEvaluator;
+use crate::pipeline::sequence::PixelEvaluator;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -117,8 +117,8 @@ pub fn representative_frames(
     geometry_only.surface = crate::scene::surface::Surface::Uniform {
         radiance_w_m2_sr: 1.0,
     };
-    geometry_only.integrator.method = crate::config::IntegratorMethod::Exact;
-    crate::sequence::run_frames::<crate::trajectory::TrajectoryError>(
+    geometry_only.integrator.method = crate::integrate::method::IntegratorMethod::Exact;
+    crate::pipeline::sequence::run_frames::<crate::trajectory::TrajectoryError>(
         &geometry_only,
         &cancel,
         |r| {
@@ -308,7 +308,7 @@ pub fn methods(points: &[ConvergencePoint]) -> Vec<String> {
 
 /// convergence.csv
 pub fn csv(points: &[ConvergencePoint]) -> String {
-    use crate::output::fmt_f64;
+    use crate::numeric::fmt::fmt_f64;
     let mut s =
         String::from("regime,method,budget,samples,wall_s,abs_error,rel_error,error_estimate\n");
     for p in points {

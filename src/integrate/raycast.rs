@@ -1,8 +1,8 @@
 //! Brute-force pixel values by ray casting on a midpoint grid: the independent (slow) route
 //! used by checks and tests. No part of the footprint quadrature is shared.
 
+use crate::camera::regime::SphereView;
 use crate::camera::{Rect, Weighting};
-use crate::geometry::SphereView;
 use crate::integrate::gauss_kronrod::compensated_sum;
 use crate::scene::sphere::intersect_normal;
 use crate::scene::surface::Surface;

@@ -2,10 +2,10 @@
 //! order to a sink. Frames are computed in parallel chunks and handed over in frame order, so
 //! the output is identical whatever the thread count; memory stays bounded for any count.
 
+use crate::camera::regime::{Regime, SphereView};
 use crate::camera::Rect;
 use crate::config::{FrameRange, IntegratorMethod, Plan};
 use crate::error::ConfigError;
-use crate::geometry::{Regime, SphereView};
 use crate::integrate::exact::coverage;
 use crate::integrate::footprint::{Footprint, PixelValue};
 use crate::trajectory::{Trajectory, TrajectoryError};
@@ -202,7 +202,7 @@ pub fn preflight(plan: &Plan) -> Result<(), ConfigError> {
 pub fn stops_at_impact(plan: &Plan) -> bool {
     matches!(
         plan.trajectory,
-        crate::config::TrajectoryPlan::Ballistic {
+        crate::trajectory::TrajectoryPlan::Ballistic {
             stop_at_impact: true,
             ..
         }

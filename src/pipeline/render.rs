@@ -26,13 +26,13 @@
 //! centre equals the curve's value bit for bit. Pixels are independent of each other: a frame
 //! is computed in parallel over rows and is identical whatever the thread count.
 
+use crate::camera::regime::SphereView;
 use crate::camera::{Camera, Rect};
 use crate::config::{IntegratorMethod, Plan};
-use crate::geometry::SphereView;
 use crate::integrate::footprint::{Footprint, PixelValue};
 use crate::integrate::sampling::gauss_legendre;
+use crate::pipeline::sequence::PixelEvaluator;
 use crate::scene::surface::Surface;
-use crate::sequence::PixelEvaluator;
 use glam::DVec3;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -424,7 +424,7 @@ impl<'a> FrameRenderer<'a> {
         if it.method.is_sampling() {
             // per-pixel seeds: independent streams, reproducible
             let seed = it.seed ^ splitmix64(((j as u64) << 32) | i as u64);
-            let plan = crate::config::IntegratorPlan { seed, ..*it };
+            let plan = crate::integrate::method::IntegratorPlan { seed, ..*it };
             let fp = self.footprint(geom, rect);
             let p = crate::integrate::sampled::pixel_value(&fp, it.method, &plan);
             return (p, PixelClass::Sampled);
@@ -558,7 +558,7 @@ mod tests {
     use super::*;
     use crate::camera::Weighting;
     use crate::config::parse_plan;
-    use crate::scene::reference::grid_pixel_value;
+    use crate::integrate::raycast::grid_pixel_value;
     use crate::scene::sphere::intersect_normal;
     use std::path::Path;
 

@@ -1,14 +1,14 @@
 //! The whole `run` / `check` pipeline in one place: plan → preflight → frames (streamed to
 //! curve.csv and the checks) → plots and run.json → summary.
 
-use crate::check::{CheckResult, Checker};
+use crate::camera::regime::Regime;
 use crate::config::Plan;
-use crate::frames::{FrameSink, FramesReport};
-use crate::geometry::Regime;
 use crate::output::csv::CurveWriter;
+use crate::output::frame_sink::{FrameSink, FramesReport};
 use crate::output::plot::{self, CurvePlot, RegimeTag};
 use crate::output::OutputDir;
-use crate::sequence::{run_frames_from, FrameRecord, SequenceStats};
+use crate::pipeline::check::{CheckResult, Checker};
+use crate::pipeline::sequence::{run_frames_from, FrameRecord, SequenceStats};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -135,7 +135,7 @@ impl TrajectoryReport {
     fn new(plan: &Plan, stats: &SequenceStats) -> TrajectoryReport {
         let ballistic = stats.trajectory;
         let predicted = match plan.trajectory {
-            crate::config::TrajectoryPlan::Ballistic {
+            crate::trajectory::TrajectoryPlan::Ballistic {
                 start_distance_m,
                 speed_m_s,
                 gm_m3_s2,
@@ -155,8 +155,8 @@ impl TrajectoryReport {
         };
         TrajectoryReport {
             kind: match plan.trajectory {
-                crate::config::TrajectoryPlan::Linear { .. } => "linear",
-                crate::config::TrajectoryPlan::Ballistic { .. } => "ballistic",
+                crate::trajectory::TrajectoryPlan::Linear { .. } => "linear",
+                crate::trajectory::TrajectoryPlan::Ballistic { .. } => "ballistic",
             },
             accepted_steps: ballistic.map(|b| b.accepted_steps),
             rejected_steps: ballistic.map(|b| b.rejected_steps),
@@ -458,7 +458,7 @@ pub fn run_resumable(
 
 /// The integrator actually used, e.g. "exact (closed form)" or "adaptive (tolerance 1e-10)".
 pub fn integrator_label(plan: &Plan) -> String {
-    use crate::config::IntegratorMethod as M;
+    use crate::integrate::method::IntegratorMethod as M;
     let it = &plan.integrator;
     match it.method {
         M::Auto | M::Exact if plan.surface.uniform_radiance().is_some() => {
@@ -487,7 +487,7 @@ fn write_plots(plan: &Plan, report: &RunReport, s: &PlotSample, out: &OutputDir)
         Some(radiance_w_m2_sr) => {
             format!(
                 "uniform Moon, L₀ = {} W m⁻² sr⁻¹",
-                crate::output::human(radiance_w_m2_sr)
+                crate::numeric::fmt::human(radiance_w_m2_sr)
             )
         }
         None => format!(

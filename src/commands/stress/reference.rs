@@ -24,7 +24,7 @@
 //! - [`far_field_lambert`]: (2/3)·sin²α·Φ(g)/N, Φ(g) = (sin g + (π − g) cos g)/π, exact to
 //!   O(α) relative (1e-15 at d/R = 1e15).
 
-use super::dd::DD;
+use crate::numeric::dd::DD;
 
 /// The three weightings by name (a local copy, so the reference does not depend on
 /// `camera::Weighting`'s formulas).

@@ -10,18 +10,17 @@
 //! is finite, non-negative and within the tolerance of the reference; a reference of exactly
 //! 0 (the dark side) demands a value of exactly 0.
 
-pub mod dd;
 pub mod reference;
 
+use crate::camera::regime::{Regime, SphereView};
 use crate::camera::{Rect, Weighting};
-use crate::geometry::{Regime, SphereView};
 use crate::integrate::exact::coverage;
 use crate::integrate::footprint::Footprint;
 use crate::integrate::sampled::sampled_value;
 use crate::integrate::sampling::SamplerKind;
+use crate::numeric::dd::DD;
 use crate::scene::surface::Surface;
 use crate::scene::Sun;
-use dd::DD;
 use rayon::prelude::*;
 use reference::{RefView, RefWeighting};
 use serde::Serialize;
@@ -149,7 +148,7 @@ fn ref_weighting(w: Weighting) -> RefWeighting {
 
 /// Format a number for the parameters column: shortest round-trip form.
 fn num(x: f64) -> String {
-    crate::output::fmt_f64(x)
+    crate::numeric::fmt::fmt_f64(x)
 }
 
 impl Scene {

@@ -4,10 +4,10 @@
 //! Checks stream: they see each frame once and keep O(1) state, plus a bounded sample of
 //! frames (spread over each regime) on which the independent references are evaluated.
 
+use crate::camera::regime::{falloff_start_distance, plateau_end_distance, Regime, SphereView};
 use crate::config::Plan;
-use crate::geometry::{falloff_start_distance, plateau_end_distance, Regime, SphereView};
-use crate::scene::reference::iterated_pixel_value;
-use crate::sequence::{FrameRecord, PixelEvaluator};
+use crate::integrate::raycast::iterated_pixel_value;
+use crate::pipeline::sequence::{FrameRecord, PixelEvaluator};
 use serde::Serialize;
 
 /// One check's verdict, with the figure measured and the tolerance it was held to.
@@ -279,7 +279,7 @@ impl<'a> Checker<'a> {
                     detail: format!(
                         "{} plateau frames equal L₀ = {} W m⁻² sr⁻¹ (largest relative deviation {:.1e}{})",
                         self.plateau_frames,
-                        crate::output::human(l0),
+                        crate::numeric::fmt::human(l0),
                         self.plateau_max_dev,
                         if self.sampling { " beyond 3σ of the sampling error" } else { "" }
                     ),

@@ -3,7 +3,7 @@
 //! long enough to be reliable; the median is reported. Benchmarks measure, tests never time.
 
 use crate::config::{parse_plan, Plan};
-use crate::sequence::run_frames;
+use crate::pipeline::sequence::run_frames;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -206,7 +206,7 @@ pub struct FrameBenchResult {
     /// The fastest repeat: the least disturbed by other processes on a shared machine.
     pub min_s: f64,
     pub repeats: usize,
-    pub stats: crate::render::FrameStats,
+    pub stats: crate::pipeline::render::FrameStats,
 }
 
 /// Time one frame of `case` at n×n pixels on a pool of `threads`.
@@ -216,7 +216,7 @@ pub fn time_frame(case: &FrameCase, n: u32, threads: usize, min_total_s: f64) ->
         .num_threads(threads)
         .build()
         .expect("thread pool");
-    let renderer = crate::render::FrameRenderer::new(&plan);
+    let renderer = crate::pipeline::render::FrameRenderer::new(&plan);
     let mut times = Vec::new();
     let mut stats = Default::default();
     let start = Instant::now();

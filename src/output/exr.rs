@@ -1,25 +1,15 @@
-//! Frame files: pure serialisers from a rendered [`FrameImage`] to bytes.
-//!
-//! - EXR: single-part scan-line OpenEXR, ZIP-compressed (lossless), 32-bit float channels
-//!   `Y` (pixel value = weighted mean radiance, W m⁻² sr⁻¹), `Y_residual` (the f64 value minus
-//!   `Y`, so that Y + Y_residual summed in f64 recovers the computed value to 4e-15),
-//!   `error_estimate` (W m⁻² sr⁻¹) and a 32-bit unsigned `evaluations` (radiance
-//!   evaluations spent on the pixel: 0 off the disk and on a uniform disk). The header holds
-//!   the scene, the frame's time and distance and the camera (see [`FrameMeta`]).
-//! - PNG: an 8-bit sRGB view of `Y` with one exposure for the whole sequence (the radiance
-//!   drawn as white), each camera pixel drawn as a block of screen pixels, the centre pixel
-//!   outlined in orange.
+//! EXR frames: single-part scan-line OpenEXR, ZIP-compressed (lossless), 32-bit float channels
+//! `Y` (pixel value = weighted mean radiance, W m⁻² sr⁻¹), `Y_residual` (the f64 value minus
+//! `Y`, so that Y + Y_residual summed in f64 recovers the computed value to 4e-15),
+//! `error_estimate` (W m⁻² sr⁻¹) and a 32-bit unsigned `evaluations` (radiance
+//! evaluations spent on the pixel: 0 off the disk and on a uniform disk). The header holds
+//! the scene, the frame's time and distance and the camera (see [`FrameMeta`]). A pure
+//! serialiser: bytes out, no file system.
 
-use crate::render::FrameImage;
+use crate::pipeline::render::FrameImage;
 use anyhow::{anyhow, bail, Result};
 use exr::prelude::*;
 use std::io::Cursor;
-
-/// File name of frame `i` with extension `ext`: frame_000123.exr.
-pub fn frame_file_name(i: u64, ext: &str) -> String {
-    format!("frame_{i:06}.{ext}")
-}
-
 /// What the EXR header says about the frame.
 #[derive(Debug, Clone)]
 pub struct FrameMeta {
@@ -169,67 +159,12 @@ fn canonical_attribute_order(bytes: &mut [u8]) -> Result<()> {
     Ok(())
 }
 
-/// sRGB encoding of a linear value in [0, 1] to 8 bits.
-pub fn srgb8(linear: f64) -> u8 {
-    let v = linear.clamp(0.0, 1.0);
-    let s = if v <= 0.003_130_8 {
-        12.92 * v
-    } else {
-        1.055 * v.powf(1.0 / 2.4) - 0.055
-    };
-    (s * 255.0).round() as u8
-}
-
-/// Screen pixels per camera pixel in the PNG view: at least 600 screen pixels across, at most
-/// 16 per camera pixel.
-pub fn png_scale(width: u32, height: u32) -> u32 {
-    600u32.div_ceil(width.max(height)).clamp(1, 16)
-}
-
-/// Colour of the centre pixel's outline.
-pub const OUTLINE: [u8; 3] = [255, 140, 0];
-
-/// The PNG view of a frame: radiance `white_w_m2_sr` is drawn white.
-pub fn png_bytes(img: &FrameImage, white_w_m2_sr: f64) -> Result<Vec<u8>> {
-    let s = png_scale(img.width, img.height);
-    let (w, h) = (img.width * s, img.height * s);
-    let mut buf = image::RgbImage::new(w, h);
-    for j in 0..img.height {
-        for i in 0..img.width {
-            let g = srgb8(img.at(i, j) / white_w_m2_sr);
-            for dy in 0..s {
-                for dx in 0..s {
-                    buf.put_pixel(i * s + dx, j * s + dy, image::Rgb([g, g, g]));
-                }
-            }
-        }
-    }
-    // the outline: a ring just outside the centre pixel's block
-    let t = (s / 4).max(1) as i64;
-    let (ci, cj) = (
-        ((img.width - 1) / 2 * s) as i64,
-        ((img.height - 1) / 2 * s) as i64,
-    );
-    let s = s as i64;
-    for y in cj - t..cj + s + t {
-        for x in ci - t..ci + s + t {
-            let inside = x >= ci && x < ci + s && y >= cj && y < cj + s;
-            if !inside && x >= 0 && y >= 0 && x < w as i64 && y < h as i64 {
-                buf.put_pixel(x as u32, y as u32, image::Rgb(OUTLINE));
-            }
-        }
-    }
-    let mut out = Cursor::new(Vec::new());
-    buf.write_to(&mut out, image::ImageFormat::Png)?;
-    Ok(out.into_inner())
-}
-
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
-    use crate::render::FrameStats;
+    use crate::pipeline::render::FrameStats;
 
-    fn image() -> FrameImage {
+    pub(crate) fn image() -> FrameImage {
         let (w, h) = (7u32, 5u32);
         let n = (w * h) as usize;
         FrameImage {
@@ -321,22 +256,5 @@ mod tests {
         );
         // the same image gives the same bytes (attribute order is canonical)
         assert_eq!(bytes, exr_bytes(&img, &meta()).unwrap());
-    }
-
-    #[test]
-    fn png_outlines_the_centre_pixel_and_keeps_one_exposure() {
-        let img = image();
-        let bytes = png_bytes(&img, 1000.0).unwrap();
-        let png = image::load_from_memory(&bytes).unwrap().to_rgb8();
-        let s = png_scale(7, 5);
-        assert_eq!(png.dimensions(), (7 * s, 5 * s));
-        // centre pixel (3, 2): its block is grey, the ring around it orange
-        let (cx, cy) = (3 * s, 2 * s);
-        let g = srgb8(img.at(3, 2) / 1000.0);
-        assert_eq!(png.get_pixel(cx + s / 2, cy + s / 2).0, [g, g, g]);
-        assert_eq!(png.get_pixel(cx - 1, cy + s / 2).0, OUTLINE);
-        assert_eq!(srgb8(0.0), 0);
-        assert_eq!(srgb8(1.0), 255);
-        assert_eq!(srgb8(7.0), 255);
     }
 }

@@ -4,12 +4,14 @@
 //! streams. The PNG exposure is fixed before the run (`outputs.exposure_w_m2_sr`, by default
 //! the surface's largest radiance), so one exposure serves the whole sequence.
 
-use crate::check::CheckResult;
 use crate::config::{FrameFormat, Plan};
-use crate::output::frames::{exr_bytes, frame_file_name, png_bytes, FrameMeta};
+use crate::output::exr::{exr_bytes, FrameMeta};
+use crate::output::frame_file_name;
+use crate::output::png::png_bytes;
 use crate::output::OutputDir;
-use crate::render::{FrameRenderer, FrameStats};
-use crate::sequence::FrameRecord;
+use crate::pipeline::check::CheckResult;
+use crate::pipeline::render::{FrameRenderer, FrameStats};
+use crate::pipeline::sequence::FrameRecord;
 use anyhow::Result;
 use serde::Serialize;
 use std::time::Instant;
@@ -58,7 +60,7 @@ impl<'a> FrameSink<'a> {
                 exposure_w_m2_sr: o.exposure_w_m2_sr,
                 ..Default::default()
             },
-            integrator: crate::run::integrator_label(plan),
+            integrator: crate::commands::run::integrator_label(plan),
         })
     }
 

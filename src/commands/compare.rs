@@ -9,14 +9,15 @@
 //! phase. `AlbedoSemantics::Parameter` gives every model the configuration's albedo parameter
 //! as it stands (then Lommel–Seeliger is 8 times fainter than lunar-Lambert at phase 0).
 
-use crate::check::{CheckResult, Checker};
+use crate::camera::regime::Regime;
 use crate::config::{line_of, Plan};
 use crate::error::ConfigError;
-use crate::geometry::Regime;
+use crate::numeric::fmt::fmt_f64;
 use crate::output::plot::{self, ComparePlot, CompareSeries, RegimeTag};
-use crate::output::{fmt_f64, OutputDir};
+use crate::output::OutputDir;
+use crate::pipeline::check::{CheckResult, Checker};
+use crate::pipeline::sequence::run_frames;
 use crate::scene::surface::Surface;
-use crate::sequence::run_frames;
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::io::Write;
@@ -341,11 +342,11 @@ fn write_plots(plan: &Plan, r: &CompareReport, out: &OutputDir) -> Result<()> {
         regime: &regime,
         series,
         radius_m: plan.radius_m,
-        plateau_end_distance_m: crate::geometry::plateau_end_distance(
+        plateau_end_distance_m: crate::camera::regime::plateau_end_distance(
             plan.radius_m,
             plan.camera.half_pitch(),
         ),
-        falloff_start_distance_m: crate::geometry::falloff_start_distance(
+        falloff_start_distance_m: crate::camera::regime::falloff_start_distance(
             plan.radius_m,
             plan.camera.half_pitch(),
         ),

@@ -13,14 +13,14 @@
 //! dimming in the falloff is visible as it is. The GIF frames are spaced in distance so
 //! that most of them fall where the Moon's outline is inside the zoomed view.
 
+use crate::camera::regime::{falloff_start_distance, plateau_end_distance, Regime};
 use crate::camera::Camera;
 use crate::config::Plan;
-use crate::geometry::{falloff_start_distance, plateau_end_distance, Regime};
-use crate::output::frames::{srgb8, OUTLINE};
 use crate::output::plot::ensure_font;
 use crate::output::plot::superscript;
-use crate::render::{FrameImage, FrameRenderer, Grid};
-use crate::sequence::{run_frames, PixelEvaluator};
+use crate::output::png::{srgb8, OUTLINE};
+use crate::pipeline::render::{FrameImage, FrameRenderer, Grid};
+use crate::pipeline::sequence::{run_frames, PixelEvaluator};
 use crate::trajectory::{Trajectory, TrajectoryError};
 use anyhow::{anyhow, Result};
 use plotters::coord::Shift;
@@ -334,7 +334,10 @@ pub fn demo(plan: &Plan, cancel: &AtomicBool) -> Result<Demo> {
 
 fn figure_title(plan: &Plan) -> (String, String) {
     let surface = match plan.surface.uniform_radiance() {
-        Some(l) => format!("uniform Moon, L₀ = {} W m⁻² sr⁻¹", crate::output::human(l)),
+        Some(l) => format!(
+            "uniform Moon, L₀ = {} W m⁻² sr⁻¹",
+            crate::numeric::fmt::human(l)
+        ),
         None => format!(
             "{} Moon, phase {}°",
             plan.surface.name(),

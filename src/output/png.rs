@@ -1,0 +1,85 @@
+//! PNG frames: an 8-bit sRGB view of `Y` with one exposure for the whole sequence (the
+//! radiance drawn as white), each camera pixel drawn as a block of screen pixels, the centre
+//! pixel outlined in orange. A pure serialiser: bytes out, no file system.
+
+use crate::pipeline::render::FrameImage;
+use anyhow::Result;
+use std::io::Cursor;
+
+/// sRGB encoding of a linear value in [0, 1] to 8 bits.
+pub fn srgb8(linear: f64) -> u8 {
+    let v = linear.clamp(0.0, 1.0);
+    let s = if v <= 0.003_130_8 {
+        12.92 * v
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    };
+    (s * 255.0).round() as u8
+}
+
+/// Screen pixels per camera pixel in the PNG view: at least 600 screen pixels across, at most
+/// 16 per camera pixel.
+pub fn png_scale(width: u32, height: u32) -> u32 {
+    600u32.div_ceil(width.max(height)).clamp(1, 16)
+}
+
+/// Colour of the centre pixel's outline.
+pub const OUTLINE: [u8; 3] = [255, 140, 0];
+
+/// The PNG view of a frame: radiance `white_w_m2_sr` is drawn white.
+pub fn png_bytes(img: &FrameImage, white_w_m2_sr: f64) -> Result<Vec<u8>> {
+    let s = png_scale(img.width, img.height);
+    let (w, h) = (img.width * s, img.height * s);
+    let mut buf = image::RgbImage::new(w, h);
+    for j in 0..img.height {
+        for i in 0..img.width {
+            let g = srgb8(img.at(i, j) / white_w_m2_sr);
+            for dy in 0..s {
+                for dx in 0..s {
+                    buf.put_pixel(i * s + dx, j * s + dy, image::Rgb([g, g, g]));
+                }
+            }
+        }
+    }
+    // the outline: a ring just outside the centre pixel's block
+    let t = (s / 4).max(1) as i64;
+    let (ci, cj) = (
+        ((img.width - 1) / 2 * s) as i64,
+        ((img.height - 1) / 2 * s) as i64,
+    );
+    let s = s as i64;
+    for y in cj - t..cj + s + t {
+        for x in ci - t..ci + s + t {
+            let inside = x >= ci && x < ci + s && y >= cj && y < cj + s;
+            if !inside && x >= 0 && y >= 0 && x < w as i64 && y < h as i64 {
+                buf.put_pixel(x as u32, y as u32, image::Rgb(OUTLINE));
+            }
+        }
+    }
+    let mut out = Cursor::new(Vec::new());
+    buf.write_to(&mut out, image::ImageFormat::Png)?;
+    Ok(out.into_inner())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::output::exr::tests::image;
+
+    #[test]
+    fn png_outlines_the_centre_pixel_and_keeps_one_exposure() {
+        let img = image();
+        let bytes = png_bytes(&img, 1000.0).unwrap();
+        let png = image::load_from_memory(&bytes).unwrap().to_rgb8();
+        let s = png_scale(7, 5);
+        assert_eq!(png.dimensions(), (7 * s, 5 * s));
+        // centre pixel (3, 2): its block is grey, the ring around it orange
+        let (cx, cy) = (3 * s, 2 * s);
+        let g = srgb8(img.at(3, 2) / 1000.0);
+        assert_eq!(png.get_pixel(cx + s / 2, cy + s / 2).0, [g, g, g]);
+        assert_eq!(png.get_pixel(cx - 1, cy + s / 2).0, OUTLINE);
+        assert_eq!(srgb8(0.0), 0);
+        assert_eq!(srgb8(1.0), 255);
+        assert_eq!(srgb8(7.0), 255);
+    }
+}

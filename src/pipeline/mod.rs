@@ -1,0 +1,6 @@
+//! The per-frame pipeline: [`sequence`] walks the frames (time → distance → centre-pixel
+//! value), [`check`] verifies the curve as it streams, [`render`] computes full frames.
+
+pub mod check;
+pub mod render;
+pub mod sequence;
