@@ -272,3 +272,26 @@ pub fn run_frame_bench(min_total_s: f64, sizes: &[u32]) -> (Vec<FrameBenchResult
     }
     (results, md)
 }
+
+/// `lunacam bench`: measure frames per second on the benchmark scenes (one core and all
+/// cores) and print a markdown table (docs/performance.md).
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Least total time per measurement in seconds (more repeats → steadier medians)
+    #[arg(long, default_value_t = 2.0)]
+    pub min_time: f64,
+    /// Time full frames instead (101² … 2001², uniform and sunlit scenes)
+    #[arg(long)]
+    pub frames: bool,
+}
+
+/// Run the command; the exit code on success (0).
+pub fn execute(args: Args) -> anyhow::Result<i32> {
+    let md = if args.frames {
+        run_frame_bench(args.min_time, &[101, 201, 501, 1001, 2001]).1
+    } else {
+        run_all(args.min_time).1
+    };
+    print!("{md}");
+    Ok(0)
+}

@@ -411,3 +411,55 @@ pub fn summary(r: &CompareReport, written: Option<&std::path::Path>) -> String {
     }
     s
 }
+
+/// `lunacam compare`: run the same camera and trajectory with several sunlit surface models
+/// and write outputs/<name>-compare/ (compare.csv, compare.png, compare.svg, compare.json).
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// A sunlit TOML configuration, e.g. configs/full-moon-lambert.toml
+    pub config: std::path::PathBuf,
+    /// Comma-separated sunlit models
+    #[arg(long, value_delimiter = ',', required = true,
+          value_parser = clap::builder::PossibleValuesParser::new(Surface::SUNLIT_NAMES))]
+    pub models: Vec<String>,
+    /// `geometric`: every model gets the configuration's geometric albedo (its albedo
+    /// parameter differs); `parameter`: every model gets the configured albedo parameter
+    #[arg(long, value_enum, default_value = "geometric")]
+    pub albedo: AlbedoSemantics,
+    /// Write here instead of outputs/<name>-compare/
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<std::path::PathBuf>,
+    /// Replace the files lunacam writes in an existing output folder
+    #[arg(long)]
+    pub force: bool,
+    /// Print nothing but errors
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Run the command; the exit code on success (0, or 1 when a check failed).
+pub fn execute(args: Args) -> Result<i32> {
+    let plan = crate::config::load_plan(&args.config)?;
+    crate::pipeline::sequence::preflight(&plan)?;
+    let surfaces = surfaces(&plan, &args.models, args.albedo)?;
+    let target = args
+        .out
+        .unwrap_or_else(|| std::path::Path::new("outputs").join(format!("{}-compare", plan.name)));
+    let dir = OutputDir::prepare(&target, args.force, &FILES)?;
+    let cancel = super::cancel_flag();
+    let report = compare(&plan, &surfaces, args.albedo, Some(&dir), &cancel)?;
+    if report.interrupted {
+        let kept = dir.abandon();
+        eprintln!(
+            "Error: interrupted; the previous results in {} are untouched, the partial comparison is in {}",
+            target.display(),
+            kept.display()
+        );
+        return Ok(crate::error::exit::FAILURE);
+    }
+    let written = dir.commit()?;
+    if !args.quiet {
+        print!("{}", summary(&report, Some(&written)));
+    }
+    Ok(super::verdict(report.all_checks_passed))
+}

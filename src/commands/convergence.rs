@@ -396,3 +396,61 @@ pub fn table(frames: &[RegimeFrame], points: &[ConvergencePoint]) -> String {
     }
     s
 }
+
+/// `lunacam convergence`: error against run time — every integrator over a ladder of budgets
+/// on one representative frame per regime → convergence.csv, convergence.png/.svg,
+/// convergence.md, and a printed table.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The TOML configuration, e.g. configs/full-moon-lambert.toml
+    pub config: std::path::PathBuf,
+    /// Write here instead of outputs/<name>/
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<std::path::PathBuf>,
+    /// Replace the files lunacam writes in an existing output folder
+    #[arg(long)]
+    pub force: bool,
+    /// Largest sample budget as a power of two (the ladder is 1, 4, 16, … 2^N)
+    #[arg(long, default_value_t = 24, value_parser = clap::value_parser!(u32).range(0..=30))]
+    pub max_log2_samples: u32,
+    /// Least time spent timing each point [s]
+    #[arg(long, default_value_t = 0.05)]
+    pub min_time: f64,
+}
+
+/// Run the command; the exit code on success (0).
+pub fn execute(args: Args) -> anyhow::Result<i32> {
+    use crate::output::plot;
+    let plan = crate::config::load_plan(&args.config)?;
+    let target = args.out.unwrap_or_else(|| super::default_out(&plan));
+    let files = [
+        "convergence.csv",
+        "convergence.png",
+        "convergence.svg",
+        "convergence.md",
+    ];
+    let dir = crate::output::OutputDir::prepare(&target, args.force, &files)?;
+    let opt = Options {
+        max_log2_samples: args.max_log2_samples,
+        min_time_s: args.min_time.clamp(0.0, 60.0),
+        ..Default::default()
+    };
+    let (frames, points) = study(&plan, opt)?;
+    let table = table(&frames, &points);
+    let title = format!("{}: relative error against wall time per frame", plan.name);
+    let panels = panels(&points);
+    dir.write("convergence.csv", csv(&points).as_bytes())?;
+    dir.write(
+        "convergence.png",
+        &plot::convergence_png(&title, &panels, 2100, 800)?,
+    )?;
+    dir.write(
+        "convergence.svg",
+        plot::convergence_svg(&title, &panels, 2100, 800)?.as_bytes(),
+    )?;
+    dir.write("convergence.md", format!("# {title}\n\n{table}").as_bytes())?;
+    let written = dir.commit()?;
+    print!("{table}");
+    println!("wrote {}/ ({})", written.display(), files.join(", "));
+    Ok(0)
+}

@@ -801,3 +801,44 @@ fn encode_gif(demo: &Demonstrator, c: &Curve, distances: &[f64]) -> Result<Vec<u
     }
     Ok(out)
 }
+
+/// `lunacam demo`: the lecture's Figure 8 as pictures — demo.gif (the camera's view zoomed on
+/// the centre pixel beside the curve, frame by frame) and figure8.png / figure8.svg (one
+/// slide) in outputs/<name>/.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The TOML configuration
+    #[arg(default_value = "configs/lecture.toml")]
+    pub config: std::path::PathBuf,
+    /// Write here instead of outputs/<name>/
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<std::path::PathBuf>,
+    /// Replace the files lunacam writes in an existing output folder
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Run the command; the exit code on success (0).
+pub fn execute(args: Args) -> Result<i32> {
+    let plan = crate::config::load_plan(&args.config)?;
+    crate::pipeline::sequence::preflight(&plan)?;
+    let target = args.out.unwrap_or_else(|| super::default_out(&plan));
+    let files = ["demo.gif", "figure8.png", "figure8.svg"];
+    let dir = crate::output::OutputDir::prepare(&target, args.force, &files)?;
+    let cancel = super::cancel_flag();
+    let demo = demo(&plan, &cancel)?;
+    dir.write("demo.gif", &demo.gif)?;
+    dir.write("figure8.png", &demo.figure8_png)?;
+    dir.write("figure8.svg", demo.figure8_svg.as_bytes())?;
+    let written = dir.commit()?;
+    for n in &demo.notes {
+        println!("note: {n}");
+    }
+    println!(
+        "wrote {}/ (demo.gif: {} frames, {:.1} MB; figure8.png, figure8.svg)",
+        written.display(),
+        demo.gif_frames,
+        demo.gif.len() as f64 / 1e6
+    );
+    Ok(0)
+}

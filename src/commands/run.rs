@@ -422,7 +422,9 @@ pub fn run_resumable(
         wall_time_s: wall,
         frames: stats.frames,
         frames_per_second: stats.frames as f64 / wall.max(1e-9),
-        integrator: integrator_label(plan),
+        integrator: plan
+            .integrator
+            .label(plan.surface.uniform_radiance().is_some()),
         radiance_evaluations: stats.evaluations,
         max_error_estimate_w_m2_sr: checker.max_error_estimate,
         max_relative_error_estimate: checker.max_rel_error_estimate,
@@ -454,27 +456,6 @@ pub fn run_resumable(
         )?;
     }
     Ok(report)
-}
-
-/// The integrator actually used, e.g. "exact (closed form)" or "adaptive (tolerance 1e-10)".
-pub fn integrator_label(plan: &Plan) -> String {
-    use crate::integrate::method::IntegratorMethod as M;
-    let it = &plan.integrator;
-    match it.method {
-        M::Auto | M::Exact if plan.surface.uniform_radiance().is_some() => {
-            "exact (closed form)".into()
-        }
-        M::Auto | M::Adaptive | M::Exact => {
-            format!("adaptive Gauss–Kronrod (tolerance {:e})", it.tolerance)
-        }
-        m => format!(
-            "{} ({} samples, {} replicas, seed {})",
-            m.as_str(),
-            it.samples,
-            it.replicas,
-            it.seed
-        ),
-    }
 }
 
 fn write_plots(plan: &Plan, report: &RunReport, s: &PlotSample, out: &OutputDir) -> Result<()> {
@@ -669,4 +650,66 @@ pub fn summary(report: &RunReport, written: Option<&std::path::Path>) -> String 
         ));
     }
     s
+}
+
+/// `lunacam run`: compute the centre-pixel curve, check it, and write outputs/<name>/
+/// (curve.csv, curve.png, curve.svg, run.json).
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The TOML configuration, e.g. configs/lecture.toml
+    pub config: std::path::PathBuf,
+    /// Write here instead of outputs/<name>/
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<std::path::PathBuf>,
+    /// Replace the files lunacam writes in an existing output folder
+    #[arg(long)]
+    pub force: bool,
+    /// Print nothing but errors
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Continue an interrupted run of the same config from its last complete frame
+    #[arg(long)]
+    pub resume: bool,
+}
+
+/// Run the command; the exit code on success (0, or 1 when a check failed).
+pub fn execute(args: Args) -> Result<i32> {
+    use crate::output::frame_sink::FRAMES_DIR;
+    let plan = crate::config::load_plan(&args.config)?;
+    crate::pipeline::sequence::preflight(&plan)?;
+    let target = args.out.unwrap_or_else(|| super::default_out(&plan));
+    let mut files = vec!["curve.csv", "curve.png", "curve.svg", "run.json"];
+    if plan.outputs.renders_frames() {
+        files.push(FRAMES_DIR);
+    }
+    let mut dir = if args.resume {
+        OutputDir::resume(&target, args.force)?
+    } else {
+        OutputDir::prepare(&target, args.force, &files)?
+    };
+    dir.owns_folder(FRAMES_DIR);
+    let cancel = super::cancel_flag();
+    let report = run_resumable(&plan, Some(&dir), &cancel, !args.quiet, args.resume)?;
+    if report.interrupted {
+        let kept = dir.abandon();
+        let out_flag = if target == super::default_out(&plan) {
+            String::new()
+        } else {
+            format!(" --out {}", target.display())
+        };
+        eprintln!(
+            "Error: interrupted after {} of {} frames; the previous results in {} are untouched; the partial curve is in {}: continue with `lunacam run {} --resume{out_flag}`",
+            report.frames,
+            plan.frames.count,
+            target.display(),
+            kept.display(),
+            args.config.display(),
+        );
+        return Ok(crate::error::exit::FAILURE);
+    }
+    let written = dir.commit()?;
+    if !args.quiet {
+        print!("{}", summary(&report, Some(&written)));
+    }
+    Ok(super::verdict(report.all_checks_passed))
 }

@@ -72,3 +72,24 @@ pub struct IntegratorPlan {
     pub replicas: u32,
     pub seed: u64,
 }
+
+impl IntegratorPlan {
+    /// The integrator actually used, e.g. "exact (closed form)" or "adaptive Gauss–Kronrod
+    /// (tolerance 1e-10)"; `uniform_surface`: the surface has a closed form (auto → exact).
+    pub fn label(&self, uniform_surface: bool) -> String {
+        use IntegratorMethod as M;
+        match self.method {
+            M::Auto | M::Exact if uniform_surface => "exact (closed form)".into(),
+            M::Auto | M::Adaptive | M::Exact => {
+                format!("adaptive Gauss–Kronrod (tolerance {:e})", self.tolerance)
+            }
+            m => format!(
+                "{} ({} samples, {} replicas, seed {})",
+                m.as_str(),
+                self.samples,
+                self.replicas,
+                self.seed
+            ),
+        }
+    }
+}

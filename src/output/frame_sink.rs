@@ -60,7 +60,9 @@ impl<'a> FrameSink<'a> {
                 exposure_w_m2_sr: o.exposure_w_m2_sr,
                 ..Default::default()
             },
-            integrator: crate::commands::run::integrator_label(plan),
+            integrator: plan
+                .integrator
+                .label(plan.surface.uniform_radiance().is_some()),
         })
     }
 

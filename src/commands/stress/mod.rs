@@ -908,3 +908,31 @@ mod tests {
         assert!(judge(1.0 + 1e-11, 1.0, 1e-10).1);
     }
 }
+
+/// `lunacam stress`: run the built-in table of extreme cases against independent references,
+/// print the summary and write stress.csv and stress.md to outputs/stress/: exit 1 if any
+/// fails.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Write here instead of outputs/stress/
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<std::path::PathBuf>,
+    /// Replace the files lunacam writes in an existing output folder
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Run the command; the exit code on success (0, or 1 when a row failed).
+pub fn execute(args: Args) -> anyhow::Result<i32> {
+    let target = args
+        .out
+        .unwrap_or_else(|| std::path::Path::new("outputs").join("stress"));
+    let dir = crate::output::OutputDir::prepare(&target, args.force, &["stress.csv", "stress.md"])?;
+    let report = run();
+    dir.write("stress.csv", &csv(&report)?)?;
+    dir.write("stress.md", markdown(&report).as_bytes())?;
+    let written = dir.commit()?;
+    print!("{}", summary(&report));
+    println!("  wrote     {}/ (stress.csv, stress.md)", written.display());
+    Ok(super::verdict(report.all_passed))
+}
