@@ -12,7 +12,6 @@
 use crate::camera::regime::Regime;
 use crate::config::{line_of, Plan};
 use crate::error::ConfigError;
-use crate::numeric::fmt::fmt_f64;
 use crate::output::plot::{self, ComparePlot, CompareSeries, RegimeTag};
 use crate::output::OutputDir;
 use crate::pipeline::check::{CheckResult, Checker};
@@ -20,7 +19,6 @@ use crate::pipeline::sequence::run_frames;
 use crate::scene::surface::Surface;
 use anyhow::{Context, Result};
 use serde::Serialize;
-use std::io::Write;
 use std::sync::atomic::AtomicBool;
 
 /// The files compare writes (an existing folder is refused only when it holds one of them).
@@ -239,48 +237,56 @@ pub fn compare(
 /// `<model>_error_estimate_w_m2_sr`, `<model>_body_irradiance_w_m2` and, with photometry,
 /// `<model>_luminance_cd_m2`, `<model>_body_illuminance_lux`.
 fn write_csv(r: &CompareReport, out: &OutputDir) -> Result<()> {
-    let f = std::fs::File::create(out.staged("compare.csv")).context("creating compare.csv")?;
-    let mut w = std::io::BufWriter::new(f);
-    let mut h = String::from("frame,time_s,distance_m,angular_radius_rad,regime");
+    use crate::output::csv::{table_bytes, Cell};
+    let mut header: Vec<String> = [
+        "frame",
+        "time_s",
+        "distance_m",
+        "angular_radius_rad",
+        "regime",
+    ]
+    .map(String::from)
+    .to_vec();
     for m in &r.models {
         let n = &m.model;
-        h.push_str(&format!(
-            ",{n}_radiance_w_m2_sr,{n}_error_estimate_w_m2_sr,{n}_body_irradiance_w_m2"
-        ));
+        header.extend([
+            format!("{n}_radiance_w_m2_sr"),
+            format!("{n}_error_estimate_w_m2_sr"),
+            format!("{n}_body_irradiance_w_m2"),
+        ]);
         if r.luminous_efficacy_lm_w.is_some() {
-            h.push_str(&format!(",{n}_luminance_cd_m2,{n}_body_illuminance_lux"));
+            header.extend([
+                format!("{n}_luminance_cd_m2"),
+                format!("{n}_body_illuminance_lux"),
+            ]);
         }
     }
-    writeln!(w, "{h}")?;
     let fr = &r.frames;
     let n = r
         .models
         .iter()
         .map(|m| m.radiance.len())
         .fold(fr.distance_m.len(), usize::min);
-    for i in 0..n {
-        let mut s = format!(
-            "{i},{},{},{},{}",
-            fmt_f64(fr.time_s[i]),
-            fmt_f64(fr.distance_m[i]),
-            fmt_f64(fr.angular_radius_rad[i]),
-            fr.regime[i].as_str()
-        );
+    let rows = (0..n).map(|i| {
+        let mut row: Vec<Cell> = vec![
+            (i as u64).into(),
+            fr.time_s[i].into(),
+            fr.distance_m[i].into(),
+            fr.angular_radius_rad[i].into(),
+            fr.regime[i].as_str().into(),
+        ];
         for m in &r.models {
-            for v in [m.radiance[i], m.error[i], m.body_irradiance[i]] {
-                s.push(',');
-                s.push_str(&fmt_f64(v));
-            }
+            row.extend([m.radiance[i], m.error[i], m.body_irradiance[i]].map(Cell::from));
             if let Some(k) = r.luminous_efficacy_lm_w {
-                for v in [k * m.radiance[i], k * m.body_irradiance[i]] {
-                    s.push(',');
-                    s.push_str(&fmt_f64(v));
-                }
+                row.extend([k * m.radiance[i], k * m.body_irradiance[i]].map(Cell::from));
             }
         }
-        writeln!(w, "{s}")?;
-    }
-    w.flush().context("writing compare.csv")?;
+        row
+    });
+    out.write(
+        "compare.csv",
+        &table_bytes(&header, rows).context("writing compare.csv")?,
+    )?;
     Ok(())
 }
 

@@ -307,24 +307,31 @@ pub fn methods(points: &[ConvergencePoint]) -> Vec<String> {
 }
 
 /// convergence.csv
-pub fn csv(points: &[ConvergencePoint]) -> String {
-    use crate::numeric::fmt::fmt_f64;
-    let mut s =
-        String::from("regime,method,budget,samples,wall_s,abs_error,rel_error,error_estimate\n");
-    for p in points {
-        s.push_str(&format!(
-            "{},{},{},{},{},{},{},{}\n",
-            p.regime.as_str(),
-            p.method,
-            fmt_f64(p.budget),
-            p.samples,
-            fmt_f64(p.wall_s),
-            fmt_f64(p.abs_error),
-            fmt_f64(p.rel_error),
-            fmt_f64(p.error_estimate)
-        ));
-    }
-    s
+pub fn csv(points: &[ConvergencePoint]) -> std::io::Result<Vec<u8>> {
+    use crate::output::csv::{table_bytes, Cell};
+    let header = [
+        "regime",
+        "method",
+        "budget",
+        "samples",
+        "wall_s",
+        "abs_error",
+        "rel_error",
+        "error_estimate",
+    ];
+    let rows = points.iter().map(|p| {
+        vec![
+            p.regime.as_str().into(),
+            p.method.clone().into(),
+            p.budget.into(),
+            p.samples.into(),
+            p.wall_s.into(),
+            p.abs_error.into(),
+            p.rel_error.into(),
+            Cell::F64(p.error_estimate),
+        ]
+    });
+    table_bytes(&header, rows)
 }
 
 /// The plot panels.
@@ -439,7 +446,7 @@ pub fn execute(args: Args) -> anyhow::Result<i32> {
     let table = table(&frames, &points);
     let title = format!("{}: relative error against wall time per frame", plan.name);
     let panels = panels(&points);
-    dir.write("convergence.csv", csv(&points).as_bytes())?;
+    dir.write("convergence.csv", &csv(&points)?)?;
     dir.write(
         "convergence.png",
         &plot::convergence_png(&title, &panels, 2100, 800)?,

@@ -1,59 +1,163 @@
-//! curve.csv: one row per frame, full f64 precision in shortest round-trip form.
+//! CSV: the one path every table of lunacam is written by (curve.csv, compare.csv,
+//! convergence.csv, stress.csv). [`Table`] streams rows of [`Cell`]s through the `csv` crate
+//! (quoting only where a cell needs it); floats are written in the shortest form that reads
+//! back to the same f64. The curve's own columns and rows are defined here too.
 
 use crate::numeric::fmt::fmt_f64;
 use crate::pipeline::sequence::FrameRecord;
 use std::io::Write;
 
-/// The header, with `exact_w_m2_sr` only where the scene has a closed form, and the photometric
-/// columns `luminance_cd_m2`, `body_illuminance_lux` only with photometry (new columns go last).
-pub fn header(with_exact: bool, photometry: bool) -> String {
-    let mut h = String::from(
-        "frame,time_s,distance_m,angular_radius_rad,regime,radiance_w_m2_sr,error_estimate_w_m2_sr",
-    );
+/// One cell of a CSV row.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cell {
+    /// A float, written in shortest round-trip form (`inf`, `-inf`, `NaN` where not finite).
+    F64(f64),
+    /// An unsigned integer.
+    U64(u64),
+    /// Text, quoted by the writer where it holds a comma, a quote or a line break.
+    Text(String),
+    /// An empty cell (a value that does not exist for this row).
+    Empty,
+}
+
+impl Cell {
+    fn text(&self) -> String {
+        match self {
+            Cell::F64(x) => fmt_f64(*x),
+            Cell::U64(n) => n.to_string(),
+            Cell::Text(s) => s.clone(),
+            Cell::Empty => String::new(),
+        }
+    }
+}
+
+impl From<f64> for Cell {
+    fn from(x: f64) -> Cell {
+        Cell::F64(x)
+    }
+}
+impl From<u64> for Cell {
+    fn from(n: u64) -> Cell {
+        Cell::U64(n)
+    }
+}
+impl From<&str> for Cell {
+    fn from(s: &str) -> Cell {
+        Cell::Text(s.to_string())
+    }
+}
+impl From<String> for Cell {
+    fn from(s: String) -> Cell {
+        Cell::Text(s)
+    }
+}
+impl<T: Into<Cell>> From<Option<T>> for Cell {
+    fn from(v: Option<T>) -> Cell {
+        v.map_or(Cell::Empty, Into::into)
+    }
+}
+
+/// A streaming CSV table: a header, then rows, buffered; [`Table::finish`] flushes.
+pub struct Table<W: Write> {
+    out: csv::Writer<W>,
+}
+
+impl<W: Write> Table<W> {
+    /// A table whose header is already written (continuing an interrupted file).
+    pub fn append(w: W) -> Self {
+        Table {
+            out: csv::WriterBuilder::new()
+                .buffer_capacity(1 << 16)
+                .from_writer(w),
+        }
+    }
+
+    /// A new table: writes the header now.
+    pub fn new<S: AsRef<str>>(w: W, header: &[S]) -> std::io::Result<Self> {
+        let mut t = Table::append(w);
+        t.out
+            .write_record(header.iter().map(|h| h.as_ref()))
+            .map_err(std::io::Error::other)?;
+        Ok(t)
+    }
+
+    /// Write one row.
+    pub fn row(&mut self, cells: impl IntoIterator<Item = Cell>) -> std::io::Result<()> {
+        self.out
+            .write_record(cells.into_iter().map(|c| c.text()))
+            .map_err(std::io::Error::other)
+    }
+
+    /// Flush everything and hand back the writer.
+    pub fn finish(self) -> std::io::Result<W> {
+        self.out
+            .into_inner()
+            .map_err(|e| std::io::Error::other(e.to_string()))
+    }
+}
+
+/// A whole table in memory: the header and rows, as bytes.
+pub fn table_bytes<S: AsRef<str>>(
+    header: &[S],
+    rows: impl IntoIterator<Item = Vec<Cell>>,
+) -> std::io::Result<Vec<u8>> {
+    let mut t = Table::new(Vec::new(), header)?;
+    for r in rows {
+        t.row(r)?;
+    }
+    t.finish()
+}
+
+/// curve.csv's columns, with `exact_w_m2_sr` only where the scene has a closed form, and the
+/// photometric columns `luminance_cd_m2`, `body_illuminance_lux` only with photometry (new
+/// columns go last).
+pub fn curve_header(with_exact: bool, photometry: bool) -> Vec<&'static str> {
+    let mut h = vec![
+        "frame",
+        "time_s",
+        "distance_m",
+        "angular_radius_rad",
+        "regime",
+        "radiance_w_m2_sr",
+        "error_estimate_w_m2_sr",
+    ];
     if with_exact {
-        h.push_str(",exact_w_m2_sr");
+        h.push("exact_w_m2_sr");
     }
-    h.push_str(",evaluations,body_irradiance_w_m2");
+    h.extend(["evaluations", "body_irradiance_w_m2"]);
     if photometry {
-        h.push_str(",luminance_cd_m2,body_illuminance_lux");
+        h.extend(["luminance_cd_m2", "body_illuminance_lux"]);
     }
-    h.push('\n');
     h
 }
 
-/// One row; `efficacy_lm_w` (K) turns radiance into luminance and irradiance into illuminance.
-pub fn row(r: &FrameRecord, with_exact: bool, efficacy_lm_w: Option<f64>) -> String {
-    let mut s = format!(
-        "{},{},{},{},{},{},{}",
-        r.frame,
-        fmt_f64(r.time_s),
-        fmt_f64(r.distance_m),
-        fmt_f64(r.angular_radius_rad),
-        r.regime.as_str(),
-        fmt_f64(r.pixel.value),
-        fmt_f64(r.pixel.error),
-    );
+/// One curve.csv row; `efficacy_lm_w` (K) turns radiance into luminance and irradiance into
+/// illuminance.
+pub fn curve_row(r: &FrameRecord, with_exact: bool, efficacy_lm_w: Option<f64>) -> Vec<Cell> {
+    let mut s: Vec<Cell> = vec![
+        r.frame.into(),
+        r.time_s.into(),
+        r.distance_m.into(),
+        r.angular_radius_rad.into(),
+        r.regime.as_str().into(),
+        r.pixel.value.into(),
+        r.pixel.error.into(),
+    ];
     if with_exact {
-        s.push(',');
-        s.push_str(&r.exact.map(fmt_f64).unwrap_or_default());
+        s.push(r.exact.into());
     }
-    s.push(',');
-    s.push_str(&r.pixel.evaluations.to_string());
-    s.push(',');
-    s.push_str(&fmt_f64(r.body_irradiance.value));
+    s.push(r.pixel.evaluations.into());
+    s.push(r.body_irradiance.value.into());
     if let Some(k) = efficacy_lm_w {
-        s.push(',');
-        s.push_str(&fmt_f64(k * r.pixel.value));
-        s.push(',');
-        s.push_str(&fmt_f64(k * r.body_irradiance.value));
+        s.push((k * r.pixel.value).into());
+        s.push((k * r.body_irradiance.value).into());
     }
-    s.push('\n');
     s
 }
 
 /// A buffered streaming writer of curve.csv.
 pub struct CurveWriter<W: Write> {
-    out: std::io::BufWriter<W>,
+    table: Table<W>,
     with_exact: bool,
     efficacy_lm_w: Option<f64>,
 }
@@ -62,32 +166,35 @@ impl<W: Write> CurveWriter<W> {
     /// Continue a curve whose header (and some rows) are already written.
     pub fn append(w: W, with_exact: bool, efficacy_lm_w: Option<f64>) -> Self {
         CurveWriter {
-            out: std::io::BufWriter::with_capacity(1 << 16, w),
+            table: Table::append(w),
             with_exact,
             efficacy_lm_w,
         }
     }
 
+    /// A new curve: writes the header now.
     pub fn new(w: W, with_exact: bool, efficacy_lm_w: Option<f64>) -> std::io::Result<Self> {
-        let mut out = std::io::BufWriter::with_capacity(1 << 16, w);
-        out.write_all(header(with_exact, efficacy_lm_w.is_some()).as_bytes())?;
+        let header = curve_header(with_exact, efficacy_lm_w.is_some());
         Ok(CurveWriter {
-            out,
+            table: Table::new(w, &header)?,
             with_exact,
             efficacy_lm_w,
         })
     }
+
+    /// Write one frame's row.
     pub fn write(&mut self, r: &FrameRecord) -> std::io::Result<()> {
-        self.out
-            .write_all(row(r, self.with_exact, self.efficacy_lm_w).as_bytes())
+        self.table
+            .row(curve_row(r, self.with_exact, self.efficacy_lm_w))
     }
-    pub fn finish(mut self) -> std::io::Result<()> {
-        self.out.flush()?;
-        self.out.get_mut().flush()
+
+    /// Flush the rows and the writer beneath.
+    pub fn finish(self) -> std::io::Result<()> {
+        self.table.finish()?.flush()
     }
 }
 
-/// Read back a row written by [`row`] (for `--resume`), by the header's column names;
+/// Read back a row written by [`curve_row`] (for `--resume`), by the header's column names;
 /// columns it does not know are ignored. `tolerance` decides whether an adaptive frame had
 /// converged (its error estimate within tolerance × value), which the CSV does not store.
 pub fn parse_row(header: &[&str], line: &str, tolerance: f64) -> Option<FrameRecord> {

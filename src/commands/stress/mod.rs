@@ -395,8 +395,8 @@ pub fn run() -> StressReport {
 
 /// stress.csv: `case, parameters, method, value, reference, rel_error, status`.
 pub fn csv(report: &StressReport) -> anyhow::Result<Vec<u8>> {
-    let mut w = ::csv::Writer::from_writer(Vec::new());
-    w.write_record([
+    use crate::output::csv::{table_bytes, Cell};
+    let header = [
         "case",
         "parameters",
         "method",
@@ -404,19 +404,19 @@ pub fn csv(report: &StressReport) -> anyhow::Result<Vec<u8>> {
         "reference",
         "rel_error",
         "status",
-    ])?;
-    for r in &report.rows {
-        w.write_record([
-            format!("{}: {}", r.group, r.case),
-            r.parameters.clone(),
-            r.method.to_string(),
-            num(r.value),
-            num(r.reference),
-            num(r.rel_error),
-            if r.passed { "pass" } else { "FAIL" }.to_string(),
-        ])?;
-    }
-    Ok(w.into_inner()?)
+    ];
+    let rows = report.rows.iter().map(|r| {
+        vec![
+            format!("{}: {}", r.group, r.case).into(),
+            r.parameters.clone().into(),
+            r.method.to_string().into(),
+            Cell::F64(r.value),
+            Cell::F64(r.reference),
+            Cell::F64(r.rel_error),
+            if r.passed { "pass" } else { "FAIL" }.into(),
+        ]
+    });
+    Ok(table_bytes(&header, rows)?)
 }
 
 /// Per group and method: rows, failures, worst relative error and where.
