@@ -42,6 +42,8 @@ enum Command {
     /// Run the built-in table of extreme cases against independent references, print the
     /// summary and write stress.csv and stress.md to outputs/stress/: exit 1 if any fails.
     Stress(commands::stress::Args),
+    /// Write a commented starting config from a shipped template (`--list` lists them).
+    Init(commands::init::Args),
 }
 
 /// The exit code of an error: bad input (the config or the output location) or any other.
@@ -62,6 +64,7 @@ fn main() {
         Command::Compare(a) => commands::compare::execute(a),
         Command::Check(a) => commands::check::execute(a),
         Command::Stress(a) => commands::stress::execute(a),
+        Command::Init(a) => commands::init::execute(a),
     };
     let code = result.unwrap_or_else(|e| {
         eprintln!("Error: {e:#}");

@@ -807,9 +807,9 @@ fn encode_gif(demo: &Demonstrator, c: &Curve, distances: &[f64]) -> Result<Vec<u
 /// slide) in outputs/<name>/.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The TOML configuration
-    #[arg(default_value = "configs/lecture.toml")]
-    pub config: std::path::PathBuf,
+    /// The TOML configuration; without one, the built-in lecture scene (the `lecture`
+    /// template of `lunacam init`), so the demo runs from any folder
+    pub config: Option<std::path::PathBuf>,
     /// Write here instead of outputs/<name>/
     #[arg(long, value_name = "DIR")]
     pub out: Option<std::path::PathBuf>,
@@ -820,7 +820,13 @@ pub struct Args {
 
 /// Run the command; the exit code on success (0).
 pub fn execute(args: Args) -> Result<i32> {
-    let plan = crate::config::load_plan(&args.config)?;
+    let plan = match &args.config {
+        Some(path) => crate::config::load_plan(path)?,
+        None => crate::config::parse_plan(
+            super::init::template("lecture").expect("the lecture template is built in"),
+            std::path::Path::new("<built-in lecture scene>"),
+        )?,
+    };
     crate::pipeline::sequence::preflight(&plan)?;
     let target = args.out.unwrap_or_else(|| super::default_out(&plan));
     let files = ["demo.gif", "figure8.png", "figure8.svg"];

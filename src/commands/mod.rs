@@ -8,6 +8,7 @@ pub mod check;
 pub mod compare;
 pub mod convergence;
 pub mod demo;
+pub mod init;
 pub mod run;
 pub mod stress;
 

@@ -5,6 +5,7 @@
 pub mod csv;
 pub mod dir;
 pub mod exr;
+pub mod file;
 pub mod frame_sink;
 pub mod plot;
 pub mod png;
