@@ -1,33 +1,8 @@
 //! Photometry, the new surface models and `compare` through the binary: the full Moon from the
 //! Earth against the real world, what each model gives there, and the configuration contract.
 
-use assert_cmd::Command;
-use std::path::{Path, PathBuf};
-
-fn config(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("configs")
-        .join(name)
-}
-
-/// Rows of a CSV as (header, rows of strings).
-fn read_csv(p: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let text = std::fs::read_to_string(p).unwrap();
-    let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(String::from).collect())
-        .collect();
-    (header, rows)
-}
-
-fn col(header: &[String], row: &[String], name: &str) -> f64 {
-    let i = header
-        .iter()
-        .position(|h| h == name)
-        .unwrap_or_else(|| panic!("column {name} missing from {header:?}"));
-    row[i].parse().unwrap()
-}
+mod common;
+use common::{cell, expect_exit, lunacam, read_csv, read_json, ConfigBuilder};
 
 const R: f64 = 1737.4e3;
 const D_EARTH: f64 = 3.844e8;
@@ -44,24 +19,18 @@ fn krisciunas_schaefer_lux(alpha_deg: f64) -> f64 {
 fn the_full_moon_from_the_earth_gives_a_third_of_a_lux_above_the_atmosphere() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    Command::cargo_bin("lunacam")
-        .unwrap()
-        .args(["run", config("full-moon-from-earth.toml").to_str().unwrap()])
-        .args(["--out", out.to_str().unwrap(), "--quiet"])
-        .assert()
-        .code(0);
+    common::run(&common::config("full-moon-from-earth"), &out, &[]);
     let (h, rows) = read_csv(&out.join("curve.csv"));
     let last = rows.last().unwrap();
-    assert_eq!(col(&h, last, "distance_m"), D_EARTH);
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(cell(&h, last, "distance_m"), D_EARTH);
+    let json = read_json(&out.join("run.json"));
     let k = json["photometry"]["luminous_efficacy_lm_w"]
         .as_f64()
         .unwrap();
     assert!((k - 97.591).abs() < 5e-4, "K = {k}");
 
-    let lux = col(&h, last, "body_illuminance_lux");
-    let irr = col(&h, last, "body_irradiance_w_m2");
+    let lux = cell(&h, last, "body_illuminance_lux");
+    let irr = cell(&h, last, "body_irradiance_w_m2");
     assert!((lux / (k * irr) - 1.0).abs() < 1e-15);
     // Geometric albedo p = 0.12 by definition: far-field flux p·E·(R/d)², plus the O(R/d)
     // correction of a camera at finite distance, (2/3)·R/d for lunar-Lambert at phase 0
@@ -78,8 +47,8 @@ fn the_full_moon_from_the_earth_gives_a_third_of_a_lux_above_the_atmosphere() {
     let ks = krisciunas_schaefer_lux(0.0);
     assert!((lux / ks - 1.0).abs() < 0.1, "{lux} lx vs K&S {ks} lx");
     // From here the Moon still covers the pixel: the disk's luminance, p·K·E/π.
-    let lum = col(&h, last, "luminance_cd_m2");
-    assert!((lum / (k * col(&h, last, "radiance_w_m2_sr")) - 1.0).abs() < 1e-15);
+    let lum = cell(&h, last, "luminance_cd_m2");
+    assert!((lum / (k * cell(&h, last, "radiance_w_m2_sr")) - 1.0).abs() < 1e-15);
     let disk = 0.12 * k * E_SUN / std::f64::consts::PI;
     assert!((lum / disk - 1.0).abs() < 1e-6, "{lum} vs {disk} cd/m²");
     eprintln!("full Moon from 384,400 km: {lux:.4} lx (K&S 1991: {ks:.4} lx), disk {lum:.1} cd/m²");
@@ -90,22 +59,22 @@ fn compare_gives_every_model_the_same_full_moon_at_equal_geometric_albedo() {
     let dir = tempfile::tempdir().unwrap();
     let run = |albedo: &str| -> (Vec<String>, Vec<String>) {
         let out = dir.path().join(albedo);
-        Command::cargo_bin("lunacam")
-            .unwrap()
-            .args([
-                "compare",
-                config("full-moon-from-earth.toml").to_str().unwrap(),
-            ])
-            .args(["--models", "lambertian,lommel-seeliger,lunar-lambert"])
-            .args([
-                "--albedo",
-                albedo,
-                "--out",
-                out.to_str().unwrap(),
-                "--quiet",
-            ])
-            .assert()
-            .code(0);
+        expect_exit(
+            lunacam()
+                .args([
+                    "compare",
+                    common::config("full-moon-from-earth").to_str().unwrap(),
+                ])
+                .args(["--models", "lambertian,lommel-seeliger,lunar-lambert"])
+                .args([
+                    "--albedo",
+                    albedo,
+                    "--out",
+                    out.to_str().unwrap(),
+                    "--quiet",
+                ]),
+            0,
+        );
         for f in ["compare.csv", "compare.png", "compare.svg", "compare.json"] {
             assert!(out.join(f).is_file(), "{f}");
         }
@@ -117,7 +86,7 @@ fn compare_gives_every_model_the_same_full_moon_at_equal_geometric_albedo() {
     let (h, last) = run("geometric");
     let lux: Vec<f64> = ["lambertian", "lommel-seeliger", "lunar-lambert"]
         .iter()
-        .map(|m| col(&h, &last, &format!("{m}_body_illuminance_lux")))
+        .map(|m| cell(&h, &last, &format!("{m}_body_illuminance_lux")))
         .collect();
     for l in &lux {
         assert!((l / lux[2] - 1.0).abs() < 1e-3, "{lux:?}");
@@ -127,7 +96,7 @@ fn compare_gives_every_model_the_same_full_moon_at_equal_geometric_albedo() {
     let (h, last) = run("parameter");
     let lux: Vec<f64> = ["lambertian", "lommel-seeliger", "lunar-lambert"]
         .iter()
-        .map(|m| col(&h, &last, &format!("{m}_body_illuminance_lux")))
+        .map(|m| cell(&h, &last, &format!("{m}_body_illuminance_lux")))
         .collect();
     assert!(
         (lux[0] / lux[2] / (2.0 / 3.0) - 1.0).abs() < 1e-3,
@@ -142,22 +111,21 @@ fn compare_refuses_what_it_cannot_compare_before_any_work() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let cmp = |cfg: &str, models: &str| {
-        Command::cargo_bin("lunacam")
-            .unwrap()
-            .args(["compare", config(cfg).to_str().unwrap(), "--models", models])
-            .args(["--out", out.to_str().unwrap()])
-            .assert()
-            .code(2)
-            .get_output()
-            .stderr
-            .clone()
+        let cfg = common::config(cfg);
+        expect_exit(
+            lunacam()
+                .args(["compare", cfg.to_str().unwrap(), "--models", models])
+                .args(["--out", out.to_str().unwrap()]),
+            2,
+        )
+        .1
     };
-    let err = String::from_utf8(cmp("lecture.toml", "lambertian")).unwrap();
+    let err = cmp("lecture", "lambertian");
     assert!(
         err.contains("compare needs a sunlit configuration"),
         "{err}"
     );
-    let err = String::from_utf8(cmp("half-moon.toml", "lambertian,phong")).unwrap();
+    let err = cmp("half-moon", "lambertian,phong");
     assert!(
         err.contains("phong") && err.contains("lommel-seeliger"),
         "{err}"
@@ -166,78 +134,69 @@ fn compare_refuses_what_it_cannot_compare_before_any_work() {
     // an existing comparison is not overwritten without --force
     std::fs::create_dir(&out).unwrap();
     std::fs::write(out.join("compare.csv"), "x").unwrap();
-    let err = String::from_utf8(cmp("half-moon.toml", "lambertian")).unwrap();
+    let err = cmp("half-moon", "lambertian");
     assert!(err.contains("--force"), "{err}");
 }
 
-/// Write a variant of `base` with `from` replaced by `to`, and run it expecting bad input.
-fn refused(base: &str, from: &str, to: &str) -> String {
+/// `lunacam check` of `config`, written to a temporary folder, expecting bad input (exit 2);
+/// returns stderr.
+fn refused(config: &ConfigBuilder) -> String {
     let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(config(base)).unwrap();
-    assert!(text.contains(from), "{base} contains {from:?}");
-    let p = dir.path().join("bad.toml");
-    std::fs::write(&p, text.replacen(from, to, 1)).unwrap();
-    let a = Command::cargo_bin("lunacam")
-        .unwrap()
-        .args(["check", p.to_str().unwrap(), "--quiet"])
-        .assert()
-        .code(2);
-    String::from_utf8(a.get_output().stderr.clone()).unwrap()
+    let p = config.write(dir.path(), "bad.toml");
+    expect_exit(lunacam().args(["check", p.to_str().unwrap(), "--quiet"]), 2).1
 }
 
 #[test]
 fn the_configuration_says_what_each_surface_model_and_photometry_accept() {
-    let lam = "model = \"lambertian\"\nalbedo = 0.12";
-    for (base, from, to, want) in [
+    type Edit = fn(ConfigBuilder) -> ConfigBuilder;
+    let cases: [(&str, &str, Edit, &str); 11] = [
         // every allowed model is listed
-        ("half-moon.toml", "model = \"lambertian\"", "model = \"hapke\"",
+        ("half-moon", "model hapke", |b| b.set("surface.model", "\"hapke\""),
          "allowed: \"uniform\" (self-luminous), \"lambertian\", \"lommel-seeliger\", \"lunar-lambert\" (sunlit)"),
-        ("half-moon.toml", lam, "model = \"lommel-seeliger\"\nalbedo = 0.12\ngeometric_albedo = 0.12",
+        ("half-moon", "albedo and geometric_albedo",
+         |b| b.set("surface.model", "\"lommel-seeliger\"").set("surface.geometric_albedo", "0.12"),
          "key `surface.geometric_albedo`: give either `albedo`"),
-        ("half-moon.toml", lam, "model = \"lommel-seeliger\"\ngeometric_albedo = 0.2",
+        ("half-moon", "Lommel-Seeliger geometric_albedo 0.2",
+         |b| b.set("surface.model", "\"lommel-seeliger\"").remove("surface.albedo").set("surface.geometric_albedo", "0.2"),
          "reaches at most 0.125"),
-        ("half-moon.toml", lam, "model = \"lunar-lambert\"\nradiance_w_m2_sr = 3.0\nalbedo = 0.1",
+        ("half-moon", "radiance for lunar-lambert",
+         |b| b.set("surface.model", "\"lunar-lambert\"").set("surface.radiance_w_m2_sr", "3.0").set("surface.albedo", "0.1"),
          "`radiance_w_m2_sr` is not used by surface model `lunar-lambert`"),
-        ("lecture.toml", "radiance_w_m2_sr = 100.0", "radiance_w_m2_sr = 100.0\ngeometric_albedo = 0.1",
+        ("lecture", "geometric_albedo for uniform", |b| b.set("surface.geometric_albedo", "0.1"),
          "`geometric_albedo` is not used by surface model `uniform`"),
         // photometry
-        ("lecture.toml", "end_s = 1.0e9", "end_s = 1.0e9\n\n[photometry]\nenabled = true",
+        ("lecture", "photometry for uniform", |b| b.set("photometry.enabled", "true"),
          "key `photometry`: surface model `uniform` is self-luminous"),
-        ("half-moon.toml", "tolerance = 1e-10", "tolerance = 1e-10\n\n[photometry]\nenabled = false\nspectrum = \"astm-e490\"",
+        ("half-moon", "spectrum when disabled",
+         |b| b.set("photometry.enabled", "false").set("photometry.spectrum", "\"astm-e490\""),
          "`spectrum` is not used by `[photometry]` with enabled = false"),
-        ("half-moon.toml", "tolerance = 1e-10", "tolerance = 1e-10\n\n[photometry]\nenabled = true\nluminous_efficacy_lm_w = 90.0",
+        ("half-moon", "efficacy for lambertian",
+         |b| b.set("photometry.enabled", "true").set("photometry.luminous_efficacy_lm_w", "90.0"),
          "`luminous_efficacy_lm_w` is not used by surface model `lambertian`"),
-        ("half-moon.toml", "tolerance = 1e-10", "tolerance = 1e-10\n\n[photometry]\nenabled = true\nspectrum = \"d65\"",
+        ("half-moon", "spectrum d65",
+         |b| b.set("photometry.enabled", "true").set("photometry.spectrum", "\"d65\""),
          "allowed: \"astm-e490\""),
-        ("lecture.toml", "end_s = 1.0e9", "end_s = 1.0e9\n\n[photometry]\nenabled = true\nluminous_efficacy_lm_w = 700.0",
+        ("lecture", "efficacy 700",
+         |b| b.set("photometry.enabled", "true").set("photometry.luminous_efficacy_lm_w", "700.0"),
          "at most 683 lm/W"),
-        ("half-moon.toml", "tolerance = 1e-10", "tolerance = 1e-10\n\n[photometry]\nenabled = true\nefficacy = 90.0",
+        ("half-moon", "unknown photometry key",
+         |b| b.set("photometry.enabled", "true").set("photometry.efficacy", "90.0"),
          "unknown field `efficacy`"),
-    ] {
-        let err = refused(base, from, to);
-        assert!(err.contains(want), "{to}: {err}");
+    ];
+    for (base, what, edit, want) in cases {
+        let err = refused(&edit(ConfigBuilder::from_shipped(base)));
+        assert!(err.contains(want), "{base}, {what}: {err}");
     }
 }
 
 #[test]
 fn photometry_columns_appear_only_when_enabled_and_a_uniform_emitter_names_its_spectrum() {
     let dir = tempfile::tempdir().unwrap();
-    let lecture = std::fs::read_to_string(config("lecture.toml")).unwrap();
-    let run = |text: &str, name: &str| {
-        let p = dir.path().join(format!("{name}.toml"));
-        std::fs::write(&p, text).unwrap();
+    let lecture = ConfigBuilder::from_shipped("lecture");
+    let run = |config: &ConfigBuilder, name: &str| {
+        let p = config.write(dir.path(), &format!("{name}.toml"));
         let out = dir.path().join(name);
-        Command::cargo_bin("lunacam")
-            .unwrap()
-            .args([
-                "run",
-                p.to_str().unwrap(),
-                "--out",
-                out.to_str().unwrap(),
-                "-q",
-            ])
-            .assert()
-            .code(0);
+        common::run(&p, &out, &[]);
         read_csv(&out.join("curve.csv"))
     };
     // without [photometry]: the radiometric columns only, body irradiance = L₀·π·sin²α
@@ -245,18 +204,21 @@ fn photometry_columns_appear_only_when_enabled_and_a_uniform_emitter_names_its_s
     assert_eq!(h.last().map(String::as_str), Some("body_irradiance_w_m2"));
     assert!(!h.iter().any(|c| c.contains("lux") || c.contains("cd_m2")));
     for r in &rows {
-        let sa = R / col(&h, r, "distance_m");
+        let sa = R / cell(&h, r, "distance_m");
         let want = 100.0 * std::f64::consts::PI * sa * sa;
-        assert!((col(&h, r, "body_irradiance_w_m2") / want - 1.0).abs() < 1e-15);
+        assert!((cell(&h, r, "body_irradiance_w_m2") / want - 1.0).abs() < 1e-15);
     }
     // a sunlight-coloured emitter: K of the E-490 table; the 5772 K fallback: ≈ 92 lm/W
     for (spectrum, k_lo, k_hi) in [("astm-e490", 97.58, 97.60), ("blackbody-5772k", 92.0, 92.1)] {
-        let text = format!("{lecture}\n[photometry]\nenabled = true\nspectrum = \"{spectrum}\"\n");
-        let (h, rows) = run(&text, spectrum);
+        let config = lecture
+            .clone()
+            .set("photometry.enabled", "true")
+            .set("photometry.spectrum", &format!("\"{spectrum}\""));
+        let (h, rows) = run(&config, spectrum);
         for r in &rows {
-            let k = col(&h, r, "luminance_cd_m2") / col(&h, r, "radiance_w_m2_sr");
+            let k = cell(&h, r, "luminance_cd_m2") / cell(&h, r, "radiance_w_m2_sr");
             assert!(k > k_lo && k < k_hi, "{spectrum}: {k}");
-            let kb = col(&h, r, "body_illuminance_lux") / col(&h, r, "body_irradiance_w_m2");
+            let kb = cell(&h, r, "body_illuminance_lux") / cell(&h, r, "body_irradiance_w_m2");
             assert!((kb / k - 1.0).abs() < 1e-15);
         }
     }
