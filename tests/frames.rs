@@ -2,35 +2,18 @@
 //! the curve's, the same bytes on one and two threads, a standard EXR reader agreeing, the
 //! demo's pictures, and the `[outputs]` refusals.
 
-use assert_cmd::Command;
 use exr::prelude::{AnyChannels, FlatSamples, Image, Layers, ReadChannels, ReadLayers};
-use std::path::{Path, PathBuf};
+use std::path::Path;
+use std::time::Duration;
 
-fn config(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("configs")
-        .join(name)
-}
+mod common;
+use common::{
+    column, expect_exit, interrupt, lunacam, read_csv, read_json, run, run_on_threads,
+    ConfigBuilder,
+};
 
-fn run(cfg: &Path, out: &Path, threads: &str) {
-    let a = Command::cargo_bin("lunacam")
-        .unwrap()
-        .env("RAYON_NUM_THREADS", threads)
-        .args([
-            "run",
-            cfg.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
-        .assert();
-    let o = a.get_output();
-    assert!(
-        o.status.success(),
-        "exit {:?}: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stderr)
-    );
+fn sunlit_frames() -> std::path::PathBuf {
+    common::config("sunlit-frames")
 }
 
 type FrameExr = Image<Layers<AnyChannels<FlatSamples>>>;
@@ -70,28 +53,18 @@ fn f64_attr(img: &FrameExr, name: &str) -> f64 {
     }
 }
 
-/// The curve's rows: frame → (time, distance, radiance), parsed from curve.csv.
+/// The curve's rows: (frame, time, distance, radiance), from curve.csv.
 fn curve(out: &Path) -> Vec<(u64, f64, f64, f64)> {
-    let text = std::fs::read_to_string(out.join("curve.csv")).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |n: &str| header.iter().position(|c| *c == n).unwrap();
+    let (h, rows) = read_csv(&out.join("curve.csv"));
+    let col = |name: &str| column(&h, &rows, name);
     let (f, t, d, v) = (
         col("frame"),
         col("time_s"),
         col("distance_m"),
         col("radiance_w_m2_sr"),
     );
-    lines
-        .map(|l| {
-            let c: Vec<&str> = l.split(',').collect();
-            (
-                c[f].parse().unwrap(),
-                c[t].parse().unwrap(),
-                c[d].parse().unwrap(),
-                c[v].parse().unwrap(),
-            )
-        })
+    (0..rows.len())
+        .map(|i| (f[i] as u64, t[i], d[i], v[i]))
         .collect()
 }
 
@@ -99,7 +72,7 @@ fn curve(out: &Path) -> Vec<(u64, f64, f64, f64)> {
 fn kept_frames_are_written_as_exr_and_png_and_their_centre_is_the_curve_value() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    run(&config("sunlit-frames.toml"), &out, "2");
+    run_on_threads(&sunlit_frames(), &out, "2");
     let rows = curve(&out);
     let mut kept = 0;
     for (frame, t, d, v) in rows.iter().copied() {
@@ -137,8 +110,7 @@ fn kept_frames_are_written_as_exr_and_png_and_their_centre_is_the_curve_value() 
         ));
     }
     assert_eq!(kept, 10);
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let json = read_json(&out.join("run.json"));
     assert_eq!(json["frame_files"]["frames_written"], 10);
     assert_eq!(json["frame_files"]["centre_mismatches"], 0);
     assert_eq!(json["all_checks_passed"], true);
@@ -148,8 +120,8 @@ fn kept_frames_are_written_as_exr_and_png_and_their_centre_is_the_curve_value() 
 fn frames_are_byte_identical_on_one_and_two_threads() {
     let dir = tempfile::tempdir().unwrap();
     let (a, b) = (dir.path().join("one"), dir.path().join("two"));
-    run(&config("sunlit-frames.toml"), &a, "1");
-    run(&config("sunlit-frames.toml"), &b, "2");
+    run_on_threads(&sunlit_frames(), &a, "1");
+    run_on_threads(&sunlit_frames(), &b, "2");
     let mut names: Vec<_> = std::fs::read_dir(a.join("frames"))
         .unwrap()
         .map(|e| e.unwrap().file_name())
@@ -176,7 +148,7 @@ fn a_standard_exr_reader_agrees() {
     }
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    run(&config("sunlit-frames.toml"), &out, "2");
+    run_on_threads(&sunlit_frames(), &out, "2");
     let p = out.join("frames/frame_000240.exr");
     let script = r#"
 import sys, OpenEXR
@@ -242,28 +214,16 @@ fn force_replaces_the_frames_folder_instead_of_mixing_two_runs() {
     std::fs::write(out.join("frames/frame_999999.exr"), "old").unwrap();
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
     // without --force the existing frames/ is refused
-    Command::cargo_bin("lunacam")
-        .unwrap()
-        .args([
+    expect_exit(
+        lunacam().args([
             "run",
-            config("sunlit-frames.toml").to_str().unwrap(),
+            sunlit_frames().to_str().unwrap(),
             "--out",
             out.to_str().unwrap(),
-        ])
-        .assert()
-        .code(2);
-    Command::cargo_bin("lunacam")
-        .unwrap()
-        .args([
-            "run",
-            config("sunlit-frames.toml").to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--force",
-            "--quiet",
-        ])
-        .assert()
-        .code(0);
+        ]),
+        2,
+    );
+    run(&sunlit_frames(), &out, &["--force"]);
     assert!(!out.join("frames/frame_999999.exr").exists());
     assert!(out.join("frames/frame_000000.exr").exists());
     assert_eq!(
@@ -276,16 +236,15 @@ fn force_replaces_the_frames_folder_instead_of_mixing_two_runs() {
 fn demo_writes_the_gif_and_figure8_for_the_lecture_config() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("demo");
-    Command::cargo_bin("lunacam")
-        .unwrap()
-        .args([
+    expect_exit(
+        lunacam().args([
             "demo",
-            config("lecture.toml").to_str().unwrap(),
+            common::config("lecture").to_str().unwrap(),
             "--out",
             out.to_str().unwrap(),
-        ])
-        .assert()
-        .code(0);
+        ]),
+        0,
+    );
     let gif = std::fs::read(out.join("demo.gif")).unwrap();
     assert!(gif.len() < 10_000_000, "{} bytes", gif.len());
     use image::AnimationDecoder;
@@ -305,66 +264,81 @@ fn demo_writes_the_gif_and_figure8_for_the_lecture_config() {
     assert!(svg.starts_with("<svg") && svg.contains("falloff"));
     // the default config is configs/lecture.toml, relative to the working directory
     let out2 = dir.path().join("default");
-    Command::cargo_bin("lunacam")
-        .unwrap()
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(["demo", "--out", out2.to_str().unwrap()])
-        .assert()
-        .code(0);
+    expect_exit(
+        lunacam()
+            .current_dir(common::root())
+            .args(["demo", "--out", out2.to_str().unwrap()]),
+        0,
+    );
     assert!(out2.join("figure8.svg").is_file());
 }
 
 #[test]
 fn outputs_table_mistakes_are_refused_with_the_key() {
-    let lecture = std::fs::read_to_string(config("lecture.toml")).unwrap();
-    for (res, outputs, want) in [
+    type Edit = fn(ConfigBuilder) -> ConfigBuilder;
+    let cases: [(&str, &str, Edit, &str); 7] = [
         (
             "[1, 1]",
-            "[outputs]\nframes = [\"exr\"]",
+            "frames for one pixel",
+            |b| b.set("outputs.frames", "[\"exr\"]"),
             "key `outputs.frames`: frames are images",
         ),
         (
             "[101, 101]",
-            "[outputs]\nframes = [\"tiff\"]",
+            "tiff frames",
+            |b| b.set("outputs.frames", "[\"tiff\"]"),
             "unknown frame format \"tiff\"",
         ),
         (
             "[101, 101]",
-            "[outputs]\nframes = [\"exr\"]\nevery = 0",
+            "every 0",
+            |b| {
+                b.set("outputs.frames", "[\"exr\"]")
+                    .set("outputs.every", "0")
+            },
             "key `outputs.every`: must be a whole number ≥ 1",
         ),
         (
             "[101, 101]",
-            "[outputs]\nframes = [\"exr\"]\nexposure_w_m2_sr = 50.0",
+            "exposure for EXR",
+            |b| {
+                b.set("outputs.frames", "[\"exr\"]")
+                    .set("outputs.exposure_w_m2_sr", "50.0")
+            },
             "`exposure_w_m2_sr` is not used by EXR frames",
         ),
-        ("[101, 101]", "[outputs]\nevery = 3", "`every` is not used"),
+        (
+            "[101, 101]",
+            "every without frames",
+            |b| b.set("outputs.every", "3"),
+            "`every` is not used",
+        ),
         (
             "[3001, 3001]",
-            "[outputs]\nframes = [\"exr\"]",
+            "huge frames",
+            |b| b.set("outputs.frames", "[\"exr\"]"),
             "pixel values (about",
         ),
         (
             "[101, 101]",
-            "[outputs]\nframes = [\"exr\"]\nspeed = 1",
+            "unknown outputs key",
+            |b| {
+                b.set("outputs.frames", "[\"exr\"]")
+                    .set("outputs.speed", "1")
+            },
             "unknown field `speed`",
         ),
-    ] {
+    ];
+    for (res, what, edit, want) in cases {
         let dir = tempfile::tempdir().unwrap();
-        let text = lecture.replace("resolution = [1, 1]", &format!("resolution = {res}"))
-            + "\n"
-            + outputs
-            + "\n";
-        let cfg = dir.path().join("bad.toml");
-        std::fs::write(&cfg, text).unwrap();
+        let cfg = edit(ConfigBuilder::from_shipped("lecture").set("camera.resolution", res))
+            .write(dir.path(), "bad.toml");
         let out = dir.path().join("out");
-        let a = Command::cargo_bin("lunacam")
-            .unwrap()
-            .args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()])
-            .assert()
-            .code(2);
-        let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
-        assert!(err.contains(want), "{outputs}: {err}");
+        let (_, err) = expect_exit(
+            lunacam().args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()]),
+            2,
+        );
+        assert!(err.contains(want), "{what}: {err}");
         assert!(!out.exists());
     }
 }
@@ -372,19 +346,14 @@ fn outputs_table_mistakes_are_refused_with_the_key() {
 #[test]
 fn a_resolution_without_frames_computes_only_the_centre_pixel() {
     // 2001×2001 and no [outputs]: as fast as 1×1, nothing but the curve written
-    let lecture = std::fs::read_to_string(config("lecture.toml")).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let cfg = dir.path().join("wide.toml");
-    std::fs::write(
-        &cfg,
-        lecture.replace("resolution = [1, 1]", "resolution = [2001, 2001]"),
-    )
-    .unwrap();
+    let cfg = ConfigBuilder::from_shipped("lecture")
+        .set("camera.resolution", "[2001, 2001]")
+        .write(dir.path(), "wide.toml");
     let out = dir.path().join("out");
-    run(&cfg, &out, "2");
+    run_on_threads(&cfg, &out, "2");
     assert!(!out.join("frames").exists());
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let json = read_json(&out.join("run.json"));
     assert!(json["frame_files"].is_null());
     assert_eq!(json["radiance_evaluations"], 0);
 }
@@ -393,45 +362,27 @@ fn a_resolution_without_frames_computes_only_the_centre_pixel() {
 fn an_interrupted_run_with_frames_resumes_to_the_same_frame_files() {
     // ~3 s of frames (240 kept frames of 101×101): long enough to interrupt
     let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(config("sunlit-frames.toml"))
-        .unwrap()
-        .replace("count = 400", "count = 6000")
-        .replace("every = 40", "every = 25")
-        .replace("frames = [\"exr\", \"png\"]", "frames = [\"exr\"]");
-    let cfg = dir.path().join("long.toml");
-    std::fs::write(&cfg, text).unwrap();
+    let cfg = ConfigBuilder::from_shipped("sunlit-frames")
+        .set("frames.count", "6000")
+        .set("outputs.every", "25")
+        .set("outputs.frames", "[\"exr\"]")
+        .write(dir.path(), "long.toml");
     let (cfg_s, out) = (cfg.to_str().unwrap(), dir.path().join("out"));
     let out_s = out.to_str().unwrap();
-    let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("lunacam"))
-        .args(["run", cfg_s, "--out", out_s, "-q"])
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(700));
-    std::process::Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    let o = child.wait_with_output().unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(3),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
+    let (code, stderr, _) = interrupt(
+        &["run", cfg_s, "--out", out_s, "-q"],
+        Duration::from_millis(700),
     );
+    assert_eq!(code, Some(3), "{stderr}");
     let partial = dir.path().join(".out.partial/frames");
     let before = std::fs::read_dir(&partial).map_or(0, |d| d.count());
     assert!(
         before < 240,
         "the run was interrupted before its last frame"
     );
-    Command::cargo_bin("lunacam")
-        .unwrap()
-        .args(["run", cfg_s, "--out", out_s, "--resume", "-q"])
-        .assert()
-        .code(0);
+    run(&cfg, &out, &["--resume"]);
     let clean = dir.path().join("clean");
-    run(&cfg, &clean, "2");
+    run_on_threads(&cfg, &clean, "2");
     let names = |p: &Path| {
         let mut v: Vec<_> = std::fs::read_dir(p)
             .unwrap()
