@@ -1,77 +1,29 @@
 //! No data lost: an interrupted run leaves the previous results untouched and can be resumed
 //! to byte-identical results; a full disk fails cleanly.
 
-use assert_cmd::cargo::CommandCargoExt;
-use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-fn long_config(dir: &Path) -> PathBuf {
-    // ~5 s of sunlit adaptive frames: long enough to interrupt
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/half-moon.toml"),
-    )
-    .unwrap()
-    .replace("phase_angle_deg = 90.0", "phase_angle_deg = 60.0")
-    .replace("count = 400", "count = 60000");
-    let p = dir.join("long.toml");
-    std::fs::write(&p, text).unwrap();
-    p
-}
+mod common;
+use common::{interrupt, lunacam, read_json, run, ConfigBuilder};
 
-fn lunacam() -> Command {
-    Command::cargo_bin("lunacam").unwrap()
-}
-
-/// Start a run, send SIGTERM after `after`, and return (exit code, stderr, seconds from the
-/// signal to the exit).
-fn interrupt(args: &[&str], after: Duration) -> (Option<i32>, String, f64) {
-    let mut child = lunacam()
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(after);
-    let sent = Instant::now();
-    Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    // hang guard only: the run must stop by itself at its next chunk of frames
-    loop {
-        if child.try_wait().unwrap().is_some() {
-            break;
-        }
-        if sent.elapsed() > Duration::from_secs(60) {
-            child.kill().unwrap();
-            panic!("the run did not stop after SIGTERM");
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    let waited = sent.elapsed().as_secs_f64();
-    let out = child.wait_with_output().unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-        waited,
-    )
+/// The half Moon at phase 60° over 60000 frames: ~5 s of sunlit adaptive frames, long enough
+/// to interrupt.
+fn long_config() -> ConfigBuilder {
+    ConfigBuilder::from_shipped("half-moon")
+        .set("sun.phase_angle_deg", "60.0")
+        .set("frames.count", "60000")
 }
 
 #[test]
 fn an_interrupted_run_keeps_the_previous_results_and_resumes_to_identical_output() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = long_config(dir.path());
+    let cfg = long_config().write(dir.path(), "long.toml");
     let cfg_s = cfg.to_str().unwrap();
     let out = dir.path().join("out");
     let out_s = out.to_str().unwrap();
     // a complete earlier run of another config in the same folder
-    let lecture = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/lecture.toml");
-    assert!(lunacam()
-        .args(["run", lecture.to_str().unwrap(), "--out", out_s, "-q"])
-        .status()
-        .unwrap()
-        .success());
+    run(&common::config("lecture"), &out, &[]);
     let before = std::fs::read(out.join("curve.csv")).unwrap();
 
     let (code, stderr, waited) = interrupt(
@@ -111,25 +63,20 @@ fn an_interrupted_run_keeps_the_previous_results_and_resumes_to_identical_output
         "the staging folder is gone after completion"
     );
     let clean = dir.path().join("clean");
-    assert!(lunacam()
-        .args(["run", cfg_s, "--out", clean.to_str().unwrap(), "-q"])
-        .status()
-        .unwrap()
-        .success());
+    run(&cfg, &clean, &[]);
     assert_eq!(
         std::fs::read(out.join("curve.csv")).unwrap(),
         std::fs::read(clean.join("curve.csv")).unwrap(),
         "a resumed curve is byte-identical to an uninterrupted one"
     );
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let json = read_json(&out.join("run.json"));
     assert!(json["resumed_from_frame"].as_u64().unwrap() > 0);
 }
 
 #[test]
 fn resume_refuses_when_there_is_nothing_to_resume_or_the_config_changed() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = long_config(dir.path());
+    let cfg = long_config().write(dir.path(), "long.toml");
     let out = dir.path().join("o");
     let o = lunacam()
         .args([
@@ -154,13 +101,9 @@ fn resume_refuses_when_there_is_nothing_to_resume_or_the_config_changed() {
         Duration::from_millis(600),
     );
     assert_eq!(code, Some(3));
-    std::fs::write(
-        &cfg,
-        std::fs::read_to_string(&cfg)
-            .unwrap()
-            .replace("albedo = 0.12", "albedo = 0.13"),
-    )
-    .unwrap();
+    long_config()
+        .set("surface.albedo", "0.13")
+        .write(dir.path(), "long.toml");
     let o = lunacam()
         .args([
             "run",
@@ -201,15 +144,9 @@ fn a_full_disk_fails_cleanly_and_leaves_nothing_half_written() {
         eprintln!("note: cannot mount a tiny tmpfs here; full-disk test skipped");
         return;
     }
-    let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/lecture.toml");
-    let big = dir.path().join("big.toml");
-    std::fs::write(
-        &big,
-        std::fs::read_to_string(&cfg)
-            .unwrap()
-            .replace("count = 400", "count = 20000"),
-    )
-    .unwrap();
+    let big = ConfigBuilder::from_shipped("lecture")
+        .set("frames.count", "20000")
+        .write(dir.path(), "big.toml");
     let out = mnt.join("run");
     let o = lunacam()
         .args([
