@@ -2,73 +2,46 @@
 //! closed-form escape solution, run.json's integrator report, and the fall back onto the
 //! surface (refused, or stopped at impact on request).
 
-use assert_cmd::Command;
 use lunacam::trajectory::ballistic::{escape_distance_exact, escape_speed_m_s};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+mod common;
+use common::{column, expect_exit, lunacam, read_csv, read_json, ConfigBuilder};
 
 const GM: f64 = 4.9028e12;
 const R: f64 = 1737.4e3;
 
-fn config(dir: &Path, speed: f64, end_s: f64, extra: &str) -> std::path::PathBuf {
-    let text = format!(
-        r#"name = "ballistic-test"
-[body]
-radius_m = {R:?}
-[surface]
-model = "uniform"
-radiance_w_m2_sr = 100.0
-[camera]
-focal_length_m = 0.05
-pixel_pitch_m = 1.0e-5
-resolution = [1, 1]
-[trajectory]
-kind = "ballistic"
-start_distance_m = 1.7384e6
-speed_m_s = {speed:?}
-gm_m3_s2 = {GM:?}
-{extra}
-[frames]
-count = 400
-spacing = "log"
-start_s = 1.0e-3
-end_s = {end_s:?}
-"#
-    );
-    let p = dir.join("ballistic.toml");
-    std::fs::write(&p, text).unwrap();
-    p
+/// The shipped ascent (a uniform Moon, ballistic from 1 km above the surface, GM = 4.9028e12,
+/// 400 log-spaced frames from 1 ms) with the given launch speed and end time, written as
+/// ballistic.toml in `dir`; `edit` changes more keys.
+fn config(
+    dir: &Path,
+    speed: f64,
+    end_s: f64,
+    edit: impl FnOnce(ConfigBuilder) -> ConfigBuilder,
+) -> PathBuf {
+    let b = ConfigBuilder::from_shipped("ascent-escape")
+        .set("trajectory.speed_m_s", &format!("{speed:?}"))
+        .set("frames.end_s", &format!("{end_s:?}"))
+        .set("frames.count", "400");
+    edit(b).write(dir, "ballistic.toml")
 }
 
+/// (time_s, distance_m) of every row of a curve.csv.
 fn rows(csv: &Path) -> Vec<(f64, f64)> {
-    let mut r = csv::Reader::from_path(csv).unwrap();
-    let h = r.headers().unwrap().clone();
-    let it = h.iter().position(|c| c == "time_s").unwrap();
-    let id = h.iter().position(|c| c == "distance_m").unwrap();
-    r.records()
-        .map(|rec| {
-            let rec = rec.unwrap();
-            (rec[it].parse().unwrap(), rec[id].parse().unwrap())
-        })
-        .collect()
+    let (h, rows) = read_csv(csv);
+    let t = column(&h, &rows, "time_s");
+    let d = column(&h, &rows, "distance_m");
+    t.into_iter().zip(d).collect()
 }
 
 #[test]
 fn an_exact_escape_run_follows_the_closed_form_parabola_to_1e_10() {
     let dir = tempfile::tempdir().unwrap();
     let r0 = 1.7384e6;
-    let cfg = config(dir.path(), escape_speed_m_s(GM, r0), 1e10, "");
+    let cfg = config(dir.path(), escape_speed_m_s(GM, r0), 1e10, |b| b);
     let out = dir.path().join("out");
-    Command::cargo_bin("lunacam")
-        .unwrap()
-        .args([
-            "run",
-            cfg.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "-q",
-        ])
-        .assert()
-        .code(0);
+    common::run(&cfg, &out, &[]);
     let rows = rows(&out.join("curve.csv"));
     assert_eq!(rows.len(), 400);
     let mut worst: f64 = 0.0;
@@ -78,8 +51,7 @@ fn an_exact_escape_run_follows_the_closed_form_parabola_to_1e_10() {
     }
     assert!(worst <= 1e-10, "largest relative deviation {worst:e}");
     // 1e-3 s … 1e10 s: hundreds of steps at most, not billions
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let json = read_json(&out.join("run.json"));
     let tr = &json["trajectory"];
     assert_eq!(tr["kind"], "ballistic");
     let steps = tr["accepted_steps"].as_u64().unwrap();
@@ -93,31 +65,28 @@ fn an_exact_escape_run_follows_the_closed_form_parabola_to_1e_10() {
 fn a_fall_back_is_refused_with_the_impact_time_unless_asked_to_stop_there() {
     let dir = tempfile::tempdir().unwrap();
     // 1500 m/s up from 1 km: apogee ~1155 km above the surface, back down after ~1.6 h
-    let cfg = config(dir.path(), 1500.0, 1e6, "");
+    let cfg = config(dir.path(), 1500.0, 1e6, |b| b);
     let out = dir.path().join("out");
-    let a = Command::cargo_bin("lunacam")
-        .unwrap()
-        .args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()])
-        .assert()
-        .code(2);
-    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    let (_, err) = expect_exit(
+        lunacam().args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()]),
+        2,
+    );
     assert!(err.contains("reaches the surface at t = "), "{err}");
     assert!(err.contains("stop_at_impact = true"), "{err}");
     assert!(!out.exists());
 
-    let cfg = config(dir.path(), 1500.0, 1e6, "stop_at_impact = true");
-    let a = Command::cargo_bin("lunacam")
-        .unwrap()
-        .args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()])
-        .assert()
-        .code(0);
-    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    let cfg = config(dir.path(), 1500.0, 1e6, |b| {
+        b.set("trajectory.stop_at_impact", "true")
+    });
+    let (stdout, _) = expect_exit(
+        lunacam().args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()]),
+        0,
+    );
     assert!(
         stdout.contains("the sequence stops there after"),
         "{stdout}"
     );
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let json = read_json(&out.join("run.json"));
     let tr = &json["trajectory"];
     assert_eq!(tr["stopped_at_impact"], true);
     let impact = tr["impact_time_s"].as_f64().unwrap();
