@@ -6,12 +6,10 @@
 //! `UPDATE_SNAPSHOTS=1 cargo test --release --test bad_configs` and review the diff.
 //! `LUNACAM_RELIABILITY_REPORT=docs/bad-configs.md` also writes the table in docs.
 
-use assert_cmd::Command;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+mod common;
+use common::{lunacam, root};
 
 fn corpus() -> Vec<PathBuf> {
     let mut v: Vec<_> = std::fs::read_dir(root().join("tests/bad_configs"))
@@ -25,8 +23,7 @@ fn corpus() -> Vec<PathBuf> {
 
 /// stderr of `lunacam check FILE` run from the crate root, with the exit code.
 fn refuse(rel: &str) -> (Option<i32>, String) {
-    let out = Command::cargo_bin("lunacam")
-        .unwrap()
+    let out = lunacam()
         .current_dir(root())
         .args(["check", rel])
         .output()
@@ -112,7 +109,7 @@ fn an_unreadable_file_is_refused() {
     use std::os::unix::fs::PermissionsExt;
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("secret.toml");
-    std::fs::copy(root().join("configs/lecture.toml"), &p).unwrap();
+    std::fs::copy(common::config("lecture"), &p).unwrap();
     std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o000)).unwrap();
     if std::fs::read(&p).is_ok() {
         // running as root: permissions do not stop reads, so there is nothing to test here

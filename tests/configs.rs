@@ -1,15 +1,10 @@
 //! Every configuration in configs/ runs: `run` writes complete outputs and `check` passes.
 
-use assert_cmd::Command;
-use std::path::Path;
+mod common;
+use common::{expect_exit, lunacam, read_json, shipped_configs};
 
 fn configs() -> Vec<std::path::PathBuf> {
-    let mut v: Vec<_> = std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("configs"))
-        .expect("configs/ exists")
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    v.sort();
+    let v = shipped_configs();
     assert!(
         v.len() >= 3,
         "configs/ holds the lecture and the sunlit examples"
@@ -22,18 +17,9 @@ fn every_config_runs_passes_its_checks_and_writes_complete_outputs() {
     for cfg in configs() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("out");
-        let assert = Command::cargo_bin("lunacam")
-            .unwrap()
-            .args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()])
-            .assert();
-        let output = assert.get_output().clone();
-        assert!(
-            output.status.success(),
-            "{}: exit {:?}\n{}\n{}",
-            cfg.display(),
-            output.status.code(),
-            String::from_utf8_lossy(&output.stdout),
-            String::from_utf8_lossy(&output.stderr)
+        expect_exit(
+            lunacam().args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()]),
+            0,
         );
         for f in ["curve.csv", "curve.png", "curve.svg", "run.json"] {
             let p = out.join(f);
@@ -67,19 +53,17 @@ fn every_config_runs_passes_its_checks_and_writes_complete_outputs() {
                 cfg.display()
             );
         }
-        let json: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+        let json = read_json(&out.join("run.json"));
         let frames = json["frames"].as_u64().unwrap();
         assert_eq!(csv.lines().count() as u64, frames + 1);
         assert_eq!(json["all_checks_passed"], true);
         assert!(json["checks"].as_array().unwrap().len() >= 3);
         // check: exit 0, writes nothing
         let before: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
-        Command::cargo_bin("lunacam")
-            .unwrap()
-            .args(["check", cfg.to_str().unwrap(), "--quiet"])
-            .assert()
-            .code(0);
+        expect_exit(
+            lunacam().args(["check", cfg.to_str().unwrap(), "--quiet"]),
+            0,
+        );
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), before.len());
     }
 }

@@ -1,7 +1,6 @@
 //! Error against run time: the convergence command, and the honesty of every integrator's
 //! own error estimate.
 
-use assert_cmd::Command;
 use lunacam::camera::regime::SphereView;
 use lunacam::camera::{Rect, Weighting};
 use lunacam::integrate::exact::coverage;
@@ -10,7 +9,9 @@ use lunacam::integrate::sampled::sampled_value;
 use lunacam::integrate::sampling::SamplerKind;
 use lunacam::scene::surface::Surface;
 use lunacam::scene::Sun;
-use std::path::Path;
+
+mod common;
+use common::{expect_exit, lunacam};
 
 fn view_at(rho_over_u: f64, u: f64) -> SphereView {
     let rho = rho_over_u * u;
@@ -21,10 +22,9 @@ fn view_at(rho_over_u: f64, u: f64) -> SphereView {
 fn convergence_writes_its_csv_plot_and_table_for_every_regime_and_method() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("c");
-    let cfg = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/full-moon-lambert.toml");
-    let a = Command::cargo_bin("lunacam")
-        .unwrap()
-        .args([
+    let cfg = common::config("full-moon-lambert");
+    let (stdout, _) = expect_exit(
+        lunacam().args([
             "convergence",
             cfg.to_str().unwrap(),
             "--out",
@@ -33,10 +33,9 @@ fn convergence_writes_its_csv_plot_and_table_for_every_regime_and_method() {
             "8",
             "--min-time",
             "0",
-        ])
-        .assert()
-        .code(0);
-    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+        ]),
+        0,
+    );
     assert!(
         stdout.contains("time to 1e-12") && stdout.contains("frame "),
         "{stdout}"

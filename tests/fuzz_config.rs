@@ -13,6 +13,9 @@ use proptest::prelude::*;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 
+mod common;
+use common::{shipped_configs, ConfigBuilder};
+
 static TRIED: AtomicU64 = AtomicU64::new(0);
 static ACCEPTED: AtomicU64 = AtomicU64::new(0);
 
@@ -208,18 +211,14 @@ fn exercise(text: &str) {
     }
 }
 
-/// The valid configs of configs/, each mutated at one or two `key = value` lines: the value
-/// replaced by a hostile one, or the line dropped. Most stay valid, so the evaluation path
-/// is exercised on extreme but accepted values.
+/// The valid configs of configs/, each mutated at one or two keys: the value replaced by a
+/// hostile one, or the key removed. Most stay valid, so the evaluation path is exercised on
+/// extreme but accepted values.
 fn mutated() -> impl Strategy<Value = String> {
-    let mut bases: Vec<String> =
-        std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("configs"))
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-            .map(|p| std::fs::read_to_string(p).unwrap())
-            .collect();
-    bases.sort();
+    let bases: Vec<String> = shipped_configs()
+        .iter()
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
     let edits = proptest::collection::vec(
         (
             any::<prop::sample::Index>(),
@@ -228,26 +227,19 @@ fn mutated() -> impl Strategy<Value = String> {
         1..3,
     );
     (proptest::sample::select(bases), edits).prop_map(|(base, edits)| {
-        let mut lines: Vec<String> = base.lines().map(str::to_string).collect();
+        let mut config = ConfigBuilder::from_shipped(&base);
         for (idx, value) in edits {
-            let candidates: Vec<usize> = (0..lines.len())
-                .filter(|&i| lines[i].contains(" = ") && !lines[i].starts_with('#'))
-                .collect();
-            if candidates.is_empty() {
+            let keys = config.keys();
+            if keys.is_empty() {
                 break;
             }
-            let i = candidates[idx.index(candidates.len())];
-            match value {
-                Some(v) => {
-                    let key = lines[i].split(" = ").next().unwrap().to_string();
-                    lines[i] = format!("{key} = {v}");
-                }
-                None => {
-                    lines.remove(i);
-                }
-            }
+            let key = &keys[idx.index(keys.len())];
+            config = match value {
+                Some(v) => config.set(key, &v),
+                None => config.remove(key),
+            };
         }
-        lines.join("\n")
+        config.text()
     })
 }
 
@@ -292,11 +284,9 @@ fn zz_report_the_number_of_inputs_tried() {
 fn a_subnormal_sun_gives_finite_values() {
     // Found by the fuzzer: E = 1e-308 made L_max subnormal, 1/L_max overflowed to inf and
     // inf·0 = NaN in the scaled integrand. The integrators now use the law's shape L/L_max.
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/full-moon-from-earth.toml"),
-    )
-    .unwrap()
-    .replace("irradiance_w_m2 = 1361.0", "irradiance_w_m2 = 1e-308");
-    assert!(text.contains("1e-308"));
+    let text = ConfigBuilder::from_shipped("full-moon-from-earth")
+        .set("sun.irradiance_w_m2", "1e-308")
+        .text();
+    assert!(text.contains("irradiance_w_m2 = 1e-308"));
     exercise(&text);
 }

@@ -6,10 +6,12 @@
 //! output byte. A change that alters outputs on purpose re-records it with
 //! `LUNACAM_BLESS=1 cargo test --release --test golden` and says why in its commit.
 
-use assert_cmd::Command;
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+
+mod common;
+use common::{expect_exit, lunacam, root, shipped_configs};
 
 /// Whether a run.json / compare.json key depends on the machine, the clock or the checkout.
 fn volatile(key: &str) -> bool {
@@ -62,31 +64,15 @@ fn collect(
     }
 }
 
-fn lunacam(args: &[&str]) {
-    let out = Command::cargo_bin("lunacam")
-        .unwrap()
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.code().is_some_and(|c| c == 0),
-        "lunacam {args:?}: {:?}\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
-    );
+/// `lunacam ARGS` from the crate's root; panics unless it exits 0.
+fn lunacam_ok(args: &[&str]) {
+    expect_exit(lunacam().current_dir(root()).args(args), 0);
 }
 
 fn manifest() -> String {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let tmp = tempfile::tempdir().unwrap();
     let mut hashes = BTreeMap::new();
-    let mut configs: Vec<PathBuf> = std::fs::read_dir(root.join("configs"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    configs.sort();
+    let configs = shipped_configs();
     let run_files = |n: &str| {
         n == "curve.csv"
             || n == "run.json"
@@ -98,12 +84,12 @@ fn manifest() -> String {
         let rel = format!("configs/{name}.toml");
         let out = tmp.path().join(&name);
         // relative config path (run.json records it), run from the crate's root
-        lunacam(&["run", &rel, "--out", out.to_str().unwrap(), "--quiet"]);
+        lunacam_ok(&["run", &rel, "--out", out.to_str().unwrap(), "--quiet"]);
         collect(&out, &format!("{name}/"), &run_files, &mut hashes);
         let text = std::fs::read_to_string(cfg).unwrap();
         if !text.contains("\"uniform\"") {
             let cmp = tmp.path().join(format!("{name}-compare"));
-            lunacam(&[
+            lunacam_ok(&[
                 "compare",
                 &rel,
                 "--models",
@@ -121,7 +107,7 @@ fn manifest() -> String {
         }
     }
     let stress = tmp.path().join("stress");
-    lunacam(&["stress", "--out", stress.to_str().unwrap()]);
+    lunacam_ok(&["stress", "--out", stress.to_str().unwrap()]);
     collect(
         &stress,
         "stress/",
@@ -136,7 +122,7 @@ fn manifest() -> String {
 
 #[test]
 fn every_config_reproduces_its_recorded_outputs_byte_for_byte() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/manifest.txt");
+    let path = root().join("tests/golden/manifest.txt");
     let now = manifest();
     if std::env::var_os("LUNACAM_BLESS").is_some() {
         std::fs::create_dir_all(path.parent().unwrap()).unwrap();

@@ -1,20 +1,14 @@
 //! The same config gives byte-identical outputs across runs and across thread counts, and
 //! run.json records what is needed to reproduce a result.
 
-use assert_cmd::Command;
 use std::path::{Path, PathBuf};
 
+mod common;
+use common::{read_json, run_command, ConfigBuilder};
+
 fn run_with_threads(cfg: &Path, threads: &str, out: &Path) -> Vec<u8> {
-    Command::cargo_bin("lunacam")
-        .unwrap()
+    run_command(cfg, out)
         .env("RAYON_NUM_THREADS", threads)
-        .args([
-            "run",
-            cfg.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
         .assert()
         // the Sobol variant's far-falloff frames miss the tiny sphere (value 0) and fail their
         // checks honestly (exit 1): the verdict is not what this test is about
@@ -22,30 +16,22 @@ fn run_with_threads(cfg: &Path, threads: &str, out: &Path) -> Vec<u8> {
     std::fs::read(out.join("curve.csv")).unwrap()
 }
 
+/// The half Moon with 50 frames, integrated by Sobol sampling with a fixed seed.
 fn sobol_half_moon(dir: &Path) -> PathBuf {
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/half-moon.toml"),
-    )
-    .unwrap();
-    let text = text
-        .replace(
-            "method = \"adaptive\"\ntolerance = 1e-10",
-            "method = \"sobol\"\nsamples = 4096\nreplicas = 8\nseed = 11",
-        )
-        .replace("count = 400", "count = 50");
-    let p = dir.join("sobol.toml");
-    std::fs::write(&p, text).unwrap();
-    p
+    ConfigBuilder::from_shipped("half-moon")
+        .remove("integrator.tolerance")
+        .set("integrator.method", "\"sobol\"")
+        .set("integrator.samples", "4096")
+        .set("integrator.replicas", "8")
+        .set("integrator.seed", "11")
+        .set("frames.count", "50")
+        .write(dir, "sobol.toml")
 }
 
 #[test]
 fn curves_are_byte_identical_across_runs_and_thread_counts() {
     let dir = tempfile::tempdir().unwrap();
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for cfg in [
-        root.join("configs/half-moon.toml"),
-        sobol_half_moon(dir.path()),
-    ] {
+    for cfg in [common::config("half-moon"), sobol_half_moon(dir.path())] {
         let a = run_with_threads(&cfg, "1", &dir.path().join("a"));
         let b = run_with_threads(&cfg, "2", &dir.path().join("b"));
         let c = run_with_threads(&cfg, "2", &dir.path().join("c"));
@@ -66,8 +52,7 @@ fn run_json_records_config_version_seed_and_revision() {
     let cfg = sobol_half_moon(dir.path());
     let out = dir.path().join("o");
     run_with_threads(&cfg, "2", &out);
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let json = read_json(&out.join("run.json"));
     assert_eq!(json["lunacam_version"], env!("CARGO_PKG_VERSION"));
     assert_eq!(json["plan"]["integrator"]["seed"], 11);
     assert_eq!(json["plan"]["integrator"]["method"], "sobol");
