@@ -14,7 +14,7 @@ const R: f64 = 1737.4e3;
 /// The shipped ascent (a uniform Moon, ballistic from 1 km above the surface, GM = 4.9028e12,
 /// 400 log-spaced frames from 1 ms) with the given launch speed and end time, written as
 /// ballistic.toml in `dir`; `edit` changes more keys.
-fn config(
+fn ascent_config(
     dir: &Path,
     speed: f64,
     end_s: f64,
@@ -39,7 +39,7 @@ fn rows(csv: &Path) -> Vec<(f64, f64)> {
 fn an_exact_escape_run_follows_the_closed_form_parabola_to_1e_10() {
     let dir = tempfile::tempdir().unwrap();
     let r0 = 1.7384e6;
-    let cfg = config(dir.path(), escape_speed_m_s(GM, r0), 1e10, |b| b);
+    let cfg = ascent_config(dir.path(), escape_speed_m_s(GM, r0), 1e10, |b| b);
     let out = dir.path().join("out");
     common::run(&cfg, &out, &[]);
     let rows = rows(&out.join("curve.csv"));
@@ -65,7 +65,7 @@ fn an_exact_escape_run_follows_the_closed_form_parabola_to_1e_10() {
 fn a_fall_back_is_refused_with_the_impact_time_unless_asked_to_stop_there() {
     let dir = tempfile::tempdir().unwrap();
     // 1500 m/s up from 1 km: apogee ~1155 km above the surface, back down after ~1.6 h
-    let cfg = config(dir.path(), 1500.0, 1e6, |b| b);
+    let cfg = ascent_config(dir.path(), 1500.0, 1e6, |b| b);
     let out = dir.path().join("out");
     let (_, err) = expect_exit(
         lunacam().args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()]),
@@ -75,7 +75,7 @@ fn a_fall_back_is_refused_with_the_impact_time_unless_asked_to_stop_there() {
     assert!(err.contains("stop_at_impact = true"), "{err}");
     assert!(!out.exists());
 
-    let cfg = config(dir.path(), 1500.0, 1e6, |b| {
+    let cfg = ascent_config(dir.path(), 1500.0, 1e6, |b| {
         b.set("trajectory.stop_at_impact", "true")
     });
     let (stdout, _) = expect_exit(

@@ -5,7 +5,7 @@ use predicates::prelude::*;
 use std::path::{Path, PathBuf};
 
 mod common;
-use common::{lunacam, ConfigBuilder};
+use common::{expect_exit, lunacam, ConfigBuilder};
 
 fn lecture() -> PathBuf {
     common::config("lecture")
@@ -22,10 +22,10 @@ fn variant(
 
 fn run_bad(cfg: &Path, dir: &Path) -> String {
     let out = dir.join("out");
-    let a = lunacam()
-        .args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()])
-        .assert()
-        .code(2);
+    let (_, stderr) = expect_exit(
+        lunacam().args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()]),
+        2,
+    );
     assert!(!out.exists(), "nothing is written on bad input");
     let entries: Vec<_> = std::fs::read_dir(dir)
         .unwrap()
@@ -36,7 +36,7 @@ fn run_bad(cfg: &Path, dir: &Path) -> String {
         1,
         "only the config is in the folder: {entries:?}"
     );
-    String::from_utf8(a.get_output().stderr.clone()).unwrap()
+    stderr
 }
 
 #[test]
@@ -265,16 +265,15 @@ fn an_existing_output_folder_is_not_overwritten_without_force() {
 fn run_prints_the_regimes_checks_and_wall_time() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o");
-    let a = lunacam()
-        .args([
+    let (s, _) = expect_exit(
+        lunacam().args([
             "run",
             lecture().to_str().unwrap(),
             "--out",
             out.to_str().unwrap(),
-        ])
-        .assert()
-        .code(0);
-    let s = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+        ]),
+        0,
+    );
     for want in [
         "plateau",
         "transition",
