@@ -151,37 +151,102 @@ fn the_configuration_says_what_each_surface_model_and_photometry_accept() {
     type Edit = fn(ConfigBuilder) -> ConfigBuilder;
     let cases: [(&str, &str, Edit, &str); 11] = [
         // every allowed model is listed
-        ("half-moon", "model hapke", |b| b.set("surface.model", "\"hapke\""),
-         "allowed: \"uniform\" (self-luminous), \"lambertian\", \"lommel-seeliger\", \"lunar-lambert\" (sunlit)"),
-        ("half-moon", "albedo and geometric_albedo",
-         |b| b.set("surface.model", "\"lommel-seeliger\"").set("surface.geometric_albedo", "0.12"),
-         "key `surface.geometric_albedo`: give either `albedo`"),
-        ("half-moon", "Lommel-Seeliger geometric_albedo 0.2",
-         |b| b.set("surface.model", "\"lommel-seeliger\"").remove("surface.albedo").set("surface.geometric_albedo", "0.2"),
-         "reaches at most 0.125"),
-        ("half-moon", "radiance for lunar-lambert",
-         |b| b.set("surface.model", "\"lunar-lambert\"").set("surface.radiance_w_m2_sr", "3.0").set("surface.albedo", "0.1"),
-         "`radiance_w_m2_sr` is not used by surface model `lunar-lambert`"),
-        ("lecture", "geometric_albedo for uniform", |b| b.set("surface.geometric_albedo", "0.1"),
-         "`geometric_albedo` is not used by surface model `uniform`"),
+        (
+            "half-moon",
+            "model hapke",
+            |b| b.set("surface.model", "\"hapke\""),
+            concat!(
+                "allowed: \"uniform\" (self-luminous), ",
+                "\"lambertian\", \"lommel-seeliger\", \"lunar-lambert\" (sunlit)"
+            ),
+        ),
+        (
+            "half-moon",
+            "albedo and geometric_albedo",
+            |b| {
+                b.set("surface.model", "\"lommel-seeliger\"")
+                    .set("surface.geometric_albedo", "0.12")
+            },
+            "key `surface.geometric_albedo`: give either `albedo`",
+        ),
+        (
+            "half-moon",
+            "Lommel-Seeliger geometric_albedo 0.2",
+            |b| {
+                b.set("surface.model", "\"lommel-seeliger\"")
+                    .remove("surface.albedo")
+                    .set("surface.geometric_albedo", "0.2")
+            },
+            "reaches at most 0.125",
+        ),
+        (
+            "half-moon",
+            "radiance for lunar-lambert",
+            |b| {
+                b.set("surface.model", "\"lunar-lambert\"")
+                    .set("surface.radiance_w_m2_sr", "3.0")
+                    .set("surface.albedo", "0.1")
+            },
+            "`radiance_w_m2_sr` is not used by surface model `lunar-lambert`",
+        ),
+        (
+            "lecture",
+            "geometric_albedo for uniform",
+            |b| b.set("surface.geometric_albedo", "0.1"),
+            "`geometric_albedo` is not used by surface model `uniform`",
+        ),
         // photometry
-        ("lecture", "photometry for uniform", |b| b.set("photometry.enabled", "true"),
-         "key `photometry`: surface model `uniform` is self-luminous"),
-        ("half-moon", "spectrum when disabled",
-         |b| b.set("photometry.enabled", "false").set("photometry.spectrum", "\"astm-e490\""),
-         "`spectrum` is not used by `[photometry]` with enabled = false"),
-        ("half-moon", "efficacy for lambertian",
-         |b| b.set("photometry.enabled", "true").set("photometry.luminous_efficacy_lm_w", "90.0"),
-         "`luminous_efficacy_lm_w` is not used by surface model `lambertian`"),
-        ("half-moon", "spectrum d65",
-         |b| b.set("photometry.enabled", "true").set("photometry.spectrum", "\"d65\""),
-         "allowed: \"astm-e490\""),
-        ("lecture", "efficacy 700",
-         |b| b.set("photometry.enabled", "true").set("photometry.luminous_efficacy_lm_w", "700.0"),
-         "at most 683 lm/W"),
-        ("half-moon", "unknown photometry key",
-         |b| b.set("photometry.enabled", "true").set("photometry.efficacy", "90.0"),
-         "unknown field `efficacy`"),
+        (
+            "lecture",
+            "photometry for uniform",
+            |b| b.set("photometry.enabled", "true"),
+            "key `photometry`: surface model `uniform` is self-luminous",
+        ),
+        (
+            "half-moon",
+            "spectrum when disabled",
+            |b| {
+                b.set("photometry.enabled", "false")
+                    .set("photometry.spectrum", "\"astm-e490\"")
+            },
+            "`spectrum` is not used by `[photometry]` with enabled = false",
+        ),
+        (
+            "half-moon",
+            "efficacy for lambertian",
+            |b| {
+                b.set("photometry.enabled", "true")
+                    .set("photometry.luminous_efficacy_lm_w", "90.0")
+            },
+            "`luminous_efficacy_lm_w` is not used by surface model `lambertian`",
+        ),
+        (
+            "half-moon",
+            "spectrum d65",
+            |b| {
+                b.set("photometry.enabled", "true")
+                    .set("photometry.spectrum", "\"d65\"")
+            },
+            "allowed: \"astm-e490\"",
+        ),
+        (
+            "lecture",
+            "efficacy 700",
+            |b| {
+                b.set("photometry.enabled", "true")
+                    .set("photometry.luminous_efficacy_lm_w", "700.0")
+            },
+            "at most 683 lm/W",
+        ),
+        (
+            "half-moon",
+            "unknown photometry key",
+            |b| {
+                b.set("photometry.enabled", "true")
+                    .set("photometry.efficacy", "90.0")
+            },
+            "unknown field `efficacy`",
+        ),
     ];
     for (base, what, edit, want) in cases {
         let err = refused(&edit(ConfigBuilder::from_shipped(base)));
