@@ -98,6 +98,9 @@ const INT_WORDS: &[(&str, &[&str])] = &[(
     ],
 )];
 
+/// A whole document written as text, not through `ConfigBuilder`: on purpose, since it must
+/// be able to hold what a TOML editor would never write (a key twice in one table, a random
+/// `name` with backslashes, tables in any combination).
 fn document() -> impl Strategy<Value = String> {
     (
         prop_oneof![
@@ -212,8 +215,8 @@ fn exercise(text: &str) {
 }
 
 /// The valid configs of configs/, each mutated at one or two keys: the value replaced by a
-/// hostile one, or the key removed. Most stay valid, so the evaluation path is exercised on
-/// extreme but accepted values.
+/// hostile one, or the key removed. About one in ten stays valid (accepted and evaluated), so
+/// the evaluation path is exercised on extreme but accepted values.
 fn mutated() -> impl Strategy<Value = String> {
     let bases: Vec<String> = shipped_configs()
         .iter()
