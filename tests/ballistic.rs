@@ -136,3 +136,25 @@ fn a_fall_back_is_refused_with_the_impact_time_unless_asked_to_stop_there() {
         .iter()
         .any(|n| n.as_str().unwrap().contains("stop_at_impact")));
 }
+
+#[test]
+fn convergence_refuses_a_camera_that_falls_back_inside_the_body() {
+    // the same fall back as above: validation itself refuses it, so every command does
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = config(dir.path(), 1500.0, 1e6, "");
+    let out = dir.path().join("conv");
+    let a = Command::cargo_bin("lunacam")
+        .unwrap()
+        .args([
+            "convergence",
+            cfg.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .assert()
+        .code(2);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("key `frames.end_s`"), "{err}");
+    assert!(err.contains("reaches the surface at t = "), "{err}");
+    assert!(!out.exists());
+}

@@ -8,7 +8,7 @@
 //! tried is printed (`--nocapture`) for docs/reliability.md.
 
 use lunacam::config::parse_plan;
-use lunacam::pipeline::sequence::{preflight, PixelEvaluator};
+use lunacam::pipeline::sequence::PixelEvaluator;
 use proptest::prelude::*;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -176,9 +176,6 @@ fn exercise(text: &str) {
     let Ok(mut plan) = parse_plan(text, Path::new("fuzz.toml")) else {
         return;
     };
-    if preflight(&plan).is_err() {
-        return;
-    }
     ACCEPTED.fetch_add(1, Ordering::Relaxed);
     // keep sampling budgets small so that the fuzzer stays fast
     plan.integrator.samples = plan.integrator.samples.min(4096);

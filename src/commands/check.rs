@@ -16,7 +16,6 @@ pub struct Args {
 /// Run the command; the exit code on success (0, or 1 when a check failed).
 pub fn execute(args: Args) -> Result<i32> {
     let plan = crate::config::load_plan(&args.config)?;
-    crate::pipeline::sequence::preflight(&plan)?;
     let cancel = super::cancel_flag();
     let report = super::run::run(&plan, None, &cancel, !args.quiet)?;
     if !args.quiet {

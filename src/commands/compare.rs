@@ -440,7 +440,6 @@ pub struct Args {
 /// Run the command; the exit code on success (0, or 1 when a check failed).
 pub fn execute(args: Args) -> Result<i32> {
     let plan = crate::config::load_plan(&args.config)?;
-    crate::pipeline::sequence::preflight(&plan)?;
     let surfaces = surfaces(&plan, &args.models, args.albedo)?;
     let target = args
         .out

@@ -821,7 +821,6 @@ pub struct Args {
 /// Run the command; the exit code on success (0).
 pub fn execute(args: Args) -> Result<i32> {
     let plan = crate::config::load_plan(&args.config)?;
-    crate::pipeline::sequence::preflight(&plan)?;
     let target = args.out.unwrap_or_else(|| super::default_out(&plan));
     let files = ["demo.gif", "figure8.png", "figure8.svg"];
     let dir = crate::output::OutputDir::prepare(&target, args.force, &files)?;

@@ -1,4 +1,4 @@
-//! The whole `run` / `check` pipeline in one place: plan → preflight → frames (streamed to
+//! The whole `run` / `check` pipeline in one place: plan (checked to keep the camera outside) → frames (streamed to
 //! curve.csv and the checks) → plots and run.json → summary.
 
 use crate::camera::regime::Regime;
@@ -676,7 +676,6 @@ pub struct Args {
 pub fn execute(args: Args) -> Result<i32> {
     use crate::output::frame_sink::FRAMES_DIR;
     let plan = crate::config::load_plan(&args.config)?;
-    crate::pipeline::sequence::preflight(&plan)?;
     let target = args.out.unwrap_or_else(|| super::default_out(&plan));
     let mut files = vec!["curve.csv", "curve.png", "curve.svg", "run.json"];
     if plan.outputs.renders_frames() {

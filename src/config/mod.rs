@@ -3,12 +3,11 @@
 //! the dotted key, and say what is allowed.
 
 mod locate;
+mod plan;
 mod raw;
 mod validate;
 
 pub use crate::integrate::method::{IntegratorMethod, IntegratorPlan};
 pub use crate::trajectory::TrajectoryPlan;
-pub use validate::{
-    line_of, load_plan, parse_plan, FrameFormat, FrameRange, FrameSchedule, OutputsPlan, Plan,
-    Spacing, MAX_FRAMES, MAX_FRAME_PIXELS,
-};
+pub use plan::{FrameFormat, FrameRange, FrameSchedule, OutputsPlan, Plan, Spacing};
+pub use validate::{line_of, load_plan, parse_plan, MAX_FRAMES, MAX_FRAME_PIXELS};

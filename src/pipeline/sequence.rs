@@ -4,8 +4,7 @@
 
 use crate::camera::regime::{Regime, SphereView};
 use crate::camera::Rect;
-use crate::config::{FrameRange, IntegratorMethod, Plan};
-use crate::error::ConfigError;
+use crate::config::{IntegratorMethod, Plan};
 use crate::integrate::exact::coverage;
 use crate::integrate::footprint::{Footprint, PixelValue};
 use crate::trajectory::{Trajectory, TrajectoryError};
@@ -105,110 +104,6 @@ impl<'a> PixelEvaluator<'a> {
     }
 }
 
-/// The frame's time and distance from the schedule and trajectory.
-fn frame_position(
-    plan: &Plan,
-    traj: &mut Trajectory,
-    i: u64,
-) -> Result<(f64, f64), TrajectoryError> {
-    let v = plan.frames.value(i);
-    match plan.frames.range {
-        FrameRange::Time { .. } => Ok((v, traj.distance_at(v)?)),
-        FrameRange::Distance { .. } => Ok((traj.time_at_distance(v).unwrap_or(0.0), v)),
-    }
-}
-
-/// Before any work or output: every frame must put the camera outside the body. Names the
-/// first offending frame and its time.
-pub fn preflight(plan: &Plan) -> Result<(), ConfigError> {
-    let key = match plan.frames.range {
-        FrameRange::Time { .. } => "frames.end_s",
-        FrameRange::Distance { .. } => "frames.to_distance_m",
-    };
-    let err = |message: String| ConfigError {
-        file: plan.source.clone(),
-        line: crate::config::line_of(plan, key),
-        key: key.to_string(),
-        message,
-    };
-    let mut traj =
-        Trajectory::new(&plan.trajectory, plan.radius_m).map_err(|e| err(format!("{e}")))?;
-    // linear: distance is monotone in time, so the endpoints decide; find the first frame
-    // by bisection on the frame index. Ballistic: the integrator knows the impact time.
-    let inside = |traj: &mut Trajectory, i: u64| -> Result<Option<(f64, f64)>, String> {
-        match frame_position(plan, traj, i) {
-            Ok((t, d)) if d.is_nan() || d <= plan.radius_m || !d.is_finite() => Ok(Some((t, d))),
-            Ok(_) => Ok(None),
-            Err(TrajectoryError::Ballistic(
-                crate::trajectory::ballistic::BallisticError::Impact { impact_time_s },
-            )) => Ok(Some((plan.frames.value(i), impact_time_s))),
-            Err(e) => Err(format!("{e}")),
-        }
-    };
-    let n = plan.frames.count;
-    match &traj {
-        Trajectory::Linear { .. } => {
-            let last = inside(&mut traj, n - 1).map_err(err)?;
-            let first = inside(&mut traj, 0).map_err(err)?;
-            if first.is_none() && last.is_none() {
-                return Ok(());
-            }
-            // find the first inside frame (monotone predicate along the frames)
-            let (mut lo, mut hi) = (0u64, n - 1);
-            if first.is_none() {
-                while hi - lo > 1 {
-                    let mid = lo + (hi - lo) / 2;
-                    if inside(&mut traj, mid).map_err(err)?.is_some() {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                }
-            } else {
-                hi = 0;
-            }
-            let (t, d) = frame_position(plan, &mut traj, hi).map_err(|e| err(format!("{e}")))?;
-            Err(err(format!(
-                "frame {hi} (t = {t} s) puts the camera {d} m from the centre, at or inside the body (radius {} m); every frame must keep the camera outside: end the frames earlier or change the trajectory",
-                plan.radius_m
-            )))
-        }
-        Trajectory::Ballistic(_) => {
-            // walk the frames in order (the integrator streams; a few hundred steps in all)
-            let stop = stops_at_impact(plan);
-            for i in 0..n {
-                match inside(&mut traj, i).map_err(err)? {
-                    None => {}
-                    // the sequence will end before frame i (run_frames)
-                    Some(_) if stop && i > 0 => return Ok(()),
-                    Some((t, impact)) if stop => {
-                        return Err(err(format!(
-                            "the first frame (t = {t} s) already comes after the camera reaches the surface at t = {impact} s: no frame is left to compute; start the frames before t = {impact} s"
-                        )))
-                    }
-                    Some((t, impact)) => {
-                        return Err(err(format!(
-                            "frame {i} (t = {t} s) comes after the camera reaches the surface at t = {impact} s: the ballistic start falls back onto the body; end the frames before t = {impact} s, start faster, or set `stop_at_impact = true` in [trajectory] to end the sequence there"
-                        )))
-                    }
-                }
-            }
-            Ok(())
-        }
-    }
-}
-
-/// Whether the plan asks a ballistic sequence to end at the surface.
-pub fn stops_at_impact(plan: &Plan) -> bool {
-    matches!(
-        plan.trajectory,
-        crate::trajectory::TrajectoryPlan::Ballistic {
-            stop_at_impact: true,
-            ..
-        }
-    )
-}
-
 /// Statistics of a finished sequence.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct SequenceStats {
@@ -246,7 +141,7 @@ pub fn run_frames_from<E: From<TrajectoryError>>(
     let u = plan.camera.half_pitch();
     let mut start = first;
     let mut positions = Vec::with_capacity(CHUNK as usize);
-    let stop = stops_at_impact(plan);
+    let stop = plan.trajectory.stops_at_impact();
     while start < n && stats.stopped_at_impact_s.is_none() {
         if cancel.load(Ordering::Relaxed) {
             stats.interrupted = true;
@@ -255,7 +150,7 @@ pub fn run_frames_from<E: From<TrajectoryError>>(
         let end = (start + CHUNK).min(n);
         positions.clear();
         for i in start..end {
-            match frame_position(plan, &mut traj, i) {
+            match plan.frames.position(&mut traj, i) {
                 Ok((_, d)) if stop && d <= plan.radius_m => {
                     stats.stopped_at_impact_s = Some(traj_impact(&traj).unwrap_or(f64::NAN));
                     break;

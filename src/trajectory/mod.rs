@@ -39,6 +39,17 @@ impl TrajectoryPlan {
             } => start_distance_m,
         }
     }
+
+    /// Whether a ballistic sequence ends at the surface (`stop_at_impact = true`).
+    pub fn stops_at_impact(&self) -> bool {
+        matches!(
+            self,
+            TrajectoryPlan::Ballistic {
+                stop_at_impact: true,
+                ..
+            }
+        )
+    }
 }
 
 /// A streaming evaluator of the trajectory: times must be non-decreasing across calls.
