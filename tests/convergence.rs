@@ -6,8 +6,8 @@ use lunacam::camera::regime::SphereView;
 use lunacam::camera::{Rect, Weighting};
 use lunacam::integrate::exact::coverage;
 use lunacam::integrate::footprint::Footprint;
+use lunacam::integrate::method::Sampler;
 use lunacam::integrate::sampled::sampled_value;
-use lunacam::integrate::sampling::SamplerKind;
 use lunacam::scene::surface::Surface;
 use lunacam::scene::Sun;
 use std::path::Path;
@@ -90,11 +90,7 @@ fn random_standard_errors_cover_the_true_error_at_the_stated_rate() {
         sun: None,
     };
     let truth = coverage(Weighting::Irradiance, u, &view);
-    for kind in [
-        SamplerKind::Random,
-        SamplerKind::Stratified,
-        SamplerKind::Sobol,
-    ] {
+    for kind in [Sampler::Random, Sampler::Stratified, Sampler::Sobol] {
         let mut covered = 0;
         for seed in 0..100 {
             let v = sampled_value(&fp, kind, 64 * 256, 64, seed);
@@ -164,7 +160,7 @@ fn random_sampling_never_hits_a_sphere_far_smaller_than_the_pixel_and_says_zero(
         surface: &surface,
         sun: None,
     };
-    let mc = sampled_value(&fp, SamplerKind::Random, 1 << 17, 16, 7);
+    let mc = sampled_value(&fp, Sampler::Random, 1 << 17, 16, 7);
     assert_eq!(mc.value, 0.0);
     assert_eq!(mc.error, 0.0);
     let exact = 100.0 * coverage(Weighting::Irradiance, u, &view);

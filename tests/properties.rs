@@ -14,8 +14,8 @@ use lunacam::camera::regime::{falloff_start_distance, plateau_end_distance, Sphe
 use lunacam::camera::{Camera, Rect, Weighting};
 use lunacam::integrate::exact::coverage;
 use lunacam::integrate::footprint::{Footprint, PixelValue};
+use lunacam::integrate::method::Sampler;
 use lunacam::integrate::sampled::sampled_value;
-use lunacam::integrate::sampling::SamplerKind;
 use lunacam::scene::surface::Surface;
 use lunacam::scene::Sun;
 use proptest::prelude::*;
@@ -100,7 +100,7 @@ proptest! {
             let p = adaptive(view, u, w, s, g);
             prop_assert!(p.value.is_finite() && p.value >= 0.0, "adaptive {p:?}");
             prop_assert!(p.error.is_finite() && p.error >= 0.0, "adaptive {p:?}");
-            let q = sampled_value(&footprint(view, u, w, s, g), SamplerKind::Grid, 1024, 1, 0);
+            let q = sampled_value(&footprint(view, u, w, s, g), Sampler::Grid, 1024, 1, 0);
             prop_assert!(q.value.is_finite() && q.value >= 0.0, "grid {q:?}");
         }
     }
@@ -208,12 +208,12 @@ proptest! {
         let exact = coverage(w, u, &view);
         let q = adaptive(view, u, w, &UNIT, None);
         prop_assert!((q.value - exact).abs() <= (1e-10 * exact).max(q.error), "{q:?} vs {exact}");
-        let grid = sampled_value(&footprint(view, u, w, &UNIT, None), SamplerKind::Grid, (n * n) as u64, 1, 0);
+        let grid = sampled_value(&footprint(view, u, w, &UNIT, None), Sampler::Grid, (n * n) as u64, 1, 0);
         let tol = grid_bound(u, &view, w, n, false);
         prop_assert!((grid.value - exact).abs() <= tol * exact, "grid {} vs {exact}: tol {tol:e}", grid.value);
         // sunlit: adaptive vs grid, relative to L_max·coverage
         let q = adaptive(view, u, w, &LAMBERT, Some(g));
-        let grid = sampled_value(&footprint(view, u, w, &LAMBERT, Some(g)), SamplerKind::Grid, (n * n) as u64, 1, 0);
+        let grid = sampled_value(&footprint(view, u, w, &LAMBERT, Some(g)), Sampler::Grid, (n * n) as u64, 1, 0);
         let tol = grid_bound(u, &view, w, n, true);
         let scale = LAMBERT.max_radiance() * exact;
         prop_assert!((grid.value - q.value).abs() <= tol * scale, "g={g}: grid {} vs adaptive {}: tol {tol:e}", grid.value, q.value);

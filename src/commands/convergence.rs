@@ -10,9 +10,8 @@
 use crate::camera::regime::{Regime, SphereView};
 use crate::config::Plan;
 use crate::integrate::footprint::PixelValue;
+use crate::integrate::method::{IntegratorMethod, IntegratorPlan, Sampler};
 use crate::integrate::raycast::iterated_pixel_value;
-use crate::integrate::sampled::sampled_value;
-use crate::integrate::sampling::SamplerKind;
 use crate::output::plot::{ConvergencePanel, ConvergenceSeries};
 use crate::pipeline::sequence::PixelEvaluator;
 use serde::Serialize;
@@ -117,7 +116,7 @@ pub fn representative_frames(
     geometry_only.surface = crate::scene::surface::Surface::Uniform {
         radiance_w_m2_sr: 1.0,
     };
-    geometry_only.integrator.method = crate::integrate::method::IntegratorMethod::Exact;
+    geometry_only.integrator.method = IntegratorMethod::Exact;
     crate::pipeline::sequence::run_frames::<crate::trajectory::TrajectoryError>(
         &geometry_only,
         &cancel,
@@ -201,37 +200,37 @@ pub fn study(
                 error_estimate: v.error,
             });
         };
+        // every point through the one dispatch, with its own budget
+        let at = |method, tolerance, samples, replicas| IntegratorPlan {
+            method,
+            tolerance,
+            samples,
+            replicas,
+            seed: opt.seed,
+        };
         if eval.exact(&view).is_some() {
-            let (w, v) = time_per_call(
-                || PixelValue::exact(eval.exact(&view).unwrap_or(0.0)),
-                opt.min_time_s,
-            );
-            record("exact", 0.0, w, v);
+            let it = at(IntegratorMethod::Exact, 0.0, 0, 1);
+            let (w, v) =
+                time_per_call(|| it.pixel_value(&fp, || eval.exact(&view)), opt.min_time_s);
+            record(it.method.as_str(), 0.0, w, v);
         }
         for k in 1..=7 {
             let tol = 10f64.powi(-2 * k);
-            let (w, v) = time_per_call(|| fp.pixel_value(tol), opt.min_time_s);
-            record("adaptive", tol, w, v);
+            let it = at(IntegratorMethod::Adaptive, tol, 0, 1);
+            let (w, v) = time_per_call(|| it.pixel_value(&fp, || None), opt.min_time_s);
+            record(it.method.as_str(), tol, w, v);
         }
-        for (name, kind) in [
-            ("grid", SamplerKind::Grid),
-            ("gauss-legendre", SamplerKind::GaussLegendre),
-            ("random", SamplerKind::Random),
-            ("stratified", SamplerKind::Stratified),
-            ("sobol", SamplerKind::Sobol),
-        ] {
+        for s in Sampler::ALL {
             for l in (0..=opt.max_log2_samples).step_by(2) {
                 let budget = 1u64 << l;
-                let replicas = if matches!(kind, SamplerKind::Grid | SamplerKind::GaussLegendre) {
-                    1
-                } else {
+                let replicas = if s.is_random() {
                     opt.replicas.min(budget.max(2) as u32).max(2)
+                } else {
+                    1
                 };
-                let (w, v) = time_per_call(
-                    || sampled_value(&fp, kind, budget, replicas, opt.seed),
-                    opt.min_time_s,
-                );
-                record(name, budget as f64, w, v);
+                let it = at(IntegratorMethod::Sampled(s), 0.0, budget, replicas);
+                let (w, v) = time_per_call(|| it.pixel_value(&fp, || None), opt.min_time_s);
+                record(s.as_str(), budget as f64, w, v);
             }
         }
     }

@@ -3,20 +3,10 @@
 //! the stable ray–sphere intersection of [`crate::scene::sphere`].
 
 use super::footprint::{Footprint, PixelValue};
-use super::sampling::{estimate_mean, SamplerKind};
-use crate::config::{IntegratorMethod, IntegratorPlan};
+use super::method::Sampler;
+use super::sampling::estimate_mean;
 use crate::scene::sphere::intersect_normal;
 use glam::DVec3;
-
-fn kind(m: IntegratorMethod) -> SamplerKind {
-    match m {
-        IntegratorMethod::Grid => SamplerKind::Grid,
-        IntegratorMethod::GaussLegendre => SamplerKind::GaussLegendre,
-        IntegratorMethod::Random => SamplerKind::Random,
-        IntegratorMethod::Stratified => SamplerKind::Stratified,
-        _ => SamplerKind::Sobol,
-    }
-}
 
 /// (L/L_max)·W at image point (x, y) (f = 1), by ray casting; 0 off the disk and on the
 /// night side. The law's shape L/L_max (never L itself) keeps the product of order W: L·W
@@ -37,15 +27,10 @@ pub fn weighted_radiance(fp: &Footprint, camera: DVec3, sun: DVec3, x: f64, y: f
     }
 }
 
-/// The centre pixel's value by a sampling method with the plan's budget, replicas and seed.
-pub fn pixel_value(fp: &Footprint, method: IntegratorMethod, it: &IntegratorPlan) -> PixelValue {
-    sampled_value(fp, kind(method), it.samples, it.replicas, it.seed)
-}
-
 /// The pixel value by sampler `kind` with `samples` rays.
 pub fn sampled_value(
     fp: &Footprint,
-    kind: SamplerKind,
+    kind: Sampler,
     samples: u64,
     replicas: u32,
     seed: u64,

@@ -3,7 +3,7 @@
 //! These are the ways a general renderer and a numerics course would integrate a
 //! pixel footprint, behind one entry point, [`estimate_mean`]:
 //!
-//! | [`SamplerKind`] | points | `std_error` means |
+//! | [`Sampler`] | points | `std_error` means |
 //! | --- | --- | --- |
 //! | `Grid` | n×n midpoint rule, n = ⌊√samples⌋ | Richardson-style difference \|Q(n) − Q(⌈n/2⌉)\| |
 //! | `GaussLegendre` | n×n Gauss–Legendre product rule, n = ⌊√samples⌋ | \|Q(n) − Q(⌈n/2⌉)\| with the coarser Gauss rule |
@@ -82,19 +82,7 @@
 use rayon::prelude::*;
 
 /// How the points are chosen; see the module documentation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SamplerKind {
-    /// n×n midpoint rule, n = ⌊√samples⌋.
-    Grid,
-    /// n×n Gauss–Legendre product rule, n = ⌊√samples⌋.
-    GaussLegendre,
-    /// Independent uniform points (plain Monte Carlo).
-    Random,
-    /// Jittered n×n stratification per replica.
-    Stratified,
-    /// Owen-scrambled 2-D Sobol' net per replica, power-of-two count.
-    Sobol,
-}
+pub use super::method::Sampler;
 
 /// The axis-aligned rectangle [x0, x1] × [y0, y1]: the camera's pixel rectangle type.
 pub use crate::camera::Rect;
@@ -130,16 +118,14 @@ pub const MAX_SOBOL_PER_REPLICA: u64 = 1 << 32;
 pub fn estimate_mean<F: Fn(f64, f64) -> f64 + Sync>(
     f: &F,
     rect: Rect,
-    kind: SamplerKind,
+    kind: Sampler,
     samples: u64,
     replicas: u32,
     seed: u64,
 ) -> SampleEstimate {
     match kind {
-        SamplerKind::Grid | SamplerKind::GaussLegendre => {
-            product_rule_estimate(f, rect, kind, samples)
-        }
-        SamplerKind::Random | SamplerKind::Stratified | SamplerKind::Sobol => {
+        Sampler::Grid | Sampler::GaussLegendre => product_rule_estimate(f, rect, kind, samples),
+        Sampler::Random | Sampler::Stratified | Sampler::Sobol => {
             replicated_estimate(f, rect, kind, samples, replicas.max(2), seed)
         }
     }
@@ -234,9 +220,9 @@ struct Rule1d {
 
 /// The n-point rule of `kind` mapped onto [x0, x1] and onto [y0, y1] (the
 /// Gauss–Legendre nodes are computed once for both).
-fn rules_for(kind: SamplerKind, n: usize, rect: Rect) -> (Rule1d, Rule1d) {
+fn rules_for(kind: Sampler, n: usize, rect: Rect) -> (Rule1d, Rule1d) {
     let (t, w): (Vec<f64>, Vec<f64>) = match kind {
-        SamplerKind::GaussLegendre => gauss_legendre(n),
+        Sampler::GaussLegendre => gauss_legendre(n),
         _ => {
             let nf = n as f64;
             (
@@ -259,7 +245,7 @@ fn rules_for(kind: SamplerKind, n: usize, rect: Rect) -> (Rule1d, Rule1d) {
 fn product_rule_mean<F: Fn(f64, f64) -> f64 + Sync>(
     f: &F,
     rect: Rect,
-    kind: SamplerKind,
+    kind: Sampler,
     n: usize,
 ) -> f64 {
     let (rx, ry) = rules_for(kind, n, rect);
@@ -294,7 +280,7 @@ fn product_rule_mean<F: Fn(f64, f64) -> f64 + Sync>(
 fn product_rule_estimate<F: Fn(f64, f64) -> f64 + Sync>(
     f: &F,
     rect: Rect,
-    kind: SamplerKind,
+    kind: Sampler,
     samples: u64,
 ) -> SampleEstimate {
     let n = (isqrt(samples).max(1)) as usize;
@@ -572,7 +558,7 @@ fn sobol_count(target: u64) -> u64 {
 fn replicated_estimate<F: Fn(f64, f64) -> f64 + Sync>(
     f: &F,
     rect: Rect,
-    kind: SamplerKind,
+    kind: Sampler,
     samples: u64,
     replicas: u32,
     seed: u64,
@@ -580,11 +566,11 @@ fn replicated_estimate<F: Fn(f64, f64) -> f64 + Sync>(
     let r_count = u64::from(replicas);
     let target = (samples / r_count).max(1);
     let (per, side) = match kind {
-        SamplerKind::Stratified => {
+        Sampler::Stratified => {
             let side = isqrt(target).max(1);
             (side * side, side)
         }
-        SamplerKind::Sobol => (sobol_count(target), 0),
+        Sampler::Sobol => (sobol_count(target), 0),
         _ => (target, 0),
     };
     let (wx, wy) = (rect.x1 - rect.x0, rect.y1 - rect.y0);
@@ -593,7 +579,7 @@ fn replicated_estimate<F: Fn(f64, f64) -> f64 + Sync>(
         let rs = replica_seed(seed, r);
         let mut acc = Neumaier::default();
         match kind {
-            SamplerKind::Random => {
+            Sampler::Random => {
                 let mut rng = Xoshiro256pp::seed_from_u64(derive(rs, c));
                 for _ in start..end {
                     let u = rng.next_f64();
@@ -601,7 +587,7 @@ fn replicated_estimate<F: Fn(f64, f64) -> f64 + Sync>(
                     acc.add(f(rect.x0 + u * wx, rect.y0 + v * wy));
                 }
             }
-            SamplerKind::Stratified => {
+            Sampler::Stratified => {
                 let mut rng = Xoshiro256pp::seed_from_u64(derive(rs, c));
                 let sf = side as f64;
                 for k in start..end {
@@ -659,18 +645,14 @@ fn replicated_estimate<F: Fn(f64, f64) -> f64 + Sync>(
 mod tests {
     use super::*;
 
-    const ALL: [SamplerKind; 5] = [
-        SamplerKind::Grid,
-        SamplerKind::GaussLegendre,
-        SamplerKind::Random,
-        SamplerKind::Stratified,
-        SamplerKind::Sobol,
+    const ALL: [Sampler; 5] = [
+        Sampler::Grid,
+        Sampler::GaussLegendre,
+        Sampler::Random,
+        Sampler::Stratified,
+        Sampler::Sobol,
     ];
-    const STOCHASTIC: [SamplerKind; 3] = [
-        SamplerKind::Random,
-        SamplerKind::Stratified,
-        SamplerKind::Sobol,
-    ];
+    const STOCHASTIC: [Sampler; 3] = [Sampler::Random, Sampler::Stratified, Sampler::Sobol];
 
     const RHO: f64 = 0.7;
     const SQUARE: Rect = Rect::new(-0.5, 0.5, -0.5, 0.5);
@@ -735,7 +717,7 @@ mod tests {
             disk_exact()
         );
         // And a fine grid (error ~ n^-3/2 for an indicator) agrees to 1e-5.
-        let est = estimate_mean(&disk, SQUARE, SamplerKind::Grid, 4000 * 4000, 0, 0);
+        let est = estimate_mean(&disk, SQUARE, Sampler::Grid, 4000 * 4000, 0, 0);
         assert!(
             (est.mean - disk_exact()).abs() < 1e-5,
             "{} vs {}",
@@ -837,7 +819,7 @@ mod tests {
         let my = |k: i32| (1.5f64.powi(k + 1) - 0.5f64.powi(k + 1)) / f64::from(k + 1);
         let exact = 3.0 * mx(5) * my(2) - mx(2) * my(3) + 2.0 * mx(1) * my(1) + 1.0;
         // Gauss–Legendre with 3×3 nodes is exact for degree ≤ 5 per axis.
-        let gl = estimate_mean(&p, r, SamplerKind::GaussLegendre, 9, 0, 0);
+        let gl = estimate_mean(&p, r, Sampler::GaussLegendre, 9, 0, 0);
         assert!(
             (gl.mean - exact).abs() < 1e-13 * exact.abs(),
             "{} vs {exact}",
@@ -846,10 +828,10 @@ mod tests {
         // Midpoint rule is exact for bilinear functions.
         let bil = |x: f64, y: f64| 2.0 * x * y - 3.0 * x + y + 0.25;
         let ex_bil = 2.0 * mx(1) * my(1) - 3.0 * mx(1) + my(1) + 0.25;
-        let g = estimate_mean(&bil, r, SamplerKind::Grid, 49, 0, 0);
+        let g = estimate_mean(&bil, r, Sampler::Grid, 49, 0, 0);
         assert!((g.mean - ex_bil).abs() < 1e-14, "{} vs {ex_bil}", g.mean);
         // Midpoint on the quintic: error O(h²), within its Richardson estimate.
-        let g = estimate_mean(&p, r, SamplerKind::Grid, 200 * 200, 0, 0);
+        let g = estimate_mean(&p, r, Sampler::Grid, 200 * 200, 0, 0);
         assert!((g.mean - exact).abs() < g.std_error && g.std_error < 1e-3 * exact.abs());
         // Stochastic samplers: within 5 standard errors, which are small.
         for kind in STOCHASTIC {
@@ -868,14 +850,7 @@ mod tests {
         // Gauss–Legendre: exponential convergence, machine precision by n = 10.
         let mut errs = Vec::new();
         for n in 1..=10u64 {
-            let e = estimate_mean(
-                &smooth,
-                SMOOTH_RECT,
-                SamplerKind::GaussLegendre,
-                n * n,
-                0,
-                0,
-            );
+            let e = estimate_mean(&smooth, SMOOTH_RECT, Sampler::GaussLegendre, n * n, 0, 0);
             errs.push((e.mean - exact).abs());
             if n >= 2 {
                 assert!((e.mean - exact).abs() <= e.std_error, "n={n}");
@@ -890,7 +865,7 @@ mod tests {
         let e = estimate_mean(
             &smooth,
             SMOOTH_RECT,
-            SamplerKind::GaussLegendre,
+            Sampler::GaussLegendre,
             2048 * 2048,
             0,
             0,
@@ -899,7 +874,7 @@ mod tests {
         // Midpoint rule: error ∝ h² = 1/N, slope −1 ± 0.02, Richardson bound holds.
         let (mut ns, mut es) = (Vec::new(), Vec::new());
         for n in [8u64, 16, 32, 64, 128, 256] {
-            let e = estimate_mean(&smooth, SMOOTH_RECT, SamplerKind::Grid, n * n, 0, 0);
+            let e = estimate_mean(&smooth, SMOOTH_RECT, Sampler::Grid, n * n, 0, 0);
             let err = (e.mean - exact).abs();
             assert!(
                 err < e.std_error && e.std_error < 5.0 * err,
@@ -917,8 +892,8 @@ mod tests {
             assert!((e.mean - exact).abs() < 5.0 * e.std_error, "{kind:?} {e:?}");
         }
         // Scrambled Sobol' / stratified beat plain MC by a wide margin on smooth f.
-        let mc = estimate_mean(&smooth, SMOOTH_RECT, SamplerKind::Random, 1 << 16, 16, 1);
-        let qmc = estimate_mean(&smooth, SMOOTH_RECT, SamplerKind::Sobol, 1 << 16, 16, 1);
+        let mc = estimate_mean(&smooth, SMOOTH_RECT, Sampler::Random, 1 << 16, 16, 1);
+        let qmc = estimate_mean(&smooth, SMOOTH_RECT, Sampler::Sobol, 1 << 16, 16, 1);
         assert!(qmc.std_error < 0.01 * mc.std_error, "{qmc:?} {mc:?}");
     }
 
@@ -940,7 +915,7 @@ mod tests {
     fn rms_slope(
         f: Integrand,
         exact: f64,
-        kind: SamplerKind,
+        kind: Sampler,
         budgets: &[u64],
         replicas: u32,
         seeds: u64,
@@ -985,11 +960,11 @@ mod tests {
             ),
         ];
         for (f, exact, budgets, seeds) in &cases {
-            let s = rms_slope(*f, *exact, SamplerKind::Random, budgets, 4, *seeds);
+            let s = rms_slope(*f, *exact, Sampler::Random, budgets, 4, *seeds);
             assert!((-0.62..=-0.38).contains(&s), "random slope {s}");
-            let s = rms_slope(*f, *exact, SamplerKind::Stratified, budgets, 4, *seeds);
+            let s = rms_slope(*f, *exact, Sampler::Stratified, budgets, 4, *seeds);
             assert!((-0.9..=-0.62).contains(&s), "stratified slope {s}");
-            let s = rms_slope(*f, *exact, SamplerKind::Sobol, budgets, 4, *seeds);
+            let s = rms_slope(*f, *exact, Sampler::Sobol, budgets, 4, *seeds);
             assert!((-1.1..=-0.62).contains(&s), "sobol slope {s}");
         }
         // Deterministic rules on a discontinuous indicator: the error is erratic
@@ -999,7 +974,7 @@ mod tests {
             (&disk as Integrand, disk_exact(), "disk 0.7"),
             (&small_disk, SMALL_DISK_EXACT, "disk 0.4"),
         ] {
-            for kind in [SamplerKind::Grid, SamplerKind::GaussLegendre] {
+            for kind in [Sampler::Grid, Sampler::GaussLegendre] {
                 let (mut ns, mut es) = (Vec::new(), Vec::new());
                 for k in 0..=24 {
                     let n = (32.0 * 2f64.powf(f64::from(k) / 4.0)).round() as u64;
@@ -1146,19 +1121,19 @@ mod tests {
     #[test]
     fn samples_and_replicas_reported() {
         let f = |x: f64, y: f64| x + y;
-        let e = estimate_mean(&f, SQUARE, SamplerKind::Grid, 1000, 5, 0);
+        let e = estimate_mean(&f, SQUARE, Sampler::Grid, 1000, 5, 0);
         assert_eq!((e.samples, e.replicas), (31 * 31 + 16 * 16, 1));
-        let e = estimate_mean(&f, SQUARE, SamplerKind::Grid, 0, 5, 0);
+        let e = estimate_mean(&f, SQUARE, Sampler::Grid, 0, 5, 0);
         assert_eq!((e.samples, e.std_error), (1, f64::INFINITY));
-        let e = estimate_mean(&f, SQUARE, SamplerKind::Random, 1000, 3, 0);
+        let e = estimate_mean(&f, SQUARE, Sampler::Random, 1000, 3, 0);
         assert_eq!((e.samples, e.replicas), (999, 3));
-        let e = estimate_mean(&f, SQUARE, SamplerKind::Stratified, 1000, 4, 0);
+        let e = estimate_mean(&f, SQUARE, Sampler::Stratified, 1000, 4, 0);
         assert_eq!((e.samples, e.replicas), (4 * 15 * 15, 4));
-        let e = estimate_mean(&f, SQUARE, SamplerKind::Sobol, 1000, 4, 0);
+        let e = estimate_mean(&f, SQUARE, Sampler::Sobol, 1000, 4, 0);
         assert_eq!((e.samples, e.replicas), (4 * 256, 4));
-        let e = estimate_mean(&f, SQUARE, SamplerKind::Sobol, 10, 1, 0);
+        let e = estimate_mean(&f, SQUARE, Sampler::Sobol, 10, 1, 0);
         assert_eq!((e.samples, e.replicas), (2 * 4, 2));
-        let e = estimate_mean(&f, SQUARE, SamplerKind::Random, 0, 0, 0);
+        let e = estimate_mean(&f, SQUARE, Sampler::Random, 0, 0, 0);
         assert_eq!((e.samples, e.replicas), (2, 2));
         assert!(e.mean.is_finite() && e.std_error.is_finite());
     }

@@ -28,7 +28,7 @@
 
 use crate::camera::regime::SphereView;
 use crate::camera::{Camera, Rect};
-use crate::config::{IntegratorMethod, Plan};
+use crate::config::Plan;
 use crate::integrate::footprint::{Footprint, PixelValue};
 use crate::integrate::sampling::gauss_legendre;
 use crate::pipeline::sequence::PixelEvaluator;
@@ -425,8 +425,7 @@ impl<'a> FrameRenderer<'a> {
             // per-pixel seeds: independent streams, reproducible
             let seed = it.seed ^ splitmix64(((j as u64) << 32) | i as u64);
             let plan = crate::integrate::method::IntegratorPlan { seed, ..*it };
-            let fp = self.footprint(geom, rect);
-            let p = crate::integrate::sampled::pixel_value(&fp, it.method, &plan);
+            let p = plan.pixel_value(&self.footprint(geom, rect), || None);
             return (p, PixelClass::Sampled);
         }
         let mut spent = 0;
@@ -442,12 +441,8 @@ impl<'a> FrameRenderer<'a> {
                 Err(evals) => spent = evals,
             }
         }
-        let tol = match it.method {
-            IntegratorMethod::Auto | IntegratorMethod::Exact | IntegratorMethod::Adaptive => {
-                it.tolerance
-            }
-            _ => unreachable!("sampling methods returned above"),
-        };
+        // sampling methods returned above: the quadrature's tolerance
+        let tol = it.tolerance;
         let fp = self.footprint(geom, rect);
         let norm = self.plan.camera.weighting.rect_integral(&rect);
         let (mut prev, e) = fp.fixed_rule_integral(&self.polar_rules[0].0, &self.polar_rules[0].1);

@@ -4,7 +4,7 @@
 
 use crate::camera::regime::{Regime, SphereView};
 use crate::camera::Rect;
-use crate::config::{IntegratorMethod, Plan};
+use crate::config::Plan;
 use crate::integrate::exact::coverage;
 use crate::integrate::footprint::{Footprint, PixelValue};
 use crate::trajectory::{Trajectory, TrajectoryError};
@@ -92,15 +92,9 @@ impl<'a> PixelEvaluator<'a> {
 
     /// The pixel value by the configured method (closed form, adaptive or sampling).
     pub fn pixel(&self, view: &SphereView) -> PixelValue {
-        let it = &self.plan.integrator;
-        match it.method {
-            IntegratorMethod::Auto | IntegratorMethod::Exact => match self.exact(view) {
-                Some(v) => PixelValue::exact(v),
-                None => self.footprint(*view).pixel_value(it.tolerance),
-            },
-            IntegratorMethod::Adaptive => self.footprint(*view).pixel_value(it.tolerance),
-            m => crate::integrate::sampled::pixel_value(&self.footprint(*view), m, it),
-        }
+        self.plan
+            .integrator
+            .pixel_value(&self.footprint(*view), || self.exact(view))
     }
 }
 

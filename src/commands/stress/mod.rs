@@ -16,8 +16,7 @@ use crate::camera::regime::{Regime, SphereView};
 use crate::camera::{Rect, Weighting};
 use crate::integrate::exact::coverage;
 use crate::integrate::footprint::Footprint;
-use crate::integrate::sampled::sampled_value;
-use crate::integrate::sampling::SamplerKind;
+use crate::integrate::method::{IntegratorMethod, IntegratorPlan, Sampler};
 use crate::numeric::dd::DD;
 use crate::scene::surface::Surface;
 use crate::scene::Sun;
@@ -79,27 +78,6 @@ impl RefKind {
     }
 }
 
-/// A way of computing the pixel value with the code under test.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum Method {
-    /// `integrate::exact::coverage` × L₀.
-    Exact,
-    /// `Footprint::pixel_value(ADAPTIVE_REQUEST)`.
-    Adaptive,
-    /// `sampled_value(GaussLegendre, 32×32)`: ray casting through `scene::sphere`.
-    GaussLegendre,
-}
-
-impl Method {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Method::Exact => "exact",
-            Method::Adaptive => "adaptive",
-            Method::GaussLegendre => "gauss-legendre",
-        }
-    }
-}
-
 /// One scene of the table.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Scene {
@@ -120,7 +98,7 @@ pub struct Case {
     pub name: String,
     pub scene: Scene,
     pub reference: RefKind,
-    pub methods: Vec<Method>,
+    pub methods: Vec<IntegratorMethod>,
 }
 
 /// One result row (one case, one method).
@@ -217,7 +195,7 @@ impl Scene {
     }
 
     /// The code under test.
-    pub fn value(&self, method: Method) -> f64 {
+    pub fn value(&self, method: IntegratorMethod) -> f64 {
         let view = self.view();
         let surface = self.surface();
         let fp = Footprint {
@@ -227,18 +205,24 @@ impl Scene {
             surface: &surface,
             sun: self.sun(),
         };
-        match method {
-            Method::Exact => match self.body {
-                Body::Uniform { radiance } => {
-                    radiance * coverage(self.weighting, self.half_pitch, &view)
-                }
-                Body::Lambert { .. } => f64::NAN,
-            },
-            Method::Adaptive => fp.pixel_value(ADAPTIVE_REQUEST).value,
-            Method::GaussLegendre => {
-                sampled_value(&fp, SamplerKind::GaussLegendre, GL_SAMPLES, 1, 0).value
+        let closed_form = || match self.body {
+            Body::Uniform { radiance } => {
+                Some(radiance * coverage(self.weighting, self.half_pitch, &view))
             }
+            Body::Lambert { .. } => None,
+        };
+        if method == IntegratorMethod::Exact && closed_form().is_none() {
+            return f64::NAN; // no closed form: `exact` does not fall back here
         }
+        // the methods' own dispatch, with the stress budgets
+        let plan = IntegratorPlan {
+            method,
+            tolerance: ADAPTIVE_REQUEST,
+            samples: GL_SAMPLES,
+            replicas: 1,
+            seed: 0,
+        };
+        plan.pixel_value(&fp, closed_form).value
     }
 
     /// The reference for all three weightings at once where that saves work (the image-plane
@@ -659,7 +643,7 @@ pub fn cases() -> Vec<Case> {
                     half_pitch: f64,
                     body: Body,
                     reference: Option<RefKind>,
-                    methods: &[Method]| {
+                    methods: &[IntegratorMethod]| {
         for w in Weighting::ALL {
             let reference = reference.unwrap_or_else(|| match body {
                 Body::Uniform { .. } => RefKind::ClosedForm,
@@ -682,8 +666,8 @@ pub fn cases() -> Vec<Case> {
             });
         }
     };
-    let both = [Method::Exact, Method::Adaptive];
-    let adaptive = [Method::Adaptive];
+    let both = [IntegratorMethod::Exact, IntegratorMethod::Adaptive];
+    let adaptive = [IntegratorMethod::Adaptive];
 
     // distance: from a hair above the surface to 1e15 radii, the Moon's radius in metres
     for (label, k) in [
@@ -736,7 +720,7 @@ pub fn cases() -> Vec<Case> {
         }
     }
     for body in [uniform(1.0), lambert(0.0), lambert(90.0)] {
-        let methods: &[Method] = if matches!(body, Body::Uniform { .. }) {
+        let methods: &[IntegratorMethod] = if matches!(body, Body::Uniform { .. }) {
             &both
         } else {
             &adaptive
@@ -809,7 +793,10 @@ pub fn cases() -> Vec<Case> {
                 if g == 90.0 {
                     &adaptive
                 } else {
-                    &[Method::Adaptive, Method::GaussLegendre]
+                    &[
+                        IntegratorMethod::Adaptive,
+                        IntegratorMethod::Sampled(Sampler::GaussLegendre),
+                    ]
                 },
             );
         }

@@ -16,7 +16,10 @@ pub(super) fn integrator(
         Some(m) => IntegratorMethod::parse(m).ok_or_else(|| {
             ctx.err(
                 "integrator.method",
-                format!("unknown method {m:?}; allowed: {}", IntegratorMethod::NAMES),
+                format!(
+                    "unknown method {m:?}; allowed: {}",
+                    IntegratorMethod::names()
+                ),
             )
         })?,
     };
