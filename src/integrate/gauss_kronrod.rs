@@ -11,6 +11,8 @@
 //! QUADPACK's `resasc·min(1, (200·|K − G|/resasc)^{3/2})`, floored at 10ε·∫|f|, plus the
 //! Kronrod-weighted sum of the integrand's own errors.
 
+pub use crate::numeric::sum::compensated_sum;
+
 /// The 11 non-negative Kronrod nodes (QUADPACK dqk21 `xgk`); odd indices are Gauss nodes.
 #[allow(clippy::excessive_precision)] // QUADPACK's published digits, kept verbatim
 const XGK: [f64; 11] = [
@@ -130,22 +132,6 @@ fn kronrod_panel<F: FnMut(f64) -> (f64, f64)>(f: &mut F, a: f64, b: f64) -> Pane
         value: resk * half,
         error: err + own_err * hl,
     }
-}
-
-/// Neumaier (compensated) sum: panels can number in the hundreds and span many magnitudes.
-pub fn compensated_sum(values: impl Iterator<Item = f64>) -> f64 {
-    let mut sum = 0.0f64;
-    let mut c = 0.0f64;
-    for v in values {
-        let t = sum + v;
-        if sum.abs() >= v.abs() {
-            c += (sum - t) + v;
-        } else {
-            c += (v - t) + sum;
-        }
-        sum = t;
-    }
-    sum + c
 }
 
 /// Integrate an integrand that returns (value, its own absolute error) over the union of the

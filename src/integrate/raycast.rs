@@ -3,7 +3,7 @@
 
 use crate::camera::regime::SphereView;
 use crate::camera::{Rect, Weighting};
-use crate::integrate::gauss_kronrod::compensated_sum;
+use crate::numeric::sum::compensated_sum;
 use crate::scene::sphere::intersect_normal;
 use crate::scene::surface::Surface;
 use glam::DVec3;
@@ -57,7 +57,7 @@ pub fn grid_pixel_value(
 /// azimuth breakpoints, no adaptivity). The terminator is not split: where it crosses the
 /// pixel the rule converges algebraically, and the n vs n/2 difference says by how much.
 pub fn iterated_pixel_value(fp: &crate::integrate::footprint::Footprint, n: usize) -> f64 {
-    let (gx, gw) = crate::integrate::sampling::gauss_legendre(n);
+    let (gx, gw) = crate::numeric::gauss_legendre::gauss_legendre(n);
     let view = fp.view;
     let rect = fp.rect;
     let rho = view.tan_alpha;

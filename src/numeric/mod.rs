@@ -1,5 +1,11 @@
 //! Numerical building blocks that know nothing of cameras or spheres: double-double
-//! arithmetic ([`dd`]) and number formatting ([`fmt`]).
+//! arithmetic ([`dd`]), compensated summation ([`sum`]), random streams ([`rng`]),
+//! scrambled Sobol' points ([`sobol`]), Gauss–Legendre rules ([`gauss_legendre`]) and number
+//! formatting ([`fmt`]).
 
 pub mod dd;
 pub mod fmt;
+pub mod gauss_legendre;
+pub mod rng;
+pub mod sobol;
+pub mod sum;

@@ -30,7 +30,8 @@ use crate::camera::regime::SphereView;
 use crate::camera::{Camera, Rect};
 use crate::config::Plan;
 use crate::integrate::footprint::{Footprint, PixelValue};
-use crate::integrate::sampling::gauss_legendre;
+use crate::numeric::gauss_legendre::gauss_legendre;
+use crate::numeric::rng::splitmix64;
 use crate::pipeline::sequence::PixelEvaluator;
 use crate::scene::surface::Surface;
 use glam::DVec3;
@@ -538,14 +539,6 @@ fn crosses_terminator(c: Option<&TerminatorCrossings>, grid: &Grid, i: u32, j: u
         || within(&c.vertical[i + 1], r.y0, r.y1)
         || within(&c.horizontal[j], r.x0, r.x1)
         || within(&c.horizontal[j + 1], r.x0, r.x1)
-}
-
-/// SplitMix64: a seed per pixel from its index.
-fn splitmix64(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }
 
 #[cfg(test)]
