@@ -4,6 +4,7 @@
 //! integrated by Dormand–Prince 5(4) with dense output (see [`ballistic`]).
 
 pub mod ballistic;
+mod ode;
 
 use serde::Serialize;
 
