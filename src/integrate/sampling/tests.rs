@@ -7,15 +7,7 @@ use crate::numeric::gauss_legendre::gauss_legendre;
 use crate::numeric::rng::u64_to_unit;
 use crate::numeric::sobol::{sobol_point, sobol_scramblers, sobol_u64, SOBOL_V};
 
-use super::*;
-
-const ALL: [Sampler; 5] = [
-    Sampler::Grid,
-    Sampler::GaussLegendre,
-    Sampler::Random,
-    Sampler::Stratified,
-    Sampler::Sobol,
-];
+const ALL: [Sampler; 5] = Sampler::ALL;
 const STOCHASTIC: [Sampler; 3] = [Sampler::Random, Sampler::Stratified, Sampler::Sobol];
 
 const RHO: f64 = 0.7;
