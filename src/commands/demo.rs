@@ -827,7 +827,6 @@ pub fn execute(args: Args) -> Result<i32> {
             std::path::Path::new("<built-in lecture scene>"),
         )?,
     };
-    crate::pipeline::sequence::preflight(&plan)?;
     let target = args.out.unwrap_or_else(|| super::default_out(&plan));
     let files = ["demo.gif", "figure8.png", "figure8.svg"];
     let dir = crate::output::OutputDir::prepare(&target, args.force, &files)?;

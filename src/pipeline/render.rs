@@ -28,9 +28,10 @@
 
 use crate::camera::regime::SphereView;
 use crate::camera::{Camera, Rect};
-use crate::config::{IntegratorMethod, Plan};
+use crate::config::Plan;
 use crate::integrate::footprint::{Footprint, PixelValue};
-use crate::integrate::sampling::gauss_legendre;
+use crate::numeric::gauss_legendre::gauss_legendre;
+use crate::numeric::rng::splitmix64;
 use crate::pipeline::sequence::PixelEvaluator;
 use crate::scene::surface::Surface;
 use glam::DVec3;
@@ -425,8 +426,7 @@ impl<'a> FrameRenderer<'a> {
             // per-pixel seeds: independent streams, reproducible
             let seed = it.seed ^ splitmix64(((j as u64) << 32) | i as u64);
             let plan = crate::integrate::method::IntegratorPlan { seed, ..*it };
-            let fp = self.footprint(geom, rect);
-            let p = crate::integrate::sampled::pixel_value(&fp, it.method, &plan);
+            let p = plan.pixel_value(&self.footprint(geom, rect), || None);
             return (p, PixelClass::Sampled);
         }
         let mut spent = 0;
@@ -442,12 +442,8 @@ impl<'a> FrameRenderer<'a> {
                 Err(evals) => spent = evals,
             }
         }
-        let tol = match it.method {
-            IntegratorMethod::Auto | IntegratorMethod::Exact | IntegratorMethod::Adaptive => {
-                it.tolerance
-            }
-            _ => unreachable!("sampling methods returned above"),
-        };
+        // sampling methods returned above: the quadrature's tolerance
+        let tol = it.tolerance;
         let fp = self.footprint(geom, rect);
         let norm = self.plan.camera.weighting.rect_integral(&rect);
         let (mut prev, e) = fp.fixed_rule_integral(&self.polar_rules[0].0, &self.polar_rules[0].1);
@@ -543,14 +539,6 @@ fn crosses_terminator(c: Option<&TerminatorCrossings>, grid: &Grid, i: u32, j: u
         || within(&c.vertical[i + 1], r.y0, r.y1)
         || within(&c.horizontal[j], r.x0, r.x1)
         || within(&c.horizontal[j + 1], r.x0, r.x1)
-}
-
-/// SplitMix64: a seed per pixel from its index.
-fn splitmix64(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }
 
 #[cfg(test)]
