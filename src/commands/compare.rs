@@ -13,7 +13,7 @@ use crate::camera::regime::Regime;
 use crate::config::{line_of, Plan};
 use crate::error::ConfigError;
 use crate::numeric::fmt::fmt_f64;
-use crate::output::plot::{self, ComparePlot, CompareSeries, RegimeTag};
+use crate::output::plot::{self, ComparePlot, CompareSeries};
 use crate::output::OutputDir;
 use crate::pipeline::check::{CheckResult, Checker};
 use crate::pipeline::sequence::run_frames;
@@ -285,16 +285,6 @@ fn write_csv(r: &CompareReport, out: &OutputDir) -> Result<()> {
 }
 
 fn write_plots(plan: &Plan, r: &CompareReport, out: &OutputDir) -> Result<()> {
-    let regime: Vec<RegimeTag> = r
-        .frames
-        .regime
-        .iter()
-        .map(|g| match g {
-            Regime::Plateau => RegimeTag::Plateau,
-            Regime::Transition => RegimeTag::Transition,
-            Regime::Falloff => RegimeTag::Falloff,
-        })
-        .collect();
     let series = r
         .models
         .iter()
@@ -339,7 +329,7 @@ fn write_plots(plan: &Plan, r: &CompareReport, out: &OutputDir) -> Result<()> {
             if r.all_checks_passed { "yes" } else { "NO" }
         ),
         distance_m: &r.frames.distance_m,
-        regime: &regime,
+        regime: &r.frames.regime,
         series,
         radius_m: plan.radius_m,
         plateau_end_distance_m: crate::camera::regime::plateau_end_distance(

@@ -16,8 +16,8 @@
 use crate::camera::regime::{falloff_start_distance, plateau_end_distance, Regime};
 use crate::camera::Camera;
 use crate::config::Plan;
-use crate::output::plot::ensure_font;
-use crate::output::plot::superscript;
+use crate::output::plot::text::ensure_font;
+use crate::output::plot::text::superscript;
 use crate::output::png::{srgb8, OUTLINE};
 use crate::pipeline::render::{FrameImage, FrameRenderer, Grid};
 use crate::pipeline::sequence::{run_frames, PixelEvaluator};

@@ -5,7 +5,7 @@ use crate::camera::regime::Regime;
 use crate::config::Plan;
 use crate::output::csv::CurveWriter;
 use crate::output::frame_sink::{FrameSink, FramesReport};
-use crate::output::plot::{self, CurvePlot, RegimeTag};
+use crate::output::plot::{self, CurvePlot};
 use crate::output::OutputDir;
 use crate::pipeline::check::{CheckResult, Checker};
 use crate::pipeline::sequence::{run_frames_from, FrameRecord, SequenceStats};
@@ -177,15 +177,7 @@ struct PlotSample {
     time: Vec<f64>,
     value: Vec<f64>,
     exact: Vec<f64>,
-    regime: Vec<RegimeTag>,
-}
-
-fn tag(r: Regime) -> RegimeTag {
-    match r {
-        Regime::Plateau => RegimeTag::Plateau,
-        Regime::Transition => RegimeTag::Transition,
-        Regime::Falloff => RegimeTag::Falloff,
-    }
+    regime: Vec<Regime>,
 }
 
 fn git_revision() -> Option<String> {
@@ -256,7 +248,7 @@ impl<'a> Observer<'a> {
             self.sample.time.push(r.time_s);
             self.sample.value.push(r.pixel.value);
             self.sample.exact.push(r.exact.unwrap_or(f64::NAN));
-            self.sample.regime.push(tag(r.regime));
+            self.sample.regime.push(r.regime);
         }
     }
 }

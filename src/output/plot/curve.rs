@@ -1,0 +1,518 @@
+//! The curve figure: the centre-pixel radiance against d/R and against time.
+
+use super::axes::{
+    label_area_sizes, lg, log_range, secondary_axis, valid_secondary, y_label_budget, LogChart,
+};
+use super::geom::{box_hits, polylines, to_pixels, visible_points};
+use super::legend::{draw_header, push_regime_items, LegendItem, Swatch};
+use super::panel::{
+    body_below, boundary_vlines, draw_panel, draw_vlines, label_boundaries, regime_bands_x,
+    split_panels, unit_radius, PanelFrame,
+};
+use super::style::{draw_marker, Sty, DATA, EXACT, GREY, GUIDE};
+use super::text::{boxed_text, draw_boxed_at, human, text_box};
+use super::{render_png, render_svg};
+use crate::camera::Regime;
+use anyhow::Result;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, VPos};
+
+/// Everything the curve figure shows. Slices are per frame; if their lengths
+/// differ, the shortest of `distance_m`, `time_s`, `value` and `regime` wins
+/// (`exact` is used where it has a value).
+#[derive(Debug, Clone)]
+pub struct CurvePlot<'a> {
+    /// Figure title, e.g. "lecture: uniform Moon, irradiance weighting".
+    pub title: String,
+    /// Second title line, e.g. "f = 50 mm, pitch = 10 µm, R = 1737.4 km".
+    pub subtitle: String,
+    /// Camera distance to the body's centre per frame [m].
+    pub distance_m: &'a [f64],
+    /// Time per frame [s]; `t <= 0` is skipped on the log time axis.
+    pub time_s: &'a [f64],
+    /// Pixel radiance per frame [W m⁻² sr⁻¹]; non-positive values are skipped.
+    pub value: &'a [f64],
+    /// Optional closed-form values per frame.
+    pub exact: Option<&'a [f64]>,
+    /// Regime per frame.
+    pub regime: &'a [Regime],
+    /// Body radius [m].
+    pub radius_m: f64,
+    /// Distance where the disk stops covering the pixel [m].
+    pub plateau_end_distance_m: f64,
+    /// Distance where the sphere is wholly inside the pixel [m].
+    pub falloff_start_distance_m: f64,
+    /// Label of the y axis.
+    pub value_label: String,
+    /// Optional right-hand axis of panel (a): `(label, factor)` with
+    /// `secondary = value * factor`.
+    pub secondary: Option<(String, f64)>,
+}
+
+/// Renders the curve figure as PNG bytes.
+pub fn curve_png(p: &CurvePlot, width: u32, height: u32) -> Result<Vec<u8>> {
+    render_png(width, height, |root, st| draw_curve(root, p, st))
+}
+
+/// Renders the curve figure as an SVG document.
+pub fn curve_svg(p: &CurvePlot, width: u32, height: u32) -> Result<String> {
+    render_svg(width, height, |root, st| draw_curve(root, p, st))
+}
+
+/// One panel of the curve figure, everything in log10 space.
+struct CurvePanel {
+    pub(super) frame: PanelFrame,
+    pub(super) data: Vec<Option<(f64, f64)>>,
+    pub(super) exact: Vec<Option<(f64, f64)>>,
+    pub(super) guide: Vec<Option<(f64, f64)>>,
+    /// Shown when no frame is visible on the log axes.
+    pub(super) empty_note: &'static str,
+}
+
+struct CurveData {
+    pub(super) d_r: Vec<f64>,
+    pub(super) t: Vec<f64>,
+    pub(super) v: Vec<f64>,
+    pub(super) ex: Vec<f64>,
+    pub(super) reg: Vec<Regime>,
+}
+
+fn collect_curve(p: &CurvePlot) -> CurveData {
+    let n = p
+        .distance_m
+        .len()
+        .min(p.time_s.len())
+        .min(p.value.len())
+        .min(p.regime.len());
+    let r = unit_radius(p.radius_m);
+    CurveData {
+        d_r: p.distance_m[..n].iter().map(|d| d / r).collect(),
+        t: p.time_s[..n].to_vec(),
+        v: p.value[..n].to_vec(),
+        ex: (0..n)
+            .map(|i| p.exact.and_then(|e| e.get(i).copied()).unwrap_or(f64::NAN))
+            .collect(),
+        reg: p.regime[..n].to_vec(),
+    }
+}
+
+/// Time at which the regime changes between frames i-1 and i, interpolated
+/// at the transition distance when it lies between the two frames.
+fn boundary_time(c: &CurveData, i: usize, pe_r: f64, fs_r: f64) -> Option<f64> {
+    let (a, b) = (c.reg[i - 1], c.reg[i]);
+    let pair = |x, y| (a == x && b == y) || (a == y && b == x);
+    let dist = if pair(Regime::Plateau, Regime::Transition) {
+        Some(pe_r)
+    } else if pair(Regime::Transition, Regime::Falloff) {
+        Some(fs_r)
+    } else {
+        None
+    };
+    let (t0, t1) = (c.t[i - 1], c.t[i]);
+    let frac = match (dist.and_then(lg), lg(c.d_r[i - 1]), lg(c.d_r[i])) {
+        (Some(ld), Some(l0), Some(l1)) if (l1 - l0).abs() > 0.0 => {
+            let f = (ld - l0) / (l1 - l0);
+            (0.0..=1.0).contains(&f).then_some(f)
+        }
+        _ => None,
+    };
+    match (lg(t0), lg(t1)) {
+        (Some(a), Some(b)) => Some(10f64.powf(a + frac.unwrap_or(0.5) * (b - a))),
+        (None, Some(_)) => {
+            let t = if t0.is_finite() {
+                t0 + frac.unwrap_or(1.0) * (t1 - t0)
+            } else {
+                t1
+            };
+            Some(if t > 0.0 { t } else { t1 })
+        }
+        (Some(_), None) => Some(t0),
+        (None, None) => None,
+    }
+}
+
+fn draw_curve<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    p: &CurvePlot,
+    st: &Sty,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let c = collect_curve(p);
+    let n = c.v.len();
+    let r = unit_radius(p.radius_m);
+    let pe_r = p.plateau_end_distance_m / r;
+    let fs_r = p.falloff_start_distance_m / r;
+    let lpe = lg(pe_r);
+    let lfs = lg(fs_r);
+
+    // d^-2 guide through the falloff part, anchored on the last frame.
+    let guide_anchor = (n > 0 && c.reg[n - 1] == Regime::Falloff)
+        .then(|| (c.d_r[n - 1], c.v[n - 1]))
+        .filter(|(d, v)| lg(*d).is_some() && lg(*v).is_some());
+    let guide_val = |d: f64| guide_anchor.map(|(da, va)| va * (da / d).powi(2));
+    let guide_from = match (lpe, lfs) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    };
+
+    // Shared y range: data, exact and the guide.
+    let mut ys: Vec<f64> =
+        c.v.iter()
+            .chain(c.ex.iter())
+            .filter_map(|v| lg(*v))
+            .collect();
+    if let Some((da, _)) = guide_anchor {
+        for d in c
+            .d_r
+            .iter()
+            .filter(|d| lg(**d).is_some_and(|l| guide_from.is_none_or(|g| l >= g)))
+        {
+            ys.extend(guide_val(*d).and_then(lg));
+        }
+        if let Some(g) = guide_from {
+            if 10f64.powf(g) < da {
+                ys.extend(guide_val(10f64.powf(g)).and_then(lg));
+            }
+        }
+    }
+    let yr = log_range(ys, 0.06, 1.0);
+
+    // Panel (a): distance.
+    let xa: Vec<Option<f64>> = c.d_r.iter().map(|d| lg(*d)).collect();
+    let xr_a = log_range(xa.iter().flatten().copied(), 0.03, 1.0);
+    let vlines_a = boundary_vlines([(lpe, pe_r), (lfs, fs_r)], xr_a);
+    let pt = |x: Option<f64>, v: f64| x.zip(lg(v));
+    let guide_a: Vec<Option<(f64, f64)>> = match guide_anchor {
+        Some((da, va)) => {
+            let x1 = da.log10();
+            let x0 = guide_from.unwrap_or(x1).max(xr_a.0).min(x1);
+            vec![
+                Some((x0, va.log10() + 2.0 * (x1 - x0))),
+                Some((x1, va.log10())),
+            ]
+        }
+        None => Vec::new(),
+    };
+    let panel_a = CurvePanel {
+        frame: PanelFrame {
+            caption: None,
+            x_label: "distance to centre d / R".to_string(),
+            y_label: p.value_label.clone(),
+            xr: xr_a,
+            yr,
+            bands: regime_bands_x(xr_a, lpe, lfs),
+            vlines: vlines_a,
+            secondary: valid_secondary(&p.secondary),
+        },
+        data: (0..n).map(|i| pt(xa[i], c.v[i])).collect(),
+        exact: (0..n).map(|i| pt(xa[i], c.ex[i])).collect(),
+        guide: guide_a,
+        empty_note: "no frame with d > 0 and a positive value",
+    };
+
+    // Panel (b): time.
+    let xb: Vec<Option<f64>> = c.t.iter().map(|t| lg(*t)).collect();
+    let xr_b = log_range(xb.iter().flatten().copied(), 0.03, 1.0);
+    let mut bounds: Vec<(f64, Regime, Regime)> = Vec::new();
+    for i in 1..n {
+        if c.reg[i] != c.reg[i - 1] {
+            if let Some(t) = boundary_time(&c, i, pe_r, fs_r).and_then(lg) {
+                bounds.push((t, c.reg[i - 1], c.reg[i]));
+            }
+        }
+    }
+    bounds.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut bands_b = Vec::new();
+    if n > 0 {
+        // Regime of the earliest frame that is visible on the time axis.
+        let first = (0..n)
+            .filter(|&i| xb[i].is_some())
+            .min_by(|&i, &j| c.t[i].total_cmp(&c.t[j]))
+            .map(|i| c.reg[i]);
+        let mut cur_x = xr_b.0;
+        let mut cur_reg = bounds.first().map(|b| b.1).or(first);
+        for (x, _, to) in &bounds {
+            let x = x.clamp(xr_b.0, xr_b.1);
+            if let Some(rg) = cur_reg {
+                if x > cur_x {
+                    bands_b.push((cur_x, x, rg));
+                }
+            }
+            cur_x = x;
+            cur_reg = Some(*to);
+        }
+        if let Some(rg) = cur_reg {
+            if xr_b.1 > cur_x {
+                bands_b.push((cur_x, xr_b.1, rg));
+            }
+        }
+    }
+    let vlines_b: Vec<(f64, String)> = bounds
+        .iter()
+        .filter(|(x, _, _)| *x > xr_b.0 && *x < xr_b.1)
+        .map(|(x, _, _)| (*x, format!("t = {} s", human(10f64.powf(*x)))))
+        .collect();
+    let guide_b: Vec<Option<(f64, f64)>> = if guide_anchor.is_some() {
+        (0..n)
+            .filter(|&i| lg(c.d_r[i]).is_some_and(|l| guide_from.is_none_or(|g| l >= g)))
+            .map(|i| xb[i].zip(guide_val(c.d_r[i]).and_then(lg)))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let panel_b = CurvePanel {
+        frame: PanelFrame {
+            caption: None,
+            x_label: "time t [s]".to_string(),
+            y_label: p.value_label.clone(),
+            xr: xr_b,
+            yr,
+            bands: bands_b,
+            vlines: vlines_b,
+            secondary: None,
+        },
+        data: (0..n).map(|i| pt(xb[i], c.v[i])).collect(),
+        exact: (0..n).map(|i| pt(xb[i], c.ex[i])).collect(),
+        guide: guide_b,
+        empty_note: "no frame with t > 0 and a positive value",
+    };
+
+    // Header: titles and one legend for both panels.
+    let mut items = vec![LegendItem {
+        swatch: Swatch::Line {
+            colour: DATA,
+            width: st.line,
+            dashed: false,
+            marker: Some(0),
+        },
+        label: "simulation".to_string(),
+    }];
+    if c.ex.iter().any(|v| lg(*v).is_some()) {
+        items.push(LegendItem {
+            swatch: Swatch::Line {
+                colour: EXACT,
+                width: st.thin,
+                dashed: true,
+                marker: None,
+            },
+            label: "closed form".to_string(),
+        });
+    }
+    if guide_anchor.is_some() {
+        items.push(LegendItem {
+            swatch: Swatch::Wide(GUIDE),
+            label: "∝ d⁻² guide".to_string(),
+        });
+    }
+    push_regime_items(
+        &mut items,
+        panel_a.frame.bands.iter().chain(panel_b.frame.bands.iter()),
+    );
+    let y = draw_header(root, &p.title, &p.subtitle, &items, st)?;
+
+    let (pa, pb, stacked) = split_panels(&body_below(root, y, st));
+    if !stacked {
+        draw_curve_panel(root, &pa, &panel_a, st)?;
+        draw_curve_panel(root, &pb, &panel_b, st)?;
+    } else {
+        // Stacked: keep the plot areas aligned when panel (a) has a right axis.
+        let (_, ah) = pa.dim_in_pixel();
+        let right = match secondary_axis(
+            panel_a.frame.secondary.as_ref(),
+            panel_a.frame.yr,
+            y_label_budget(ah, st),
+        ) {
+            Some((_, _, labels)) => label_area_sizes(root, &labels, st)? + st.pad,
+            None => 0,
+        };
+        draw_curve_panel(root, &pa, &panel_a, st)?;
+        draw_curve_panel(root, &pb.margin(0, 0, 0, right), &panel_b, st)?;
+    }
+    Ok(())
+}
+
+fn draw_curve_panel<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    area: &DrawingArea<DB, Shift>,
+    pl: &CurvePanel,
+    st: &Sty,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    draw_panel(root, area, &pl.frame, st, |chart, rect| {
+        draw_curve_content(root, chart, pl, rect, st)
+    })
+}
+
+fn draw_curve_content<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &mut LogChart<DB>,
+    pl: &CurvePanel,
+    rect: (f64, f64, f64, f64),
+    st: &Sty,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let (pxr, pyr) = chart.plotting_area().get_pixel_range();
+
+    // Guide: a wide translucent band under the data.
+    let guide_lines = polylines(pl.guide.iter().copied(), rect);
+    for line in &guide_lines {
+        chart.draw_series(std::iter::once(PathElement::new(
+            line.clone(),
+            GUIDE.mix(0.28).stroke_width((st.line * 4).max(4)),
+        )))?;
+    }
+
+    // Regime boundaries.
+    draw_vlines(chart, &pl.frame.vlines, rect, st)?;
+
+    // Data line, then the closed form on top of it, then markers.
+    let data_lines = polylines(pl.data.iter().copied(), rect);
+    for line in &data_lines {
+        chart.draw_series(std::iter::once(PathElement::new(
+            line.clone(),
+            DATA.stroke_width(st.line),
+        )))?;
+    }
+    // The drawn curves in pixels, to keep labels off them.
+    let px_lines: Vec<Vec<(f64, f64)>> = data_lines
+        .iter()
+        .chain(guide_lines.iter())
+        .map(|l| to_pixels(chart, l))
+        .collect();
+    for line in polylines(pl.exact.iter().copied(), rect) {
+        if line.len() >= 2 {
+            chart.draw_series(DashedLineSeries::new(
+                line,
+                (st.tick * 0.5) as i32,
+                (st.tick * 0.3) as i32,
+                EXACT.stroke_width(st.thin),
+            ))?;
+        }
+    }
+    let visible = visible_points(&pl.data, rect);
+    let stride = visible.len().div_ceil(90).max(1);
+    for (i, q) in visible.iter().enumerate() {
+        if i % stride == 0 || i + 1 == visible.len() {
+            let c = chart.backend_coord(q);
+            draw_marker(root, 0, c, st.marker, DATA)?;
+        }
+    }
+    if visible.is_empty() {
+        boxed_text(
+            root,
+            pl.empty_note,
+            &st.font_c(st.note, GREY),
+            ((pxr.start + pxr.end) / 2, (pyr.start + pyr.end) / 2),
+            (HPos::Center, VPos::Center),
+        )?;
+    }
+    // A lone point still shows something.
+    if visible.len() == 1 {
+        let c = chart.backend_coord(&visible[0]);
+        draw_marker(root, 0, c, st.marker * 2, DATA)?;
+    }
+
+    // Label boxes drawn so far, which later labels keep clear of.
+    let mut placed: Vec<[i32; 4]> = Vec::new();
+
+    // Guide label: beside the middle of the guide, on its upper side.
+    if let Some(line) = guide_lines
+        .iter()
+        .max_by_key(|l| l.len())
+        .filter(|l| l.len() >= 2)
+    {
+        let px: Vec<(f64, f64)> = to_pixels(chart, line);
+        let mut cum = vec![0.0];
+        for w in px.windows(2) {
+            let l = cum[cum.len() - 1] + (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1);
+            cum.push(l);
+        }
+        let total = cum[cum.len() - 1];
+        if total < f64::from(st.pad) * 3.0 {
+            // Too short to label.
+            return label_boundaries(root, chart, &pl.frame.vlines, rect, &px_lines, placed, st);
+        }
+        let at = |f: f64| -> (f64, f64) {
+            let target = f * total;
+            let i = cum
+                .iter()
+                .position(|c| *c >= target)
+                .unwrap_or(cum.len() - 1);
+            if i == 0 {
+                return px[0];
+            }
+            let seg = cum[i] - cum[i - 1];
+            let u = if seg > 0.0 {
+                (target - cum[i - 1]) / seg
+            } else {
+                0.0
+            };
+            (
+                px[i - 1].0 + u * (px[i].0 - px[i - 1].0),
+                px[i - 1].1 + u * (px[i].1 - px[i - 1].1),
+            )
+        };
+        let px_vlines: Vec<Vec<(f64, f64)>> = pl
+            .frame
+            .vlines
+            .iter()
+            .map(|(x, _)| to_pixels(chart, &[(*x, rect.2), (*x, rect.3)]))
+            .collect();
+        let style = st.font_c(st.note, GUIDE);
+        let off = f64::from(st.pad + st.marker) + f64::from(st.line) * 2.0;
+        let mut best: Option<([i32; 4], usize)> = None;
+        for f in [0.5, 0.4, 0.6, 0.3, 0.7, 0.2, 0.8] {
+            let mid = at(f);
+            let (p0, p1) = (at(f - 0.1), at(f + 0.1));
+            let (dx, dy) = (p1.0 - p0.0, p1.1 - p0.1);
+            let len = dx.hypot(dy);
+            // Normal towards the upper side of the line (pixel y grows downwards).
+            let (nx, ny) = if len > 0.0 {
+                let (nx, ny) = (dy / len, -dx / len);
+                if ny > 0.0 {
+                    (-nx, -ny)
+                } else {
+                    (nx, ny)
+                }
+            } else {
+                (0.0, -1.0)
+            };
+            for side in [1.0, -1.0] {
+                let (nx, ny) = (nx * side, ny * side);
+                let corner = (
+                    (mid.0 + nx * off).round() as i32,
+                    (mid.1 + ny * off).round() as i32,
+                );
+                let anchor = (
+                    if nx >= 0.0 { HPos::Left } else { HPos::Right },
+                    if ny <= 0.0 { VPos::Bottom } else { VPos::Top },
+                );
+                let mut b = text_box(root, "∝ d⁻²", &style, corner, anchor)?;
+                let (l0, t0) = (b[0], b[1]);
+                b[0] = b[0].clamp(pxr.start + 4, (pxr.end - 4 - b[2]).max(pxr.start + 4));
+                b[1] = b[1].clamp(pyr.start + 4, (pyr.end - 4 - b[3]).max(pyr.start + 4));
+                let moved = usize::from(b[0] != l0 || b[1] != t0);
+                let cost = (box_hits(&b, &px_lines, 2) + box_hits(&b, &px_vlines, 2)) * 10 + moved;
+                if best.is_none_or(|(_, c)| cost < c) {
+                    best = Some((b, cost));
+                }
+            }
+            if best.is_some_and(|(_, c)| c == 0) {
+                break;
+            }
+        }
+        if let Some((b, _)) = best {
+            draw_boxed_at(root, "∝ d⁻²", &style, b[0], b[1], b[3])?;
+            placed.push(b);
+        }
+    }
+
+    label_boundaries(root, chart, &pl.frame.vlines, rect, &px_lines, placed, st)
+}

@@ -1,0 +1,117 @@
+//! Lecture-slide figures for the pixel-radiance simulation.
+//!
+//! Two figures are drawn, each as PNG bytes or as an SVG string from one
+//! shared, backend-generic drawing routine:
+//!
+//! * the **curve figure** ([`curve_png`], [`curve_svg`]): the centre-pixel
+//!   radiance on log-log axes, (a) against the distance to the body's centre
+//!   in body radii `d / R` and (b) against time. Both panels shade the three
+//!   regimes (plateau, transition, falloff) as light background bands, mark
+//!   the regime boundaries with dashed vertical lines, draw a `∝ d⁻²` guide
+//!   through the falloff part (anchored on the last frame), the simulated
+//!   frames as a line with markers (at most about 90 markers per panel; the
+//!   line goes through every frame) and, when given, the closed-form curve as
+//!   a thin dashed line. An optional secondary y axis (for instance
+//!   luminance) is drawn on the right of panel (a). Landscape figures put the
+//!   panels side by side, portrait ones stack them.
+//! * the **convergence figure** ([`convergence_png`], [`convergence_svg`]):
+//!   one log-log panel per regime of relative error against wall time per
+//!   frame, one coloured line with markers per method and optional dashed
+//!   guide lines `relative error ∝ time^s`. Relative errors of exactly 0 are
+//!   drawn at 1e-17 on a dashed "error = 0" line.
+//!
+//! Figures smaller than 240 x 180 px are refused with an error; degenerate
+//! data (no frames, one frame, constant values, `t = 0`) still renders.
+//!
+//! All text uses DejaVu Sans embedded from the `dejavu` crate, registered
+//! once with plotters' `ab_glyph` font table: no system fonts are needed.
+//! Log axes are drawn in `log10` space with decade tick labels such as
+//! `10⁻³⁰`, so 30 and more decades stay readable; non-positive and
+//! non-finite values are skipped on log axes instead of failing.
+//!
+//! The toolkit, used by every figure: [`text`] (font, number labels, text boxes), [`style`]
+//! (sizes, colours, markers, the regime style), [`axes`] (log axes and ticks), [`panel`]
+//! (log-log panels, bands, boundary lines, layout), [`geom`] (clipping), [`legend`]. One file
+//! per figure: [`curve`], [`compare`], [`convergence`], [`figure8`] (the demo's slide and
+//! animation frames).
+
+mod axes;
+mod compare;
+mod convergence;
+mod curve;
+mod geom;
+mod legend;
+mod panel;
+pub(crate) mod style;
+#[cfg(test)]
+mod tests;
+pub(crate) mod text;
+
+pub use compare::{compare_png, compare_svg, ComparePlot, CompareSeries};
+pub use convergence::{convergence_png, convergence_svg, ConvergencePanel, ConvergenceSeries};
+pub use curve::{curve_png, curve_svg, CurvePlot};
+
+use std::io::Cursor;
+
+use anyhow::{anyhow, bail, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use style::Sty;
+use text::ensure_font;
+
+/// Smallest figure accepted.
+const MIN_SIZE: (u32, u32) = (240, 180);
+const MAX_SIDE: u32 = 16_384;
+
+fn check_size(width: u32, height: u32) -> Result<()> {
+    if width < MIN_SIZE.0 || height < MIN_SIZE.1 {
+        bail!(
+            "figure size {width}x{height} is too small (minimum {}x{})",
+            MIN_SIZE.0,
+            MIN_SIZE.1
+        );
+    }
+    if width > MAX_SIDE || height > MAX_SIDE {
+        bail!("figure size {width}x{height} is too large (maximum side {MAX_SIDE})");
+    }
+    Ok(())
+}
+
+fn render_png<F>(width: u32, height: u32, draw: F) -> Result<Vec<u8>>
+where
+    F: for<'b> FnOnce(&DrawingArea<BitMapBackend<'b>, Shift>, &Sty) -> Result<()>,
+{
+    check_size(width, height)?;
+    ensure_font()?;
+    let st = Sty::new(width, height);
+    let mut buf = vec![255u8; width as usize * height as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
+        root.fill(&WHITE)?;
+        draw(&root, &st)?;
+        root.present()?;
+    }
+    let img = image::RgbImage::from_raw(width, height, buf)
+        .ok_or_else(|| anyhow!("bitmap buffer has the wrong size"))?;
+    let mut out = Cursor::new(Vec::new());
+    img.write_to(&mut out, image::ImageFormat::Png)?;
+    Ok(out.into_inner())
+}
+
+fn render_svg<F>(width: u32, height: u32, draw: F) -> Result<String>
+where
+    F: for<'b> FnOnce(&DrawingArea<SVGBackend<'b>, Shift>, &Sty) -> Result<()>,
+{
+    check_size(width, height)?;
+    ensure_font()?;
+    let st = Sty::new(width, height);
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (width, height)).into_drawing_area();
+        root.fill(&WHITE)?;
+        draw(&root, &st)?;
+        root.present()?;
+    }
+    Ok(out)
+}

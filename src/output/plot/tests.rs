@@ -1,0 +1,261 @@
+//! Tests of the plot toolkit and its figures.
+
+use super::axes::log_ticks;
+use super::geom::clip_segment;
+use super::text::{log_tick_label, slope_label, FONT};
+use super::{convergence_png, convergence_svg, ConvergencePanel, ConvergenceSeries};
+use super::{curve_png, curve_svg, CurvePlot};
+use crate::camera::Regime;
+
+const PNG_SIG: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
+const R: f64 = 1.7374e6;
+
+struct Synth {
+    d: Vec<f64>,
+    t: Vec<f64>,
+    v: Vec<f64>,
+    reg: Vec<Regime>,
+    pe: f64,
+    fs: f64,
+}
+
+fn synth(n: usize) -> Synth {
+    let pe = R * 2f64.sqrt() * 2500.0;
+    let fs = R * 5000.0;
+    let (l0, l1) = ((R * (1.0 + 1e-3)).ln(), (R * 1e6).ln());
+    let mut s = Synth {
+        d: Vec::new(),
+        t: Vec::new(),
+        v: Vec::new(),
+        reg: Vec::new(),
+        pe,
+        fs,
+    };
+    for i in 0..n {
+        let f = if n > 1 {
+            i as f64 / (n - 1) as f64
+        } else {
+            0.0
+        };
+        let d = (l0 + f * (l1 - l0)).exp();
+        let fall = 100.0 * (fs / d).powi(2);
+        let (v, r) = if d <= pe {
+            (100.0, Regime::Plateau)
+        } else if d >= fs {
+            (fall, Regime::Falloff)
+        } else {
+            let u = (d.ln() - pe.ln()) / (fs.ln() - pe.ln());
+            let w = u * u * (3.0 - 2.0 * u);
+            (
+                10f64.powf((1.0 - w) * 2.0 + w * fall.log10()),
+                Regime::Transition,
+            )
+        };
+        s.d.push(d);
+        s.t.push((d - s.d[0]) / 1.0e4);
+        s.v.push(v);
+        s.reg.push(r);
+    }
+    s
+}
+
+fn plot<'a>(s: &'a Synth, exact: Option<&'a [f64]>) -> CurvePlot<'a> {
+    CurvePlot {
+        title: "lecture: uniform Moon, irradiance weighting".into(),
+        subtitle: "f = 50 mm, pitch = 10 µm, R = 1737.4 km".into(),
+        distance_m: &s.d,
+        time_s: &s.t,
+        value: &s.v,
+        exact,
+        regime: &s.reg,
+        radius_m: R,
+        plateau_end_distance_m: s.pe,
+        falloff_start_distance_m: s.fs,
+        value_label: "pixel radiance [W m⁻² sr⁻¹]".into(),
+        secondary: Some(("luminance [cd m⁻²]".into(), 93.0)),
+    }
+}
+
+fn both(p: &CurvePlot) {
+    let png = curve_png(p, 800, 500).expect("png");
+    assert_eq!(&png[..8], &PNG_SIG);
+    let svg = curve_svg(p, 800, 500).expect("svg");
+    assert!(svg.contains("<svg"));
+}
+
+#[test]
+fn curve_full() {
+    let s = synth(400);
+    let exact = s.v.clone();
+    let p = plot(&s, Some(&exact));
+    let png = curve_png(&p, 1600, 1000).unwrap();
+    assert_eq!(&png[..8], &PNG_SIG);
+    let svg = curve_svg(&p, 1600, 1000).unwrap();
+    assert!(svg.contains("<svg") && svg.contains(FONT));
+    assert!(svg.contains("plateau") && svg.contains("transition") && svg.contains("falloff"));
+    // Portrait: the panels are stacked.
+    let png = curve_png(&p, 700, 1000).unwrap();
+    assert_eq!(&png[..8], &PNG_SIG);
+}
+
+#[test]
+fn curve_degenerate() {
+    // One frame.
+    let s = synth(1);
+    both(&plot(&s, None));
+    // No frames at all.
+    let s0 = synth(0);
+    both(&plot(&s0, None));
+    // All frames in one regime, all values equal, t = 0 first.
+    let mut s = synth(50);
+    for i in 0..s.v.len() {
+        s.v[i] = 42.0;
+        s.reg[i] = Regime::Plateau;
+    }
+    both(&plot(&s, None));
+    // All falloff, with a dark (zero) frame, negative and NaN values,
+    // values down to 1e-30 and a secondary factor that is unusable.
+    let mut s = synth(60);
+    for i in 0..s.v.len() {
+        s.reg[i] = Regime::Falloff;
+        s.v[i] = 10f64.powf(3.0 - 33.0 * i as f64 / 59.0);
+    }
+    s.v[5] = 0.0;
+    s.v[6] = -1.0;
+    s.v[7] = f64::NAN;
+    let mut p = plot(&s, None);
+    p.secondary = Some(("x".into(), 0.0));
+    both(&p);
+    // Mismatched lengths, a zero radius and nonsense boundaries.
+    let mut p = plot(&s, Some(&s.v[..3]));
+    p.regime = &s.reg[..10];
+    p.radius_m = 0.0;
+    p.plateau_end_distance_m = f64::NAN;
+    p.falloff_start_distance_m = -1.0;
+    both(&p);
+    // All times zero.
+    let mut s = synth(10);
+    s.t.iter_mut().for_each(|t| *t = 0.0);
+    both(&plot(&s, None));
+}
+
+#[test]
+fn curve_hostile_inputs() {
+    // Extreme magnitudes, infinities, an approaching camera, negative
+    // times and regimes that flip back and forth; smallest figure size.
+    let mut s = synth(40);
+    s.d.reverse();
+    s.v[0] = 1e300;
+    s.v[1] = 1e-300;
+    s.v[2] = f64::INFINITY;
+    s.t[3] = -5.0;
+    s.t[4] = f64::NAN;
+    for (i, r) in s.reg.iter_mut().enumerate() {
+        *r = [Regime::Falloff, Regime::Plateau, Regime::Transition][i % 3];
+    }
+    let p = plot(&s, Some(&s.v));
+    for (w, h) in [(240, 180), (2400, 1500)] {
+        assert_eq!(&curve_png(&p, w, h).unwrap()[..8], &PNG_SIG);
+        assert!(curve_svg(&p, w, h).unwrap().contains("<svg"));
+    }
+    let panels = vec![ConvergencePanel {
+        regime: "falloff".into(),
+        series: vec![ConvergenceSeries {
+            method: "odd".into(),
+            wall_s: vec![f64::NAN, -1.0, 0.0, 1e-9, 1e9],
+            rel_error: vec![1.0, f64::INFINITY, -0.5, 0.0, 1e-300],
+            guide_slope: Some(f64::NAN),
+        }],
+    }];
+    assert_eq!(
+        &convergence_png("x", &panels, 240, 180).unwrap()[..8],
+        &PNG_SIG
+    );
+}
+
+#[test]
+fn too_small_is_an_error() {
+    let s = synth(10);
+    assert!(curve_png(&plot(&s, None), 10, 10).is_err());
+    assert!(convergence_svg("x", &[], 0, 0).is_err());
+}
+
+fn conv_panels() -> Vec<ConvergencePanel> {
+    let mk = |m: &str, t0: f64, e0: f64, s: f64, g: Option<f64>| {
+        let wall: Vec<f64> = (0..8).map(|k| t0 * 2f64.powi(k)).collect();
+        let err = wall.iter().map(|t| e0 * (t / t0).powf(s)).collect();
+        ConvergenceSeries {
+            method: m.into(),
+            wall_s: wall,
+            rel_error: err,
+            guide_slope: g,
+        }
+    };
+    ["plateau", "transition", "falloff"]
+        .iter()
+        .map(|r| ConvergencePanel {
+            regime: r.to_string(),
+            series: vec![
+                mk("random", 1e-4, 1e-2, -0.5, Some(-0.5)),
+                mk("sobol", 1e-4, 1e-2, -1.0, Some(-1.0)),
+                ConvergenceSeries {
+                    method: "closed form".into(),
+                    wall_s: vec![2e-6, 3e-6],
+                    rel_error: vec![0.0, 0.0],
+                    guide_slope: None,
+                },
+            ],
+        })
+        .collect()
+}
+
+#[test]
+fn convergence_full_and_degenerate() {
+    let p = conv_panels();
+    let png = convergence_png("convergence", &p, 1600, 900).unwrap();
+    assert_eq!(&png[..8], &PNG_SIG);
+    let svg = convergence_svg("convergence", &p, 1600, 900).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("error = 0"));
+    // No panels, an empty panel, an empty series, a single point.
+    for panels in [
+        Vec::new(),
+        vec![ConvergencePanel::default()],
+        vec![ConvergencePanel {
+            regime: "plateau".into(),
+            series: vec![
+                ConvergenceSeries::default(),
+                ConvergenceSeries {
+                    method: "one".into(),
+                    wall_s: vec![1e-3],
+                    rel_error: vec![1e-30],
+                    guide_slope: Some(-0.5),
+                },
+            ],
+        }],
+    ] {
+        let png = convergence_png("t", &panels, 800, 450).unwrap();
+        assert_eq!(&png[..8], &PNG_SIG);
+        assert!(convergence_svg("t", &panels, 800, 450)
+            .unwrap()
+            .contains("<svg"));
+    }
+}
+
+#[test]
+fn ticks_and_labels() {
+    let t = log_ticks(-30.0, 3.0, 8);
+    assert!(t.decades && t.major.len() >= 2 && t.major.len() <= 8);
+    assert_eq!(log_tick_label(-30.0, true), "10⁻³⁰");
+    assert_eq!(log_tick_label(3.0, true), "10³");
+    assert_eq!(log_tick_label(2f64.log10() + 1.0, false), "20");
+    assert_eq!(log_tick_label(2.0, false), "100");
+    assert_eq!(log_tick_label(5f64.log10() - 7.0, false), "5×10⁻⁷");
+    let t = log_ticks(1.5, 2.5, 8);
+    assert!(!t.decades && t.major.len() >= 3);
+    assert_eq!(slope_label(-0.5), "slope −1/2");
+    assert_eq!(slope_label(-1.0), "slope −1");
+    assert_eq!(slope_label(-0.75), "slope −3/4");
+    let rect = (0.0, 1.0, 0.0, 1.0);
+    assert!(clip_segment((-1.0, 0.5), (2.0, 0.5), rect).is_some());
+    assert!(clip_segment((-1.0, 2.0), (2.0, 2.0), rect).is_none());
+}
