@@ -1,4 +1,4 @@
-//! Output: pure serialisers, one module a format ([`csv`], [`exr`], [`png`], [`plot`]), and the
+//! Output: pure serialisers, one module a format ([`csv`], [`exr`], [`png`], [`gif`], [`plot`]), and the
 //! one place that touches the file system, [`dir::OutputDir`]. [`frame_sink`] renders the kept
 //! frames of a run as the records stream by and hands their bytes to the output folder.
 
@@ -6,6 +6,7 @@ pub mod csv;
 pub mod dir;
 pub mod exr;
 pub mod frame_sink;
+pub mod gif;
 pub mod plot;
 pub mod png;
 

@@ -260,6 +260,11 @@ where
     Ok(sx.min(sy))
 }
 
+/// Opacity of the major grid lines (black over the background).
+pub(super) const GRID_BOLD: f64 = 0.16;
+/// Opacity of the minor grid lines.
+pub(super) const GRID_LIGHT: f64 = 0.06;
+
 pub(super) fn configure_log_mesh<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     chart: &mut LogChart<DB>,
@@ -283,8 +288,8 @@ where
         .y_label_formatter(&yfmt)
         .label_style(st.font_c(st.tick, INK))
         .axis_desc_style(st.font_c(desc, INK))
-        .bold_line_style(BLACK.mix(0.16).stroke_width(1))
-        .light_line_style(BLACK.mix(0.06).stroke_width(1))
+        .bold_line_style(BLACK.mix(GRID_BOLD).stroke_width(1))
+        .light_line_style(BLACK.mix(GRID_LIGHT).stroke_width(1))
         .axis_style(INK.stroke_width(st.thin))
         .set_all_tick_mark_size((st.tick * 0.3) as i32)
         .x_label_offset(0)

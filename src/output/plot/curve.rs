@@ -10,7 +10,7 @@ use super::panel::{
     split_panels, unit_radius, PanelFrame,
 };
 use super::style::{draw_marker, Sty, DATA, EXACT, GREY, GUIDE};
-use super::text::{boxed_text, draw_boxed_at, human, text_box};
+use super::text::{boxed_text, draw_boxed_at, short_number, text_box};
 use super::{render_png, render_svg};
 use crate::camera::Regime;
 use anyhow::Result;
@@ -253,7 +253,7 @@ where
     let vlines_b: Vec<(f64, String)> = bounds
         .iter()
         .filter(|(x, _, _)| *x > xr_b.0 && *x < xr_b.1)
-        .map(|(x, _, _)| (*x, format!("t = {} s", human(10f64.powf(*x)))))
+        .map(|(x, _, _)| (*x, format!("t = {} s", short_number(10f64.powf(*x)))))
         .collect();
     let guide_b: Vec<Option<(f64, f64)>> = if guide_anchor.is_some() {
         (0..n)

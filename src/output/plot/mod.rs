@@ -39,6 +39,7 @@ mod axes;
 mod compare;
 mod convergence;
 mod curve;
+pub mod figure8;
 mod geom;
 mod legend;
 mod panel;
@@ -78,7 +79,8 @@ fn check_size(width: u32, height: u32) -> Result<()> {
     Ok(())
 }
 
-fn render_png<F>(width: u32, height: u32, draw: F) -> Result<Vec<u8>>
+/// Draws a `width × height` figure into an RGB buffer (3 bytes a pixel, white background).
+fn render_rgb<F>(width: u32, height: u32, draw: F) -> Result<Vec<u8>>
 where
     F: for<'b> FnOnce(&DrawingArea<BitMapBackend<'b>, Shift>, &Sty) -> Result<()>,
 {
@@ -92,6 +94,14 @@ where
         draw(&root, &st)?;
         root.present()?;
     }
+    Ok(buf)
+}
+
+fn render_png<F>(width: u32, height: u32, draw: F) -> Result<Vec<u8>>
+where
+    F: for<'b> FnOnce(&DrawingArea<BitMapBackend<'b>, Shift>, &Sty) -> Result<()>,
+{
+    let buf = render_rgb(width, height, draw)?;
     let img = image::RgbImage::from_raw(width, height, buf)
         .ok_or_else(|| anyhow!("bitmap buffer has the wrong size"))?;
     let mut out = Cursor::new(Vec::new());

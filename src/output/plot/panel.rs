@@ -7,7 +7,7 @@ use super::axes::{
 };
 use super::geom::{box_hits, boxes_overlap};
 use super::style::{regime_colour, Sty, GREY, INK};
-use super::text::{draw_boxed_at, human, log_tick_label, text_box};
+use super::text::{draw_boxed_at, log_tick_label, short_number, text_box};
 use crate::camera::Regime;
 use anyhow::Result;
 use plotters::coord::Shift;
@@ -67,7 +67,7 @@ pub(super) fn boundary_vlines(
 ) -> Vec<(f64, String)> {
     let mut v: Vec<(f64, String)> = bounds
         .into_iter()
-        .filter_map(|(l, d)| l.map(|l| (l, format!("d/R = {}", human(d)))))
+        .filter_map(|(l, d)| l.map(|l| (l, format!("d/R = {}", short_number(d)))))
         .filter(|(l, _)| *l > xr.0 && *l < xr.1)
         .collect();
     v.sort_by(|a, b| a.0.total_cmp(&b.0));

@@ -62,6 +62,9 @@ pub(super) const DATA: RGBColor = RGBColor(0x1B, 0x3A, 0x6B);
 pub(super) const EXACT: RGBColor = RGBColor(0xE0, 0x4A, 0x1F);
 pub(super) const GUIDE: RGBColor = RGBColor(0x8E, 0x44, 0xAD);
 
+/// The current frame's marker in the demo animation.
+pub(super) const NOW: RGBColor = PALETTE[1];
+
 /// Distinct colours for the convergence methods.
 pub(super) const PALETTE: [RGBColor; 10] = [
     RGBColor(0x1F, 0x77, 0xB4),

@@ -92,8 +92,9 @@ pub(super) fn trim_num(v: f64, decimals: usize) -> String {
     }
 }
 
-/// A short human number with 3-4 significant digits (annotations).
-pub(super) fn human(v: f64) -> String {
+/// A number for figure annotations: 3-4 significant digits, `m×10ⁿ` outside 0.01..1e5
+/// (text on figures; [`crate::numeric::fmt::human`] is the plain-text form for terminals).
+pub(super) fn short_number(v: f64) -> String {
     if !v.is_finite() {
         return format!("{v}");
     }
