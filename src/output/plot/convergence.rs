@@ -169,124 +169,142 @@ where
     let body = body_below(root, y, st);
     let areas = body.split_evenly((1, panels.len()));
     for (k, (area, panel)) in areas.iter().zip(panels).enumerate() {
-        let caption = if panel.regime.is_empty() {
-            format!("panel {}", k + 1)
-        } else {
-            panel.regime.clone()
-        };
-        let mut chart = build_log_chart(root, area, xr, yr, None, Some(&caption), st)?;
-        let y_label = if k == 0 { "relative error" } else { "" };
-        configure_log_mesh(root, &mut chart, "wall time per frame [s]", y_label, st)?;
-        let rect = rect_of(&chart);
-        let (px, py) = chart.plotting_area().get_pixel_range();
-        let note_px = st.note;
-        let mut labels: Vec<(i32, i32, String, RGBColor)> = Vec::new();
+        draw_convergence_panel(root, area, k, panel, (xr, yr), &method_index, st)?;
+    }
+    Ok(())
+}
 
-        // Where exact zeros are drawn.
-        let floor = EXACT_FLOOR.log10();
-        if panel.series.iter().any(|s| s.rel_error.contains(&0.0)) && floor > rect.2 {
-            chart.draw_series(DashedLineSeries::new(
-                vec![(rect.0, floor), (rect.1, floor)],
-                (st.note * 0.2) as i32,
-                (st.note * 0.3) as i32,
-                GREY.mix(0.8).stroke_width(1),
-            ))?;
-            let c = chart.backend_coord(&(rect.1, floor));
-            root.draw_text(
-                "error = 0",
-                &st.font_c(st.note, GREY)
-                    .pos(Pos::new(HPos::Right, VPos::Bottom)),
-                (c.0 - st.pad / 2, c.1 - 3),
-            )?;
-        }
+/// Panel `k` of the convergence figure on `area`, on the shared log10 ranges `(xr, yr)`:
+/// the "error = 0" line, each method's guide, line and markers, and the slope labels.
+fn draw_convergence_panel<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    area: &DrawingArea<DB, Shift>,
+    k: usize,
+    panel: &ConvergencePanel,
+    (xr, yr): ((f64, f64), (f64, f64)),
+    method_index: &dyn Fn(&str) -> usize,
+    st: &Sty,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let caption = if panel.regime.is_empty() {
+        format!("panel {}", k + 1)
+    } else {
+        panel.regime.clone()
+    };
+    let mut chart = build_log_chart(root, area, xr, yr, None, Some(&caption), st)?;
+    let y_label = if k == 0 { "relative error" } else { "" };
+    configure_log_mesh(root, &mut chart, "wall time per frame [s]", y_label, st)?;
+    let rect = rect_of(&chart);
+    let (px, py) = chart.plotting_area().get_pixel_range();
+    let note_px = st.note;
+    let mut labels: Vec<(i32, i32, String, RGBColor)> = Vec::new();
 
-        for s in &panel.series {
-            let mi = method_index(&s.method);
-            let colour = PALETTE[mi % PALETTE.len()];
-            let (pts, _) = conv_points(s);
-            // Guide first, under the data.
-            if let (Some(slope), Some(first)) = (
-                s.guide_slope.filter(|v| v.is_finite()),
-                pts.iter().flatten().next().copied(),
-            ) {
-                let last_x = pts.iter().flatten().map(|q| q.0).fold(first.0, f64::max);
-                let end_x = if last_x > first.0 {
-                    last_x
-                } else {
-                    first.0 + 1.0
-                };
-                let a = first;
-                let b = (end_x, first.1 + slope * (end_x - first.0));
-                if let Some((ca, cb)) = clip_segment(a, b, rect) {
-                    chart.draw_series(DashedLineSeries::new(
-                        vec![ca, cb],
-                        (st.tick * 0.5) as i32,
-                        (st.tick * 0.35) as i32,
-                        colour.mix(0.85).stroke_width(st.thin),
-                    ))?;
-                    let pc = chart.backend_coord(&cb);
-                    labels.push((pc.0, pc.1, slope_label(slope), colour));
-                }
-            }
-            for line in polylines(pts.iter().copied(), rect) {
-                chart.draw_series(std::iter::once(PathElement::new(
-                    line,
-                    colour.stroke_width(st.line),
-                )))?;
-            }
-            let vis = visible_points(&pts, rect);
-            let stride = vis.len().div_ceil(40).max(1);
-            for (i, q) in vis.iter().enumerate() {
-                if i % stride == 0 || i + 1 == vis.len() {
-                    let c = chart.backend_coord(q);
-                    draw_marker(root, mi, c, st.marker + 1, colour)?;
-                }
-            }
-        }
+    // Where exact zeros are drawn.
+    let floor = EXACT_FLOOR.log10();
+    if panel.series.iter().any(|s| s.rel_error.contains(&0.0)) && floor > rect.2 {
+        chart.draw_series(DashedLineSeries::new(
+            vec![(rect.0, floor), (rect.1, floor)],
+            (st.note * 0.2) as i32,
+            (st.note * 0.3) as i32,
+            GREY.mix(0.8).stroke_width(1),
+        ))?;
+        let c = chart.backend_coord(&(rect.1, floor));
+        root.draw_text(
+            "error = 0",
+            &st.font_c(st.note, GREY)
+                .pos(Pos::new(HPos::Right, VPos::Bottom)),
+            (c.0 - st.pad / 2, c.1 - 3),
+        )?;
+    }
 
-        // Slope labels: right of the guide's end, pushed apart vertically.
-        let font = st.font(note_px);
-        let mut placed: Vec<(i32, i32, i32, String, RGBColor)> = Vec::new();
-        for (x, y, text, colour) in labels {
-            let (tw, th) = text_size(root, &text, &font)?;
-            let mut lx = x + st.pad;
-            let mut ly = y - th / 2;
-            if lx + tw > px.end - 4 {
-                lx = px.end - 4 - tw;
-                ly = y + st.pad / 2;
+    for s in &panel.series {
+        let mi = method_index(&s.method);
+        let colour = PALETTE[mi % PALETTE.len()];
+        let (pts, _) = conv_points(s);
+        // Guide first, under the data.
+        if let (Some(slope), Some(first)) = (
+            s.guide_slope.filter(|v| v.is_finite()),
+            pts.iter().flatten().next().copied(),
+        ) {
+            let last_x = pts.iter().flatten().map(|q| q.0).fold(first.0, f64::max);
+            let end_x = if last_x > first.0 {
+                last_x
+            } else {
+                first.0 + 1.0
+            };
+            let a = first;
+            let b = (end_x, first.1 + slope * (end_x - first.0));
+            if let Some((ca, cb)) = clip_segment(a, b, rect) {
+                chart.draw_series(DashedLineSeries::new(
+                    vec![ca, cb],
+                    (st.tick * 0.5) as i32,
+                    (st.tick * 0.35) as i32,
+                    colour.mix(0.85).stroke_width(st.thin),
+                ))?;
+                let pc = chart.backend_coord(&cb);
+                labels.push((pc.0, pc.1, slope_label(slope), colour));
             }
-            ly = ly.clamp(py.start + 2, (py.end - th - 2).max(py.start + 2));
-            placed.push((lx, ly, tw, text, colour));
         }
-        placed.sort_by_key(|p| p.1);
-        let th = (note_px * 1.15) as i32;
-        for i in 1..placed.len() {
-            let (prev_x, prev_y, prev_w) = (placed[i - 1].0, placed[i - 1].1, placed[i - 1].2);
-            let cur = &mut placed[i];
-            let overlap_x = cur.0 < prev_x + prev_w && prev_x < cur.0 + cur.2;
-            if overlap_x && cur.1 < prev_y + th {
-                cur.1 = prev_y + th;
+        for line in polylines(pts.iter().copied(), rect) {
+            chart.draw_series(std::iter::once(PathElement::new(
+                line,
+                colour.stroke_width(st.line),
+            )))?;
+        }
+        let vis = visible_points(&pts, rect);
+        let stride = vis.len().div_ceil(40).max(1);
+        for (i, q) in vis.iter().enumerate() {
+            if i % stride == 0 || i + 1 == vis.len() {
+                let c = chart.backend_coord(q);
+                draw_marker(root, mi, c, st.marker + 1, colour)?;
             }
         }
-        for (lx, ly, _, text, colour) in &placed {
-            boxed_text(
-                root,
-                text,
-                &st.font_c(note_px, *colour),
-                (*lx, *ly),
-                (HPos::Left, VPos::Top),
-            )?;
+    }
+
+    // Slope labels: right of the guide's end, pushed apart vertically.
+    let font = st.font(note_px);
+    let mut placed: Vec<(i32, i32, i32, String, RGBColor)> = Vec::new();
+    for (x, y, text, colour) in labels {
+        let (tw, th) = text_size(root, &text, &font)?;
+        let mut lx = x + st.pad;
+        let mut ly = y - th / 2;
+        if lx + tw > px.end - 4 {
+            lx = px.end - 4 - tw;
+            ly = y + st.pad / 2;
         }
-        if panel.series.iter().all(|s| s.wall_s.is_empty()) {
-            let f = st
-                .font_c(st.axis, GREY)
-                .pos(Pos::new(HPos::Center, VPos::Center));
-            root.draw_text(
-                "no data",
-                &f,
-                ((px.start + px.end) / 2, (py.start + py.end) / 2),
-            )?;
+        ly = ly.clamp(py.start + 2, (py.end - th - 2).max(py.start + 2));
+        placed.push((lx, ly, tw, text, colour));
+    }
+    placed.sort_by_key(|p| p.1);
+    let th = (note_px * 1.15) as i32;
+    for i in 1..placed.len() {
+        let (prev_x, prev_y, prev_w) = (placed[i - 1].0, placed[i - 1].1, placed[i - 1].2);
+        let cur = &mut placed[i];
+        let overlap_x = cur.0 < prev_x + prev_w && prev_x < cur.0 + cur.2;
+        if overlap_x && cur.1 < prev_y + th {
+            cur.1 = prev_y + th;
         }
+    }
+    for (lx, ly, _, text, colour) in &placed {
+        boxed_text(
+            root,
+            text,
+            &st.font_c(note_px, *colour),
+            (*lx, *ly),
+            (HPos::Left, VPos::Top),
+        )?;
+    }
+    if panel.series.iter().all(|s| s.wall_s.is_empty()) {
+        let f = st
+            .font_c(st.axis, GREY)
+            .pos(Pos::new(HPos::Center, VPos::Center));
+        root.draw_text(
+            "no data",
+            &f,
+            ((px.start + px.end) / 2, (py.start + py.end) / 2),
+        )?;
     }
     Ok(())
 }

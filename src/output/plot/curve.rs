@@ -132,6 +132,134 @@ fn boundary_time(c: &CurveData, i: usize, pe_r: f64, fs_r: f64) -> Option<f64> {
     }
 }
 
+/// The regime bands and boundary lines of the time panel (x range `xr` in log10 t): each
+/// regime change between two frames is placed at its interpolated time.
+fn time_bands(
+    c: &CurveData,
+    xb: &[Option<f64>],
+    xr_b: (f64, f64),
+    (pe_r, fs_r): (f64, f64),
+) -> (Vec<(f64, f64, Regime)>, Vec<(f64, String)>) {
+    let n = c.v.len();
+    let mut bounds: Vec<(f64, Regime, Regime)> = Vec::new();
+    for i in 1..n {
+        if c.reg[i] != c.reg[i - 1] {
+            if let Some(t) = boundary_time(c, i, pe_r, fs_r).and_then(lg) {
+                bounds.push((t, c.reg[i - 1], c.reg[i]));
+            }
+        }
+    }
+    bounds.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut bands_b = Vec::new();
+    if n > 0 {
+        // Regime of the earliest frame that is visible on the time axis.
+        let first = (0..n)
+            .filter(|&i| xb[i].is_some())
+            .min_by(|&i, &j| c.t[i].total_cmp(&c.t[j]))
+            .map(|i| c.reg[i]);
+        let mut cur_x = xr_b.0;
+        let mut cur_reg = bounds.first().map(|b| b.1).or(first);
+        for (x, _, to) in &bounds {
+            let x = x.clamp(xr_b.0, xr_b.1);
+            if let Some(rg) = cur_reg {
+                if x > cur_x {
+                    bands_b.push((cur_x, x, rg));
+                }
+            }
+            cur_x = x;
+            cur_reg = Some(*to);
+        }
+        if let Some(rg) = cur_reg {
+            if xr_b.1 > cur_x {
+                bands_b.push((cur_x, xr_b.1, rg));
+            }
+        }
+    }
+    let vlines_b: Vec<(f64, String)> = bounds
+        .iter()
+        .filter(|(x, _, _)| *x > xr_b.0 && *x < xr_b.1)
+        .map(|(x, _, _)| (*x, format!("t = {} s", short_number(10f64.powf(*x)))))
+        .collect();
+    (bands_b, vlines_b)
+}
+
+/// The curve figure's legend: the simulation, the closed form and the guide when drawn, and
+/// the regimes shown by either panel.
+fn curve_legend(
+    has_exact: bool,
+    has_guide: bool,
+    panels: [&CurvePanel; 2],
+    st: &Sty,
+) -> Vec<LegendItem> {
+    let mut items = vec![LegendItem {
+        swatch: Swatch::Line {
+            colour: DATA,
+            width: st.line,
+            dashed: false,
+            marker: Some(0),
+        },
+        label: "simulation".to_string(),
+    }];
+    if has_exact {
+        items.push(LegendItem {
+            swatch: Swatch::Line {
+                colour: EXACT,
+                width: st.thin,
+                dashed: true,
+                marker: None,
+            },
+            label: "closed form".to_string(),
+        });
+    }
+    if has_guide {
+        items.push(LegendItem {
+            swatch: Swatch::Wide(GUIDE),
+            label: "∝ d⁻² guide".to_string(),
+        });
+    }
+    push_regime_items(
+        &mut items,
+        panels[0]
+            .frame
+            .bands
+            .iter()
+            .chain(panels[1].frame.bands.iter()),
+    );
+    items
+}
+
+/// The two panels side by side on a wide `body`, else stacked with their plot areas aligned.
+fn draw_curve_panels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    body: &DrawingArea<DB, Shift>,
+    panel_a: &CurvePanel,
+    panel_b: &CurvePanel,
+    st: &Sty,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let (pa, pb, stacked) = split_panels(body);
+    if !stacked {
+        draw_curve_panel(root, &pa, panel_a, st)?;
+        draw_curve_panel(root, &pb, panel_b, st)?;
+    } else {
+        // Stacked: keep the plot areas aligned when panel (a) has a right axis.
+        let (_, ah) = pa.dim_in_pixel();
+        let right = match secondary_axis(
+            panel_a.frame.secondary.as_ref(),
+            panel_a.frame.yr,
+            y_label_budget(ah, st),
+        ) {
+            Some((_, _, labels)) => label_area_sizes(root, &labels, st)? + st.pad,
+            None => 0,
+        };
+        draw_curve_panel(root, &pa, panel_a, st)?;
+        draw_curve_panel(root, &pb.margin(0, 0, 0, right), panel_b, st)?;
+    }
+    Ok(())
+}
+
 fn draw_curve<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     p: &CurvePlot,
@@ -216,45 +344,7 @@ where
     // Panel (b): time.
     let xb: Vec<Option<f64>> = c.t.iter().map(|t| lg(*t)).collect();
     let xr_b = log_range(xb.iter().flatten().copied(), 0.03, 1.0);
-    let mut bounds: Vec<(f64, Regime, Regime)> = Vec::new();
-    for i in 1..n {
-        if c.reg[i] != c.reg[i - 1] {
-            if let Some(t) = boundary_time(&c, i, pe_r, fs_r).and_then(lg) {
-                bounds.push((t, c.reg[i - 1], c.reg[i]));
-            }
-        }
-    }
-    bounds.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut bands_b = Vec::new();
-    if n > 0 {
-        // Regime of the earliest frame that is visible on the time axis.
-        let first = (0..n)
-            .filter(|&i| xb[i].is_some())
-            .min_by(|&i, &j| c.t[i].total_cmp(&c.t[j]))
-            .map(|i| c.reg[i]);
-        let mut cur_x = xr_b.0;
-        let mut cur_reg = bounds.first().map(|b| b.1).or(first);
-        for (x, _, to) in &bounds {
-            let x = x.clamp(xr_b.0, xr_b.1);
-            if let Some(rg) = cur_reg {
-                if x > cur_x {
-                    bands_b.push((cur_x, x, rg));
-                }
-            }
-            cur_x = x;
-            cur_reg = Some(*to);
-        }
-        if let Some(rg) = cur_reg {
-            if xr_b.1 > cur_x {
-                bands_b.push((cur_x, xr_b.1, rg));
-            }
-        }
-    }
-    let vlines_b: Vec<(f64, String)> = bounds
-        .iter()
-        .filter(|(x, _, _)| *x > xr_b.0 && *x < xr_b.1)
-        .map(|(x, _, _)| (*x, format!("t = {} s", short_number(10f64.powf(*x)))))
-        .collect();
+    let (bands_b, vlines_b) = time_bands(&c, &xb, xr_b, (pe_r, fs_r));
     let guide_b: Vec<Option<(f64, f64)>> = if guide_anchor.is_some() {
         (0..n)
             .filter(|&i| lg(c.d_r[i]).is_some_and(|l| guide_from.is_none_or(|g| l >= g)))
@@ -281,57 +371,11 @@ where
     };
 
     // Header: titles and one legend for both panels.
-    let mut items = vec![LegendItem {
-        swatch: Swatch::Line {
-            colour: DATA,
-            width: st.line,
-            dashed: false,
-            marker: Some(0),
-        },
-        label: "simulation".to_string(),
-    }];
-    if c.ex.iter().any(|v| lg(*v).is_some()) {
-        items.push(LegendItem {
-            swatch: Swatch::Line {
-                colour: EXACT,
-                width: st.thin,
-                dashed: true,
-                marker: None,
-            },
-            label: "closed form".to_string(),
-        });
-    }
-    if guide_anchor.is_some() {
-        items.push(LegendItem {
-            swatch: Swatch::Wide(GUIDE),
-            label: "∝ d⁻² guide".to_string(),
-        });
-    }
-    push_regime_items(
-        &mut items,
-        panel_a.frame.bands.iter().chain(panel_b.frame.bands.iter()),
-    );
+    let has_exact = c.ex.iter().any(|v| lg(*v).is_some());
+    let items = curve_legend(has_exact, guide_anchor.is_some(), [&panel_a, &panel_b], st);
     let y = draw_header(root, &p.title, &p.subtitle, &items, st)?;
 
-    let (pa, pb, stacked) = split_panels(&body_below(root, y, st));
-    if !stacked {
-        draw_curve_panel(root, &pa, &panel_a, st)?;
-        draw_curve_panel(root, &pb, &panel_b, st)?;
-    } else {
-        // Stacked: keep the plot areas aligned when panel (a) has a right axis.
-        let (_, ah) = pa.dim_in_pixel();
-        let right = match secondary_axis(
-            panel_a.frame.secondary.as_ref(),
-            panel_a.frame.yr,
-            y_label_budget(ah, st),
-        ) {
-            Some((_, _, labels)) => label_area_sizes(root, &labels, st)? + st.pad,
-            None => 0,
-        };
-        draw_curve_panel(root, &pa, &panel_a, st)?;
-        draw_curve_panel(root, &pb.margin(0, 0, 0, right), &panel_b, st)?;
-    }
-    Ok(())
+    draw_curve_panels(root, &body_below(root, y, st), &panel_a, &panel_b, st)
 }
 
 fn draw_curve_panel<DB: DrawingBackend>(
@@ -423,6 +467,34 @@ where
     let mut placed: Vec<[i32; 4]> = Vec::new();
 
     // Guide label: beside the middle of the guide, on its upper side.
+    placed.extend(label_guide(
+        root,
+        chart,
+        pl,
+        rect,
+        &guide_lines,
+        &px_lines,
+        st,
+    )?);
+
+    label_boundaries(root, chart, &pl.frame.vlines, rect, &px_lines, placed, st)
+}
+
+/// Places the guide's "∝ d⁻²" label beside the middle of the longest guide line, on its upper
+/// side and off the curves and boundary lines; returns its box when drawn.
+fn label_guide<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &LogChart<DB>,
+    pl: &CurvePanel,
+    rect: (f64, f64, f64, f64),
+    guide_lines: &[Vec<(f64, f64)>],
+    px_lines: &[Vec<(f64, f64)>],
+    st: &Sty,
+) -> Result<Option<[i32; 4]>>
+where
+    DB::ErrorType: 'static,
+{
+    let (pxr, pyr) = chart.plotting_area().get_pixel_range();
     if let Some(line) = guide_lines
         .iter()
         .max_by_key(|l| l.len())
@@ -437,7 +509,7 @@ where
         let total = cum[cum.len() - 1];
         if total < f64::from(st.pad) * 3.0 {
             // Too short to label.
-            return label_boundaries(root, chart, &pl.frame.vlines, rect, &px_lines, placed, st);
+            return Ok(None);
         }
         let at = |f: f64| -> (f64, f64) {
             let target = f * total;
@@ -510,9 +582,8 @@ where
         }
         if let Some((b, _)) = best {
             draw_boxed_at(root, "∝ d⁻²", &style, b[0], b[1], b[3])?;
-            placed.push(b);
+            return Ok(Some(b));
         }
     }
-
-    label_boundaries(root, chart, &pl.frame.vlines, rect, &px_lines, placed, st)
+    Ok(None)
 }
