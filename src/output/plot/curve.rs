@@ -7,7 +7,7 @@ use super::geom::{box_hits, polylines, to_pixels, visible_points};
 use super::legend::{draw_header, push_regime_items, LegendItem, Swatch};
 use super::panel::{
     body_below, boundary_vlines, draw_panel, draw_vlines, label_boundaries, regime_bands_x,
-    split_panels, unit_radius, PanelFrame,
+    split_panels, unit_radius, Band, PanelFrame, VLine,
 };
 use super::style::{draw_marker, Sty, DATA, EXACT, GREY, GUIDE};
 use super::text::{boxed_text, draw_boxed_at, short_number, text_box};
@@ -139,7 +139,7 @@ fn time_bands(
     xb: &[Option<f64>],
     xr_b: (f64, f64),
     (pe_r, fs_r): (f64, f64),
-) -> (Vec<(f64, f64, Regime)>, Vec<(f64, String)>) {
+) -> (Vec<Band>, Vec<VLine>) {
     let n = c.v.len();
     let mut bounds: Vec<(f64, Regime, Regime)> = Vec::new();
     for i in 1..n {
@@ -571,7 +571,7 @@ where
                 b[0] = b[0].clamp(pxr.start + 4, (pxr.end - 4 - b[2]).max(pxr.start + 4));
                 b[1] = b[1].clamp(pyr.start + 4, (pyr.end - 4 - b[3]).max(pyr.start + 4));
                 let moved = usize::from(b[0] != l0 || b[1] != t0);
-                let cost = (box_hits(&b, &px_lines, 2) + box_hits(&b, &px_vlines, 2)) * 10 + moved;
+                let cost = (box_hits(&b, px_lines, 2) + box_hits(&b, &px_vlines, 2)) * 10 + moved;
                 if best.is_none_or(|(_, c)| cost < c) {
                     best = Some((b, cost));
                 }

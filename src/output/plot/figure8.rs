@@ -242,15 +242,21 @@ where
     Ok(())
 }
 
+/// What the demo's curve panel marks: the curve drawn up to `upto` (all of it if None),
+/// numbered markers at `(d/R, value)`, and the current frame.
+struct Marks<'m> {
+    upto: Option<f64>,
+    markers: &'m [(f64, f64)],
+    current: Option<(f64, f64)>,
+}
+
 /// The curve panel: log-log centre-pixel value against d/R with the toolkit's axes and regime
-/// bands, the curve up to `upto` (all of it if None), numbered markers, and the current frame.
+/// bands, and what `marks` asks for.
 fn draw_demo_curve<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     area: &DrawingArea<DB, Shift>,
     c: &DemoCurve,
-    upto: Option<f64>,
-    markers: &[(f64, f64)],
-    current: Option<(f64, f64)>,
+    marks: Marks,
     st: &Sty,
 ) -> Result<()>
 where
@@ -288,7 +294,7 @@ where
         secondary: None,
     };
     draw_panel(root, area, &frame, st, |chart, rect| {
-        draw_demo_curve_body(root, chart, &frame, c, (upto, markers, current), rect, st)
+        draw_demo_curve_body(root, chart, &frame, c, &marks, rect, st)
     })
 }
 
@@ -298,7 +304,7 @@ fn draw_demo_curve_body<DB: DrawingBackend>(
     chart: &mut LogChart<DB>,
     frame: &PanelFrame,
     c: &DemoCurve,
-    (upto, markers, current): (Option<f64>, &[(f64, f64)], Option<(f64, f64)>),
+    marks: &Marks,
     rect: (f64, f64, f64, f64),
     st: &Sty,
 ) -> Result<()>
@@ -319,7 +325,7 @@ where
         .d_over_r
         .iter()
         .zip(&c.value)
-        .filter(|(d, _)| upto.is_none_or(|u| **d <= u))
+        .filter(|(d, _)| marks.upto.is_none_or(|u| **d <= u))
         .map(|(d, v)| lg(*d).zip(lg(*v)));
     for line in polylines(pts, rect) {
         chart.draw_series(std::iter::once(PathElement::new(
@@ -329,7 +335,7 @@ where
     }
     let r = (st.tick * 0.55) as i32;
     let number = st.font_c(st.tick, INK);
-    for (k, &(d, v)) in markers.iter().enumerate() {
+    for (k, &(d, v)) in marks.markers.iter().enumerate() {
         if let Some(q) = lg(d).zip(lg(v)) {
             let at = chart.backend_coord(&q);
             root.draw(&Circle::new(at, r, INK.filled()))?;
@@ -346,7 +352,7 @@ where
             )?;
         }
     }
-    if let Some(q) = current.and_then(|(d, v)| lg(d).zip(lg(v))) {
+    if let Some(q) = marks.current.and_then(|(d, v)| lg(d).zip(lg(v))) {
         let at = chart.backend_coord(&q);
         root.draw(&Circle::new(at, (st.tick * 0.5) as i32, NOW.filled()))?;
     }
@@ -403,7 +409,12 @@ where
     let curve_top = y + side + 10 + 26 * 3 + 10;
     let area = root.margin(curve_top, 10, 20, 20);
     let markers: Vec<(f64, f64)> = views.iter().map(|(v, _)| (v.d_over_r, v.centre)).collect();
-    draw_demo_curve(root, &area, c, None, &markers, None, st)
+    let marks = Marks {
+        upto: None,
+        markers: &markers,
+        current: None,
+    };
+    draw_demo_curve(root, &area, c, marks, st)
 }
 
 fn draw_animation_frame<DB: DrawingBackend>(
@@ -459,13 +470,10 @@ where
     let story = format!("{name}: {}", regime_story(v.regime));
     text(root, &story, (cx, caption_y), 16.0, INK, st)?;
     let area = root.margin(y0 - 8, 10, cx, 10);
-    draw_demo_curve(
-        root,
-        &area,
-        c,
-        Some(v.d_over_r),
-        &[],
-        Some((v.d_over_r, v.centre)),
-        st,
-    )
+    let marks = Marks {
+        upto: Some(v.d_over_r),
+        markers: &[],
+        current: Some((v.d_over_r, v.centre)),
+    };
+    draw_demo_curve(root, &area, c, marks, st)
 }

@@ -14,6 +14,11 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
+/// A background band `(x0, x1, regime)` in log10 space.
+pub(super) type Band = (f64, f64, Regime);
+/// A vertical boundary line `(x, label)` in log10 space.
+pub(super) type VLine = (f64, String);
+
 /// What every log-log panel has: axes, regime bands and boundary lines, optional right axis.
 pub(super) struct PanelFrame {
     pub(super) caption: Option<String>,
