@@ -1,7 +1,7 @@
 //! Lecture-slide figures for the pixel-radiance simulation.
 //!
-//! Two figures are drawn, each as PNG bytes or as an SVG string from one
-//! shared, backend-generic drawing routine:
+//! Every figure is drawn as PNG bytes or as an SVG string from one shared,
+//! backend-generic drawing routine:
 //!
 //! * the **curve figure** ([`curve_png`], [`curve_svg`]): the centre-pixel
 //!   radiance on log-log axes, (a) against the distance to the body's centre
@@ -19,6 +19,9 @@
 //!   frame, one coloured line with markers per method and optional dashed
 //!   guide lines `relative error ∝ time^s`. Relative errors of exactly 0 are
 //!   drawn at 1e-17 on a dashed "error = 0" line.
+//! * the **comparison figure** ([`compare_png`], [`compare_svg`]): every surface
+//!   model's curve against d/R, and a close-up of the plateau and transition.
+//! * **Figure 8** ([`figure8`]): the demo's slide and its animation frames.
 //!
 //! Figures smaller than 240 x 180 px are refused with an error; degenerate
 //! data (no frames, one frame, constant values, `t = 0`) still renders.
@@ -29,11 +32,10 @@
 //! `10⁻³⁰`, so 30 and more decades stay readable; non-positive and
 //! non-finite values are skipped on log axes instead of failing.
 //!
-//! The toolkit, used by every figure: [`text`] (font, number labels, text boxes), [`style`]
-//! (sizes, colours, markers, the regime style), [`axes`] (log axes and ticks), [`panel`]
-//! (log-log panels, bands, boundary lines, layout), [`geom`] (clipping), [`legend`]. One file
-//! per figure: [`curve`], [`compare`], [`convergence`], [`figure8`] (the demo's slide and
-//! animation frames).
+//! The toolkit, used by every figure: `text` (font, number labels, text boxes), `style`
+//! (sizes, colours, markers, the regime style: a regime's band colour and label), `axes` (log
+//! axes and ticks), `panel` (log-log panels, bands, boundary lines, layout), `geom`
+//! (clipping), `legend`. One file per figure: `curve`, `compare`, `convergence`, `figure8`.
 
 mod axes;
 mod compare;
