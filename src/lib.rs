@@ -14,7 +14,8 @@
 //!
 //! Layers, from the bottom: `numeric` → `camera`, `scene`, `photometry` → `trajectory`,
 //! `integrate` → `config` → `pipeline` → `output` → `commands`. A module imports only from
-//! layers below it (docs/architecture.md).
+//! layers below it (docs/architecture.md); [`cancel`], the stop flag that signals set, is below
+//! them all.
 //!
 //! ```
 //! use lunacam::config::parse_plan;
@@ -39,6 +40,7 @@
 //! ```
 
 pub mod camera;
+pub mod cancel;
 pub mod commands;
 pub mod config;
 pub mod error;

@@ -54,7 +54,16 @@ fn exit_code(error: &anyhow::Error) -> i32 {
 }
 
 fn main() {
-    let result = match Cli::parse().command {
+    let cli = Cli::parse();
+    // the worker threads, created now: a pool that cannot start is an error, not a panic
+    // inside the first parallel loop
+    if let Err(e) = rayon::ThreadPoolBuilder::new().build_global() {
+        lunacam::output::term::warn(&format!(
+            "Error: cannot start the worker threads: {e}; free some resources or set RAYON_NUM_THREADS=1"
+        ));
+        std::process::exit(exit::FAILURE);
+    }
+    let result = match cli.command {
         Command::Run(a) => commands::run::execute(a),
         Command::Convergence(a) => commands::convergence::execute(a),
         Command::Bench(a) => commands::bench::execute(a),
@@ -64,7 +73,7 @@ fn main() {
         Command::Stress(a) => commands::stress::execute(a),
     };
     let code = result.unwrap_or_else(|e| {
-        eprintln!("Error: {e:#}");
+        lunacam::output::term::warn(&format!("Error: {e:#}"));
         exit_code(&e)
     });
     std::process::exit(code);

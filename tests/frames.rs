@@ -419,7 +419,7 @@ fn an_interrupted_run_with_frames_resumes_to_the_same_frame_files() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let partial = dir.path().join(".out.partial/frames");
+    let partial = out.join(".lunacam/staging-run/frames");
     let before = std::fs::read_dir(&partial).map_or(0, |d| d.count());
     assert!(
         before < 240,

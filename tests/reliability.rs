@@ -89,7 +89,7 @@ fn an_interrupted_run_keeps_the_previous_results_and_resumes_to_identical_output
         before,
         "the previous results are untouched"
     );
-    let partial = dir.path().join(".out.partial");
+    let partial = out.join(".lunacam/staging-run");
     assert!(partial.join("curve.csv").is_file() && partial.join("resume.json").is_file());
 
     // a fresh run without --resume or --force refuses to discard the partial results
@@ -180,7 +180,7 @@ fn resume_refuses_when_there_is_nothing_to_resume_or_the_config_changed() {
 }
 
 #[test]
-fn a_full_disk_fails_cleanly_and_leaves_nothing_half_written() {
+fn a_full_disk_fails_cleanly_and_keeps_the_frames_for_resume() {
     // A 64 KiB tmpfs (needs root and mount; skipped with a note where unavailable).
     let dir = tempfile::tempdir().unwrap();
     let mnt = dir.path().join("tiny");
@@ -222,15 +222,19 @@ fn a_full_disk_fails_cleanly_and_leaves_nothing_half_written() {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
-    let leftovers: Vec<_> = std::fs::read_dir(&mnt)
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
+    // no result file is half-written into the output folder; the frames computed before the
+    // disk filled are kept in the staging folder for --resume (issue 11: nothing computed is
+    // lost by a failure)
+    let leftovers: Vec<_> = std::fs::read_dir(&out)
+        .map(|d| d.map(|e| e.unwrap().file_name()).collect())
+        .unwrap_or_default();
+    let staged = out.join(".lunacam/staging-run/resume.json").is_file();
     Command::new("umount").arg(&mnt).status().unwrap();
     assert_eq!(o.status.code(), Some(3), "{stderr}");
     assert!(stderr.contains("No space left on device"), "{stderr}");
     assert!(
-        leftovers.is_empty(),
+        leftovers.iter().all(|n| n == ".lunacam"),
         "nothing half-written is left: {leftovers:?}"
     );
+    assert!(staged && stderr.contains("--resume"), "{stderr}");
 }

@@ -83,15 +83,23 @@ pub struct BenchResult {
 
 /// Time the sequence for `plan` on a pool of `threads`.
 pub fn time_plan(name: &str, plan: &Plan, threads: usize, min_total_s: f64) -> BenchResult {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .expect("thread pool");
+    let pool = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+        Ok(p) => p,
+        Err(e) => {
+            crate::output::term::warn(&format!(
+                "Error: cannot start {threads} worker threads: {e}"
+            ));
+            std::process::exit(crate::error::exit::FAILURE);
+        }
+    };
     let cancel = AtomicBool::new(false);
     let mut times = Vec::new();
     let mut evals = 0;
     let start = Instant::now();
     while times.len() < 3 || (start.elapsed().as_secs_f64() < min_total_s && times.len() < 50) {
+        if crate::cancel::requested() && !times.is_empty() {
+            break; // a stop: the caller reports it
+        }
         let t0 = Instant::now();
         let stats = pool
             .install(|| run_frames::<crate::trajectory::TrajectoryError>(plan, &cancel, |_| Ok(())))
@@ -212,15 +220,23 @@ pub struct FrameBenchResult {
 /// Time one frame of `case` at n×n pixels on a pool of `threads`.
 pub fn time_frame(case: &FrameCase, n: u32, threads: usize, min_total_s: f64) -> FrameBenchResult {
     let (plan, d) = frame_plan(case, n);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .expect("thread pool");
+    let pool = match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+        Ok(p) => p,
+        Err(e) => {
+            crate::output::term::warn(&format!(
+                "Error: cannot start {threads} worker threads: {e}"
+            ));
+            std::process::exit(crate::error::exit::FAILURE);
+        }
+    };
     let renderer = crate::pipeline::render::FrameRenderer::new(&plan);
     let mut times = Vec::new();
     let mut stats = Default::default();
     let start = Instant::now();
     while times.len() < 3 || (start.elapsed().as_secs_f64() < min_total_s && times.len() < 50) {
+        if crate::cancel::requested() && !times.is_empty() {
+            break; // a stop: the caller reports it
+        }
         let t0 = Instant::now();
         let img = pool.install(|| renderer.frame(d));
         times.push(t0.elapsed().as_secs_f64());
@@ -287,11 +303,13 @@ pub struct Args {
 
 /// Run the command; the exit code on success (0).
 pub fn execute(args: Args) -> anyhow::Result<i32> {
+    let _cancel = super::cancel_flag();
     let md = if args.frames {
         run_frame_bench(args.min_time, &[101, 201, 501, 1001, 2001]).1
     } else {
         run_all(args.min_time).1
     };
-    print!("{md}");
+    super::check_interrupt("during the benchmark")?;
+    crate::output::term::print(&md)?;
     Ok(0)
 }

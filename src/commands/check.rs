@@ -19,8 +19,15 @@ pub fn execute(args: Args) -> Result<i32> {
     crate::pipeline::sequence::preflight(&plan)?;
     let cancel = super::cancel_flag();
     let report = super::run::run(&plan, None, &cancel, !args.quiet)?;
+    if report.interrupted {
+        // not a failed check (exit 1): the checks did not run to the end
+        return Err(super::interrupted(format!(
+            "interrupted after {} of {} frames; the checks did not finish",
+            report.frames, plan.frames.count
+        )));
+    }
     if !args.quiet {
-        print!("{}", super::run::summary(&report, None));
+        crate::output::term::print(&super::run::summary(&report, None))?;
     }
     Ok(super::verdict(report.all_checks_passed))
 }

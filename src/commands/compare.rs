@@ -222,7 +222,7 @@ pub fn compare(
         interrupted,
         frames,
     };
-    if let Some(o) = out {
+    if let (Some(o), false) = (out, report.interrupted) {
         write_csv(&report, o)?;
         write_plots(plan, &report, o)?;
         o.write(
@@ -451,21 +451,19 @@ pub fn execute(args: Args) -> Result<i32> {
     let target = args
         .out
         .unwrap_or_else(|| std::path::Path::new("outputs").join(format!("{}-compare", plan.name)));
-    let dir = OutputDir::prepare(&target, args.force, &FILES)?;
+    let dir = OutputDir::prepare(&target, "compare", args.force, false, &FILES)?;
     let cancel = super::cancel_flag();
     let report = compare(&plan, &surfaces, args.albedo, Some(&dir), &cancel)?;
     if report.interrupted {
-        let kept = dir.abandon();
-        eprintln!(
-            "Error: interrupted; the previous results in {} are untouched, the partial comparison is in {}",
-            target.display(),
-            kept.display()
-        );
-        return Ok(crate::error::exit::FAILURE);
+        dir.abandon();
+        return Err(super::interrupted(format!(
+            "interrupted; nothing was written and the previous results in {} are untouched",
+            target.display()
+        )));
     }
     let written = dir.commit()?;
     if !args.quiet {
-        print!("{}", summary(&report, Some(&written)));
+        crate::output::term::print(&summary(&report, Some(&written)))?;
     }
     Ok(super::verdict(report.all_checks_passed))
 }

@@ -82,6 +82,9 @@ pub fn time_per_call<T>(mut f: impl FnMut() -> T, min_total: f64) -> (f64, T) {
     let start = Instant::now();
     while (start.elapsed().as_secs_f64() < min_total || per_call.len() < 3) && per_call.len() < 1000
     {
+        if crate::cancel::requested() {
+            break; // a stop: the caller reports the interruption
+        }
         let t = Instant::now();
         for _ in 0..batch {
             out = std::hint::black_box(f());
@@ -161,6 +164,9 @@ pub fn study(
     let mut frames = Vec::new();
     let mut points = Vec::new();
     for (regime, frame, d) in representative_frames(plan)? {
+        if crate::cancel::requested() {
+            break; // a stop: the caller reports the interruption
+        }
         let view = eval.view(d);
         let fp = eval.footprint(view);
         let u = plan.camera.half_pitch();
@@ -221,6 +227,9 @@ pub fn study(
             ("sobol", SamplerKind::Sobol),
         ] {
             for l in (0..=opt.max_log2_samples).step_by(2) {
+                if crate::cancel::requested() {
+                    break;
+                }
                 let budget = 1u64 << l;
                 let replicas = if matches!(kind, SamplerKind::Grid | SamplerKind::GaussLegendre) {
                     1
@@ -436,13 +445,15 @@ pub fn execute(args: Args) -> anyhow::Result<i32> {
         "convergence.svg",
         "convergence.md",
     ];
-    let dir = crate::output::OutputDir::prepare(&target, args.force, &files)?;
+    let dir = crate::output::OutputDir::prepare(&target, "convergence", args.force, false, &files)?;
+    let _cancel = super::cancel_flag();
     let opt = Options {
         max_log2_samples: args.max_log2_samples,
         min_time_s: args.min_time.clamp(0.0, 60.0),
         ..Default::default()
     };
     let (frames, points) = study(&plan, opt)?;
+    super::check_interrupt("during the convergence study")?;
     let table = table(&frames, &points);
     let title = format!("{}: relative error against wall time per frame", plan.name);
     let panels = panels(&points);
@@ -457,7 +468,10 @@ pub fn execute(args: Args) -> anyhow::Result<i32> {
     )?;
     dir.write("convergence.md", format!("# {title}\n\n{table}").as_bytes())?;
     let written = dir.commit()?;
-    print!("{table}");
-    println!("wrote {}/ ({})", written.display(), files.join(", "));
+    crate::output::term::print(&format!(
+        "{table}wrote {}/ ({})\n",
+        written.display(),
+        files.join(", ")
+    ))?;
     Ok(0)
 }

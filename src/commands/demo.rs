@@ -188,13 +188,16 @@ pub fn demo(plan: &Plan, cancel: &AtomicBool) -> Result<Demo> {
     let stride = plan.frames.count.div_ceil(4000).max(1);
     let mut d_over_r = Vec::new();
     let mut value = Vec::new();
-    run_frames::<TrajectoryError>(plan, cancel, |r| {
+    let stats = run_frames::<TrajectoryError>(plan, cancel, |r| {
         if r.frame % stride == 0 || r.frame + 1 == plan.frames.count {
             d_over_r.push(r.distance_m / plan.radius_m);
             value.push(r.pixel.value);
         }
         Ok(())
     })?;
+    if stats.interrupted {
+        anyhow::bail!("interrupted"); // the caller reports it (no figure is drawn)
+    }
     let (d_first, d_last) = d_over_r
         .iter()
         .fold((f64::INFINITY, 0.0f64), |(lo, hi), &d| {
@@ -787,6 +790,9 @@ fn encode_gif(demo: &Demonstrator, c: &Curve, distances: &[f64]) -> Result<Vec<u
         enc.set_repeat(gif::Repeat::Infinite)?;
         let n = distances.len();
         for (k, &d) in distances.iter().enumerate() {
+            if crate::cancel::requested() {
+                anyhow::bail!("interrupted"); // the caller reports it
+            }
             let v = demo.view(d, GIF_SUB);
             let rgb = gif_frame(demo, c, &v, &title)?;
             let idx: Vec<u8> = rgb
@@ -824,21 +830,22 @@ pub fn execute(args: Args) -> Result<i32> {
     crate::pipeline::sequence::preflight(&plan)?;
     let target = args.out.unwrap_or_else(|| super::default_out(&plan));
     let files = ["demo.gif", "figure8.png", "figure8.svg"];
-    let dir = crate::output::OutputDir::prepare(&target, args.force, &files)?;
+    let dir = crate::output::OutputDir::prepare(&target, "demo", args.force, false, &files)?;
     let cancel = super::cancel_flag();
-    let demo = demo(&plan, &cancel)?;
+    let demo = demo(&plan, &cancel);
+    super::check_interrupt("while drawing the demo")?;
+    let demo = demo?;
     dir.write("demo.gif", &demo.gif)?;
     dir.write("figure8.png", &demo.figure8_png)?;
     dir.write("figure8.svg", demo.figure8_svg.as_bytes())?;
     let written = dir.commit()?;
-    for n in &demo.notes {
-        println!("note: {n}");
-    }
-    println!(
-        "wrote {}/ (demo.gif: {} frames, {:.1} MB; figure8.png, figure8.svg)",
+    let mut text: String = demo.notes.iter().map(|n| format!("note: {n}\n")).collect();
+    text.push_str(&format!(
+        "wrote {}/ (demo.gif: {} frames, {:.1} MB; figure8.png, figure8.svg)\n",
         written.display(),
         demo.gif_frames,
         demo.gif.len() as f64 / 1e6
-    );
+    ));
+    crate::output::term::print(&text)?;
     Ok(0)
 }

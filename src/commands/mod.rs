@@ -26,12 +26,43 @@ pub fn verdict(all_passed: bool) -> i32 {
     }
 }
 
-/// A flag that Ctrl-C / SIGTERM sets; the pipeline stops at the next chunk of frames.
+/// How long a command may take to stop after Ctrl-C / SIGTERM before the process ends itself.
+const STOP_DEADLINE: std::time::Duration = std::time::Duration::from_millis(900);
+
+/// A flag that Ctrl-C / SIGTERM sets, with the process-wide [`crate::cancel`] flag that the
+/// frame driver and the integrators check. Should a command still run [`STOP_DEADLINE`] after
+/// the signal (a computation without a cancellation point), the process ends with exit 3:
+/// nothing is committed, an interrupted `run` stays resumable (its last row may be torn; a
+/// resume trims it) and another command's staging folder is removed by its next run.
 pub fn cancel_flag() -> Arc<AtomicBool> {
     let flag = Arc::new(AtomicBool::new(false));
     let f = flag.clone();
-    let _ = ctrlc::set_handler(move || f.store(true, Ordering::Relaxed));
+    let _ = ctrlc::set_handler(move || {
+        f.store(true, Ordering::Relaxed);
+        crate::cancel::request();
+        // ctrlc runs this on its own thread: wait for the command to stop by itself
+        std::thread::sleep(STOP_DEADLINE);
+        crate::output::term::warn(
+            "Error: interrupted; stopped before finishing, nothing was committed",
+        );
+        std::process::exit(exit::FAILURE);
+    });
     flag
+}
+
+/// The error of a command stopped by a signal (exit 3), with what happened to its results.
+pub fn interrupted(what: impl Into<String>) -> anyhow::Error {
+    crate::cancel::Interrupted(what.into()).into()
+}
+
+/// Stop with [`interrupted`] if a signal arrived (for computations without a frame loop).
+pub fn check_interrupt(what: &str) -> anyhow::Result<()> {
+    if crate::cancel::requested() {
+        return Err(interrupted(format!(
+            "interrupted {what}; nothing was written and the previous results are untouched"
+        )));
+    }
+    Ok(())
 }
 
 /// `outputs/<name>/`: where a run writes unless `--out` says otherwise.

@@ -271,31 +271,145 @@ fn config_hash(text: &str) -> String {
     format!("{h:016x}")
 }
 
+/// What an interrupted run records in its staging folder before its first row.
+fn resume_info(plan: &Plan, force: bool) -> serde_json::Value {
+    serde_json::json!({
+        "config_file": plan.source.display().to_string(),
+        "config_hash": config_hash(&plan.source_text),
+        "config_toml": plan.source_text,
+        "force": force,
+    })
+}
+
+/// A refusal to continue an interrupted run (exit 2); its staged frames are kept.
+fn cannot_resume(out: &OutputDir, why: String) -> anyhow::Error {
+    crate::output::OutputLocationError(format!(
+        "--resume: {why}; the interrupted run's frames are kept in {}: undo the change and resume, or pass --force without --resume to discard them and start afresh",
+        out.staging().display()
+    ))
+    .into()
+}
+
+/// The dotted keys whose values differ between two TOML documents (comments, spacing and
+/// key order do not count).
+pub fn changed_keys(old: &str, new: &str) -> Option<Vec<String>> {
+    fn walk(prefix: &str, a: Option<&toml::Value>, b: Option<&toml::Value>, out: &mut Vec<String>) {
+        match (a, b) {
+            (Some(toml::Value::Table(x)), Some(toml::Value::Table(y))) => {
+                let keys: std::collections::BTreeSet<&String> = x.keys().chain(y.keys()).collect();
+                for k in keys {
+                    let p = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    walk(&p, x.get(k), y.get(k), out);
+                }
+            }
+            (a, b) if a == b => {}
+            _ => out.push(prefix.to_string()),
+        }
+    }
+    let a: toml::Table = old.parse().ok()?;
+    let b: toml::Table = new.parse().ok()?;
+    let mut out = Vec::new();
+    walk(
+        "",
+        Some(&toml::Value::Table(a)),
+        Some(&toml::Value::Table(b)),
+        &mut out,
+    );
+    Some(out)
+}
+
+/// Check that the interrupted run in `out` ran this configuration: the same text, or one
+/// that differs only in comments and layout.
+fn check_same_config(plan: &Plan, out: &OutputDir) -> Result<()> {
+    let resume_path = out.staged(crate::output::RESUME_FILE);
+    let info: serde_json::Value = std::fs::read_to_string(&resume_path)
+        .map_err(|e| e.to_string())
+        .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))
+        .map_err(|e| {
+            cannot_resume(
+                out,
+                format!(
+                    "{} is unreadable ({e}), so the configuration of the interrupted run is unknown",
+                    resume_path.display()
+                ),
+            )
+        })?;
+    if info["config_hash"].as_str() == Some(config_hash(&plan.source_text).as_str()) {
+        return Ok(());
+    }
+    match info["config_toml"]
+        .as_str()
+        .and_then(|old| changed_keys(old, &plan.source_text))
+    {
+        Some(keys) if keys.is_empty() => Ok(()), // comments or layout only
+        Some(keys) => {
+            let shown: Vec<String> = keys.iter().take(8).map(|k| format!("`{k}`")).collect();
+            let more = if keys.len() > 8 {
+                format!(" and {} more", keys.len() - 8)
+            } else {
+                String::new()
+            };
+            Err(cannot_resume(
+                out,
+                format!(
+                    "the configuration changed since the interrupted run ({} {}{more}), so its frames cannot be continued",
+                    if keys.len() == 1 { "key" } else { "keys" },
+                    shown.join(", ")
+                ),
+            ))
+        }
+        None => Err(cannot_resume(
+            out,
+            "the configuration changed since the interrupted run (its hash differs), so its frames cannot be continued".into(),
+        )),
+    }
+}
+
 /// Replay the complete rows of an interrupted run's curve.csv into `obs`, cut off a
-/// half-written last row, and return the number of frames already done.
+/// half-written last row (or header), and return the number of frames already done.
 fn replay_partial(
     plan: &Plan,
     out: &OutputDir,
     obs: &mut Observer,
     mut replayed: impl FnMut(&FrameRecord) -> Result<()>,
 ) -> Result<u64> {
-    let resume_path = out.staged(crate::output::RESUME_FILE);
-    let info: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&resume_path)?)
-        .with_context(|| format!("reading {}", resume_path.display()))?;
-    if info["config_hash"].as_str() != Some(config_hash(&plan.source_text).as_str()) {
-        anyhow::bail!(
-            "--resume: the configuration changed since the interrupted run (its hash differs), so its frames cannot be continued; run again with --force to start afresh"
-        );
-    }
+    check_same_config(plan, out)?;
+    out.remove_partial_files()?;
     let path = out.staged("curve.csv");
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let mut lines = text.split_inclusive('\n');
-    let header_line = lines.next().unwrap_or("");
-    let header: Vec<&str> = header_line.trim_end().split(',').collect();
-    let mut kept = header_line.len();
+    let expected = crate::output::csv::curve_header(
+        plan.surface.uniform_radiance().is_some(),
+        plan.photometry.is_some(),
+    )
+    .join(",")
+        + "\n";
+    let text = match std::fs::read(&path) {
+        Ok(b) => String::from_utf8_lossy(&b).into_owned(),
+        // killed before its first byte: the frames (if any) are still there, the rows not
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+        Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
+    };
+    if !text.starts_with(&expected) {
+        if expected.starts_with(text.as_str()) {
+            // no header, or one cut off by the interruption: start the rows afresh
+            out.write("curve.csv", expected.as_bytes())?;
+            return Ok(0);
+        }
+        return Err(cannot_resume(
+            out,
+            format!(
+                "{} does not start with the header this configuration writes, so its rows cannot be read back",
+                path.display()
+            ),
+        ));
+    }
+    let header: Vec<&str> = expected.trim_end().split(',').collect();
+    let mut kept = expected.len();
     let mut done = 0u64;
-    for line in lines {
+    for line in text[expected.len()..].split_inclusive('\n') {
         if !line.ends_with('\n') {
             break; // a row cut off by the interruption
         }
@@ -340,6 +454,13 @@ pub fn run_resumable(
     let mut first = 0;
     // full frames only when asked for and written somewhere
     let mut frame_sink = out.and_then(|_| FrameSink::new(plan));
+    if let (Some(o), false) = (out, resume) {
+        // written first, so that an interruption at any point leaves a resumable folder
+        o.write_atomic(
+            crate::output::RESUME_FILE,
+            serde_json::to_string_pretty(&resume_info(plan, o.force()))?.as_bytes(),
+        )?;
+    }
     let mut writer = match out {
         Some(o) if resume => {
             // frames an interruption left unrendered are rendered as their rows replay
@@ -359,15 +480,11 @@ pub fn run_resumable(
         )?),
         None => None,
     };
-    if let Some(o) = out {
-        // written first, so that an interruption at any point leaves a resumable folder
-        o.write(
+    if let (Some(o), true) = (out, resume) {
+        // the configuration text now in use (it may differ in comments from the first run's)
+        o.write_atomic(
             crate::output::RESUME_FILE,
-            serde_json::to_string_pretty(&serde_json::json!({
-                "config_file": plan.source.display().to_string(),
-                "config_hash": config_hash(&plan.source_text),
-            }))?
-            .as_bytes(),
+            serde_json::to_string_pretty(&resume_info(plan, o.force()))?.as_bytes(),
         )?;
     }
     let bar = progress_bar(plan.frames.count, progress);
@@ -379,7 +496,7 @@ pub fn run_resumable(
         if let (Some(fs), Some(o)) = (frame_sink.as_mut(), out) {
             // an interrupt skips the remaining renders (a resumed run renders them); the
             // sequence stops at its next chunk
-            if !cancel.load(Ordering::Relaxed) {
+            if !cancel.load(Ordering::Relaxed) && !crate::cancel::requested() {
                 fs.observe(r, o)?;
             }
         }
@@ -448,8 +565,9 @@ pub fn run_resumable(
         frame_files,
     };
     if let (Some(o), false) = (out, report.interrupted) {
+        // resume.json stays until the commit (which leaves it out): a run stopped between
+        // here and the commit is still resumable
         write_plots(plan, &report, &obs.sample, o)?;
-        std::fs::remove_file(o.staged(crate::output::RESUME_FILE)).ok();
         o.write(
             "run.json",
             serde_json::to_string_pretty(&report)?.as_bytes(),
@@ -677,39 +795,71 @@ pub fn execute(args: Args) -> Result<i32> {
     use crate::output::frame_sink::FRAMES_DIR;
     let plan = crate::config::load_plan(&args.config)?;
     crate::pipeline::sequence::preflight(&plan)?;
-    let target = args.out.unwrap_or_else(|| super::default_out(&plan));
+    let target = args
+        .out
+        .clone()
+        .unwrap_or_else(|| super::default_out(&plan));
     let mut files = vec!["curve.csv", "curve.png", "curve.svg", "run.json"];
     if plan.outputs.renders_frames() {
         files.push(FRAMES_DIR);
     }
     let mut dir = if args.resume {
-        OutputDir::resume(&target, args.force)?
+        OutputDir::resume(&target, "run", args.force)?
     } else {
-        OutputDir::prepare(&target, args.force, &files)?
+        OutputDir::prepare(&target, "run", args.force, true, &files)?
     };
-    dir.owns_folder(FRAMES_DIR);
+    if args.resume {
+        // an interrupted `run --force` may replace the earlier results when it completes
+        let recorded = std::fs::read_to_string(dir.staged(crate::output::RESUME_FILE))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v["force"].as_bool())
+            .unwrap_or(false);
+        dir.set_force(args.force || recorded);
+    }
+    let out_flag = if target == super::default_out(&plan) {
+        String::new()
+    } else {
+        format!(" --out {}", target.display())
+    };
+    let resume_cmd = format!("lunacam run {} --resume{out_flag}", args.config.display());
     let cancel = super::cancel_flag();
-    let report = run_resumable(&plan, Some(&dir), &cancel, !args.quiet, args.resume)?;
+    let report = match run_resumable(&plan, Some(&dir), &cancel, !args.quiet, args.resume) {
+        Ok(r) => r,
+        // a refusal says itself what is kept; any other failure keeps the staged frames
+        Err(e) if e.is::<crate::output::OutputLocationError>() => return Err(e),
+        Err(e) => {
+            let kept = dir.staging().to_path_buf();
+            drop(dir);
+            if kept.join(crate::output::RESUME_FILE).is_file() {
+                return Err(e.context(format!(
+                    "the run failed; the frames computed so far are kept in {}: fix the cause and continue with `{resume_cmd}`",
+                    kept.display()
+                )));
+            }
+            return Err(e);
+        }
+    };
     if report.interrupted {
         let kept = dir.abandon();
-        let out_flag = if target == super::default_out(&plan) {
-            String::new()
-        } else {
-            format!(" --out {}", target.display())
-        };
-        eprintln!(
-            "Error: interrupted after {} of {} frames; the previous results in {} are untouched; the partial curve is in {}: continue with `lunacam run {} --resume{out_flag}`",
+        return Err(super::interrupted(format!(
+            "interrupted after {} of {} frames; the previous results in {} are untouched; the partial curve is in {}: continue with `{resume_cmd}`",
             report.frames,
             plan.frames.count,
             target.display(),
             kept.display(),
-            args.config.display(),
-        );
-        return Ok(crate::error::exit::FAILURE);
+        )));
     }
-    let written = dir.commit()?;
+    let written = match dir.commit() {
+        Ok(w) => w,
+        Err(e) => {
+            return Err(e.context(format!(
+                "the results are complete but could not be moved into place; once fixed, `{resume_cmd}` moves them"
+            )))
+        }
+    };
     if !args.quiet {
-        print!("{}", summary(&report, Some(&written)));
+        crate::output::term::print(&summary(&report, Some(&written)))?;
     }
     Ok(super::verdict(report.all_checks_passed))
 }

@@ -4,6 +4,7 @@
 
 mod locate;
 mod raw;
+mod read;
 mod validate;
 
 pub use crate::integrate::method::{IntegratorMethod, IntegratorPlan};

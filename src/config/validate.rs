@@ -19,8 +19,6 @@ pub const MAX_FRAMES: u64 = 100_000_000;
 pub const MAX_FRAME_PIXELS: u64 = 500_000_000;
 /// Largest number of rays a run with a sampling integrator may spend on its frames.
 const MAX_FRAME_RAYS: f64 = 1e12;
-/// Largest config file read.
-const MAX_CONFIG_BYTES: u64 = 1 << 20;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -88,37 +86,7 @@ pub struct Plan {
 
 /// Read and validate a configuration file.
 pub fn load_plan(path: &Path) -> Result<Plan, ConfigError> {
-    let fail = |message: String| ConfigError {
-        file: path.to_path_buf(),
-        line: None,
-        key: String::new(),
-        message,
-    };
-    let meta = std::fs::metadata(path).map_err(|e| {
-        fail(format!(
-            "cannot read the configuration file ({e}); give the path of a TOML file such as configs/lecture.toml"
-        ))
-    })?;
-    if meta.is_dir() {
-        return Err(fail(
-            "this is a directory, not a configuration file; give a TOML file such as configs/lecture.toml".into(),
-        ));
-    }
-    if meta.len() > MAX_CONFIG_BYTES {
-        return Err(fail(format!(
-            "the file is {} bytes; a lunacam configuration is a small TOML file (at most {} bytes)",
-            meta.len(),
-            MAX_CONFIG_BYTES
-        )));
-    }
-    let bytes = std::fs::read(path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
-    let text = String::from_utf8(bytes).map_err(|e| {
-        fail(format!(
-            "the file is not UTF-8 text (invalid byte at offset {})",
-            e.utf8_error().valid_up_to()
-        ))
-    })?;
-    parse_plan(&text, path)
+    parse_plan(&super::read::read_config(path)?, path)
 }
 
 struct Ctx<'a> {

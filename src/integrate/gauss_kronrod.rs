@@ -172,6 +172,10 @@ pub fn integrate_with_error<F: FnMut(f64) -> (f64, f64)>(
     let (mut value, mut error) = total(&panels);
     let mut converged = error <= tol.abs.max(tol.rel * value.abs());
     while !converged && panels.len() < tol.max_panels {
+        // a stop requested (Ctrl-C): the caller discards this unconverged value
+        if panels.len() % 8 == 0 && crate::cancel::requested() {
+            break;
+        }
         // bisect the worst panel
         let (worst, _) = panels
             .iter()

@@ -198,6 +198,9 @@ where
     let mut current_r = 0u64;
     let mut g0 = 0u64;
     while g0 < total {
+        if crate::cancel::requested() {
+            break; // a stop requested (Ctrl-C): the caller discards this estimate
+        }
         let len = (total - g0).min(BATCH as u64) as usize;
         (0..len)
             .into_par_iter()

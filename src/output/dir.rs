@@ -1,69 +1,111 @@
-//! The one place that touches the file system: [`OutputDir`] writes into a temporary folder
-//! beside the target and renames it into place only when the run is complete.
+//! The one place that touches the file system for results: [`OutputDir`] locks the output
+//! folder, writes into a staging folder inside it and moves the files into place only when
+//! the run is complete, rolling back if the move fails.
+//!
+//! Layout of a results folder `DIR/`:
+//!
+//! ```text
+//! DIR/curve.csv, DIR/frames/…            the results (and any files of the user's)
+//! DIR/.lunacam/ABOUT.txt                 marks the folder as lunacam's bookkeeping
+//! DIR/.lunacam/lock                      flock-ed by the run writing here; holds its pid
+//! DIR/.lunacam/staging-<command>/        the run in progress (or interrupted: `run --resume`)
+//! DIR/.lunacam/manifest-<command>.txt    the files the last complete <command> put in DIR
+//! DIR/.lunacam/backup-<command>/         during a commit: the files being replaced
+//! ```
+//!
+//! * The lock is an OS lock ([`fs4`], flock): the kernel drops it when its holder dies, so a
+//!   killed run never blocks the next; a second run on the same folder is refused at once,
+//!   naming the pid of the first.
+//! * The staging folder lives inside `DIR/.lunacam/`: no run name or `--out` can make a folder
+//!   there (run names are plain folder names beside other results), the final renames never
+//!   cross a file system, and a `.lunacam/` folder lunacam did not make (no `ABOUT.txt`) is
+//!   refused, never touched.
+//! * The commit moves the files being replaced into `backup-<command>/`, writes the marker
+//!   `committing-<command>`, moves the new files in, writes the manifest and only then
+//!   deletes the backup. A failure rolls back; a process killed mid-commit is completed (marker
+//!   present) or rolled back (marker absent) by the next lunacam that takes the lock.
+//! * Files are removed only if lunacam wrote them: the staging folder's contents, and with
+//!   `--force` the files the same command's previous complete run recorded in its manifest
+//!   (stale frames of an earlier run are removed, not left beside the new ones). Files of the
+//!   user's, also inside `frames/`, are kept.
 
 use anyhow::{bail, Context, Result};
-use std::path::{Path, PathBuf};
+use std::collections::BTreeSet;
+use std::fs::File;
+use std::io::{Read, Write};
+use std::path::{Component, Path, PathBuf};
 
 /// The file an interrupted run leaves in its staging folder, naming the config it ran.
 pub const RESUME_FILE: &str = "resume.json";
-
-/// A results folder in the making.
-pub struct OutputDir {
-    target: PathBuf,
-    staging: PathBuf,
-    force: bool,
-    finished: bool,
-    /// Sub-folders this command writes as a whole: replaced, not merged, with --force.
-    owned_folders: Vec<String>,
-}
+/// lunacam's bookkeeping folder inside a results folder.
+pub const CONTROL_DIR: &str = ".lunacam";
+const ABOUT: &str = "ABOUT.txt";
+const ABOUT_TEXT: &str = "This folder is lunacam's bookkeeping for the results folder around it:\n\
+lock (held by the run writing here), staging-<command>/ (a run in progress, or an interrupted\n\
+`lunacam run` to continue with --resume), manifest-<command>.txt (the files lunacam wrote).\n\
+It may be deleted when no lunacam run is writing here; an interrupted run is then lost.\n";
+const LOCK: &str = "lock";
 
 /// Problems with the output location are bad input (exit 2), detected before any work.
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
 pub struct OutputLocationError(pub String);
 
+/// A results folder in the making.
+pub struct OutputDir {
+    /// The target as the user gave it (for messages).
+    target: PathBuf,
+    /// The target with symbolic links resolved.
+    root: PathBuf,
+    control: PathBuf,
+    staging: PathBuf,
+    command: String,
+    force: bool,
+    /// An interrupted or failed run keeps its staging folder (`run --resume`).
+    resumable: bool,
+    finished: bool,
+    /// The target did not exist before this run.
+    created_target: bool,
+    _lock: File,
+}
+
+fn fail(m: String) -> OutputLocationError {
+    OutputLocationError(m)
+}
+
 impl OutputDir {
-    /// Validate the target before any work: refuse to replace any of the `files` this command
-    /// writes unless `force`, and create the staging folder beside the target.
+    /// Check and lock the target before any work: refuse to replace any of the `files` this
+    /// command writes unless `force`, and create the staging folder. `resumable` commands
+    /// (`run`) keep their staging folder when interrupted or failing, for `--resume`.
     pub fn prepare(
         target: &Path,
+        command: &str,
         force: bool,
+        resumable: bool,
         files: &[&str],
     ) -> std::result::Result<OutputDir, OutputLocationError> {
-        let fail = |m: String| OutputLocationError(m);
-        if target.exists() && !target.is_dir() {
-            return Err(fail(format!(
-                "the output location {} exists and is not a folder; choose another with --out DIR",
-                target.display()
-            )));
-        }
-        let parent = parent_of(target);
-        std::fs::create_dir_all(&parent).map_err(|e| {
-            fail(format!(
-                "cannot create the output folder's parent {}: {e}",
-                parent.display()
-            ))
-        })?;
-        let staging = staging_of(target);
-        if staging.exists() {
-            if !force {
+        let mut dir = OutputDir::open(target, command, force, resumable)?;
+        if dir.staging.exists() {
+            if resumable && dir.staging.join(RESUME_FILE).is_file() && !force {
                 return Err(fail(format!(
-                    "an interrupted run left partial results in {}: continue it with --resume, or pass --force to discard them and start afresh",
-                    staging.display()
+                    "an interrupted run left partial results in {}: continue it with the same command and --resume, or pass --force to discard them and start afresh",
+                    dir.staging.display()
                 )));
             }
-            std::fs::remove_dir_all(&staging).map_err(|e| {
+            // a staging folder of ours that no process holds (the lock is ours): left by a
+            // killed run that cannot be continued, or discarded with --force
+            std::fs::remove_dir_all(&dir.staging).map_err(|e| {
                 fail(format!(
                     "cannot remove the stale partial results {}: {e}",
-                    staging.display()
+                    dir.staging.display()
                 ))
             })?;
         }
-        if target.is_dir() && !force {
+        if !force {
             let existing: Vec<&str> = files
                 .iter()
                 .copied()
-                .filter(|f| target.join(f).exists())
+                .filter(|f| dir.root.join(f).symlink_metadata().is_ok())
                 .collect();
             if !existing.is_empty() {
                 return Err(fail(format!(
@@ -73,52 +115,119 @@ impl OutputDir {
                 )));
             }
         }
-        std::fs::create_dir(&staging).map_err(|e| {
+        // every existing folder a result is renamed into must be on the staging's file system
+        let dev = device(&dir.control);
+        for f in files {
+            let p = dir.root.join(f);
+            if p.is_dir() && device(&p) != dev {
+                return Err(fail(format!(
+                    "{} is on another file system than {} (a mount point?): lunacam moves its results there by rename; choose another folder with --out DIR",
+                    p.display(),
+                    dir.root.display()
+                )));
+            }
+        }
+        std::fs::create_dir(&dir.staging).map_err(|e| {
             fail(format!(
                 "cannot write in {}: {e}; choose a writable folder with --out DIR",
-                parent.display()
+                dir.control.display()
             ))
         })?;
-        Ok(OutputDir {
-            target: target.to_path_buf(),
-            staging,
-            force,
-            finished: false,
-            owned_folders: Vec::new(),
-        })
+        dir.finished = false;
+        Ok(dir)
     }
 
-    /// Declare a sub-folder that this command writes as a whole (e.g. `frames`): with --force
-    /// an existing one is replaced on commit, so no file of an earlier run is left among the
-    /// new ones.
-    pub fn owns_folder(&mut self, name: &str) {
-        self.owned_folders.push(name.to_string());
-    }
-
-    /// Reopen the staging folder an interrupted run left beside `target`, to continue it.
+    /// Reopen the staging folder an interrupted run left in `target`, to continue it.
     pub fn resume(
         target: &Path,
+        command: &str,
         force: bool,
     ) -> std::result::Result<OutputDir, OutputLocationError> {
-        let staging = staging_of(target);
-        if !staging.join(RESUME_FILE).is_file() {
-            return Err(OutputLocationError(format!(
-                "--resume: there is no interrupted run to continue for {} (no {}); run without --resume",
-                target.display(),
-                staging.join(RESUME_FILE).display()
+        if !target.is_dir() {
+            return Err(fail(format!(
+                "--resume: there is no interrupted run to continue in {} (no such folder); run without --resume",
+                target.display()
             )));
         }
-        Ok(OutputDir {
+        let mut dir = OutputDir::open(target, command, force, true)?;
+        if !dir.staging.join(RESUME_FILE).is_file() {
+            return Err(fail(format!(
+                "--resume: there is no interrupted run to continue for {} (no {}); run without --resume",
+                target.display(),
+                dir.staging.join(RESUME_FILE).display()
+            )));
+        }
+        dir.finished = false;
+        Ok(dir)
+    }
+
+    /// Resolve, create and lock the target; recover an interrupted commit. `finished` is true
+    /// until the caller has a staging folder (so dropping it removes nothing).
+    fn open(
+        target: &Path,
+        command: &str,
+        force: bool,
+        resumable: bool,
+    ) -> std::result::Result<OutputDir, OutputLocationError> {
+        let (root, created_target) = resolve(target)?;
+        let control = root.join(CONTROL_DIR);
+        match control.symlink_metadata() {
+            Ok(m) if m.is_dir() && control.join(ABOUT).is_file() => {}
+            Ok(_) => {
+                return Err(fail(format!(
+                    "{} exists but was not made by lunacam (no {ABOUT} in it); lunacam keeps its bookkeeping there and touches nothing it did not write: move it away or choose another folder with --out DIR",
+                    control.display()
+                )))
+            }
+            Err(_) => {
+                std::fs::create_dir(&control)
+                    .and_then(|_| std::fs::write(control.join(ABOUT), ABOUT_TEXT))
+                    .map_err(|e| {
+                        fail(format!(
+                            "cannot write in {}: {e}; choose a writable folder with --out DIR",
+                            root.display()
+                        ))
+                    })?;
+            }
+        }
+        let lock = take_lock(&control, target, command)?;
+        let dir = OutputDir {
             target: target.to_path_buf(),
-            staging,
+            staging: control.join(format!("staging-{command}")),
+            control,
+            root,
+            command: command.to_string(),
             force,
-            finished: false,
-            owned_folders: Vec::new(),
-        })
+            resumable,
+            finished: true,
+            created_target,
+            _lock: lock,
+        };
+        dir.recover_commits().map_err(|e| {
+            fail(format!(
+                "an earlier lunacam was stopped while moving its results into {} and its move cannot be finished: {e:#}",
+                target.display()
+            ))
+        })?;
+        Ok(dir)
     }
 
     pub fn target(&self) -> &Path {
         &self.target
+    }
+
+    /// Whether files of an earlier run may be replaced (`--force`, or a resumed `--force`).
+    pub fn force(&self) -> bool {
+        self.force
+    }
+
+    pub fn set_force(&mut self, force: bool) {
+        self.force = force;
+    }
+
+    /// The staging folder (where an interrupted run's frames are kept).
+    pub fn staging(&self) -> &Path {
+        &self.staging
     }
 
     /// Path of a file inside the staging folder.
@@ -130,96 +239,410 @@ impl OutputDir {
     pub fn write(&self, name: &str, bytes: &[u8]) -> Result<()> {
         let p = self.staged(name);
         if let Some(dir) = p.parent() {
-            std::fs::create_dir_all(dir)?;
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         }
         std::fs::write(&p, bytes).with_context(|| format!("writing {}", p.display()))
     }
 
-    /// Move the finished results into place: a fresh target is one atomic rename; an
-    /// existing one (with --force) receives each file by rename, keeping files lunacam did not
-    /// write.
+    /// Write a file into the staging folder under a temporary name and rename it: the file is
+    /// whole or absent whenever the process stops.
+    pub fn write_atomic(&self, name: &str, bytes: &[u8]) -> Result<()> {
+        let tmp = format!("{name}.part");
+        self.write(&tmp, bytes)?;
+        std::fs::rename(self.staged(&tmp), self.staged(name))
+            .with_context(|| format!("renaming {}", self.staged(&tmp).display()))
+    }
+
+    /// Remove the half-written `*.part` files an interruption left in the staging folder.
+    pub fn remove_partial_files(&self) -> Result<()> {
+        for rel in list_files(&self.staging)? {
+            if rel.extension().is_some_and(|e| e == "part") {
+                std::fs::remove_file(self.staging.join(&rel))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn manifest_path(&self) -> PathBuf {
+        self.control.join(format!("manifest-{}.txt", self.command))
+    }
+
+    fn backup_path(&self) -> PathBuf {
+        self.control.join(format!("backup-{}", self.command))
+    }
+
+    fn marker_path(&self) -> PathBuf {
+        self.control.join(format!("committing-{}", self.command))
+    }
+
+    /// The files the same command's last complete run recorded (those still present).
+    fn manifest(&self) -> BTreeSet<PathBuf> {
+        let text = std::fs::read_to_string(self.manifest_path()).unwrap_or_default();
+        text.lines()
+            .map(PathBuf::from)
+            .filter(|p| is_plain_relative(p) && self.root.join(p).is_file())
+            .collect()
+    }
+
+    /// Move the finished results into place. Files lunacam did not write are kept; with
+    /// --force the files this command wrote in an earlier run (its manifest) are replaced or,
+    /// when this run does not write them, removed. Atomic or rolled back.
     pub fn commit(mut self) -> Result<PathBuf> {
-        if !self.target.exists() {
-            std::fs::rename(&self.staging, &self.target).with_context(|| {
-                format!(
-                    "moving {} to {}",
-                    self.staging.display(),
-                    self.target.display()
-                )
-            })?;
-        } else {
-            if !self.force {
-                for e in std::fs::read_dir(&self.staging)? {
-                    let name = e?.file_name();
-                    if self.target.join(&name).exists() {
-                        bail!(
-                            "{} appeared in {} during the run; the new results are left in {}",
-                            name.to_string_lossy(),
-                            self.target.display(),
-                            self.staging.display()
-                        );
+        let new: Vec<PathBuf> = list_files(&self.staging)?
+            .into_iter()
+            .filter(|p| p != Path::new(RESUME_FILE) && p.extension().is_none_or(|e| e != "part"))
+            .collect();
+        let old = self.manifest();
+        // check everything before moving anything
+        for p in &new {
+            let mut at = self.root.clone();
+            let comps: Vec<_> = p.components().collect();
+            for (i, c) in comps.iter().enumerate() {
+                at.push(c);
+                let last = i + 1 == comps.len();
+                match at.symlink_metadata() {
+                    Err(_) => break,
+                    Ok(m) if !last && !m.is_dir() => bail!(
+                        "cannot move the results into {}: {} is not a folder; move it away and run again (the new results are kept in {})",
+                        self.target.display(),
+                        at.display(),
+                        self.staging.display()
+                    ),
+                    Ok(m) if last && !m.is_file() => bail!(
+                        "cannot move the results into {}: {} is in the way and is not a file lunacam wrote; move it away and run again (the new results are kept in {})",
+                        self.target.display(),
+                        at.display(),
+                        self.staging.display()
+                    ),
+                    Ok(_) if last && !self.force && !old.contains(p) => bail!(
+                        "{} appeared in {} during the run; pass --force to replace it (the new results are kept in {})",
+                        p.display(),
+                        self.target.display(),
+                        self.staging.display()
+                    ),
+                    Ok(_) => {}
+                }
+            }
+        }
+        let mut displaced: BTreeSet<PathBuf> = new
+            .iter()
+            .filter(|p| self.root.join(p).is_file())
+            .cloned()
+            .collect();
+        let mut kept_stale = Vec::new();
+        for p in &old {
+            if self.force {
+                displaced.insert(p.clone());
+            } else if !displaced.contains(p) {
+                kept_stale.push(p.clone());
+            }
+        }
+        let backup = self.backup_path();
+        if backup.exists() {
+            std::fs::remove_dir_all(&backup)?;
+        }
+        std::fs::create_dir(&backup).with_context(|| format!("creating {}", backup.display()))?;
+        // phase 1: the files being replaced go to the backup
+        let mut moved_out = Vec::new();
+        for p in &displaced {
+            if let Err(e) = move_file(&self.root, &backup, p) {
+                let _ = self.roll_back(&moved_out, &[]);
+                return Err(e.context(format!(
+                    "moving the earlier results out of the way (rolled back; the new results are kept in {})",
+                    self.staging.display()
+                )));
+            }
+            moved_out.push(p.clone());
+        }
+        // the manifest: the new files, and the stale ones kept (without --force)
+        let mut listed: Vec<String> = new.iter().map(|p| p.display().to_string()).collect();
+        listed.extend(kept_stale.iter().map(|p| p.display().to_string()));
+        listed.sort();
+        let listed = listed.join("\n") + "\n";
+        // phase 2: the new files go in; past this marker (which lists the manifest) a killed
+        // commit is completed by the next lunacam on this folder
+        if let Err(e) = std::fs::write(self.marker_path(), &listed) {
+            let _ = self.roll_back(&moved_out, &[]);
+            return Err(anyhow::Error::from(e).context("writing the commit marker (rolled back)"));
+        }
+        let mut moved_in = Vec::new();
+        for p in &new {
+            if let Err(e) = move_file(&self.staging, &self.root, p) {
+                let _ = self.roll_back(&moved_out, &moved_in);
+                return Err(e.context(format!(
+                    "moving the new results into {} (rolled back: the earlier results are in place; the new ones are kept in {})",
+                    self.target.display(),
+                    self.staging.display()
+                )));
+            }
+            moved_in.push(p.clone());
+        }
+        let tmp = self.control.join("manifest.part");
+        std::fs::write(&tmp, &listed)?;
+        std::fs::rename(&tmp, self.manifest_path())?;
+        std::fs::remove_file(self.marker_path())?;
+        // past this point the new results are in place: the rest only tidies up
+        self.finished = true;
+        let _ = std::fs::remove_dir_all(&backup);
+        let _ = std::fs::remove_dir_all(&self.staging);
+        for p in &displaced {
+            if !new.contains(p) {
+                remove_empty_parents(&self.root, p);
+            }
+        }
+        if !kept_stale.is_empty() {
+            crate::output::term::warn(&format!(
+                "note: {} still holds {} file(s) of an earlier `{}` that this one did not write (e.g. {}); they are kept (--force removes them)",
+                self.target.display(),
+                kept_stale.len(),
+                self.command,
+                kept_stale[0].display()
+            ));
+        }
+        Ok(self.target.clone())
+    }
+
+    /// Undo a failed commit: the new files back into staging, the old ones back into place.
+    fn roll_back(&self, moved_out: &[PathBuf], moved_in: &[PathBuf]) -> Result<()> {
+        for p in moved_in {
+            move_file(&self.root, &self.staging, p)?;
+        }
+        for p in moved_out {
+            move_file(&self.backup_path(), &self.root, p)?;
+        }
+        let _ = std::fs::remove_file(self.marker_path());
+        let _ = std::fs::remove_dir_all(self.backup_path());
+        Ok(())
+    }
+
+    /// A commit that a killed process left half done (any command's: we hold the lock).
+    fn recover_commits(&self) -> Result<()> {
+        for entry in std::fs::read_dir(&self.control)? {
+            let name = entry?.file_name().to_string_lossy().to_string();
+            let Some(cmd) = name.strip_prefix("backup-") else {
+                continue;
+            };
+            let backup = self.control.join(&name);
+            let staging = self.control.join(format!("staging-{cmd}"));
+            let marker = self.control.join(format!("committing-{cmd}"));
+            if marker.exists() {
+                // the new results were complete: finish moving them in; the marker lists them
+                for p in list_files(&staging).unwrap_or_default() {
+                    if p != Path::new(RESUME_FILE) && p.extension().is_none_or(|e| e != "part") {
+                        move_file(&staging, &self.root, &p)?;
+                    }
+                }
+                let listed = std::fs::read_to_string(&marker)?;
+                std::fs::write(self.control.join(format!("manifest-{cmd}.txt")), listed)?;
+                std::fs::remove_file(&marker)?;
+                let _ = std::fs::remove_dir_all(&staging);
+            } else {
+                // not yet past phase 1: put the earlier results back
+                for p in list_files(&backup)? {
+                    if self.root.join(&p).symlink_metadata().is_err() {
+                        move_file(&backup, &self.root, &p)?;
                     }
                 }
             }
-            for f in &self.owned_folders {
-                let old = self.target.join(f);
-                if self.staging.join(f).is_dir() && old.is_dir() {
-                    std::fs::remove_dir_all(&old)
-                        .with_context(|| format!("replacing {}", old.display()))?;
-                }
-            }
-            move_into(&self.staging, &self.target)?;
-            std::fs::remove_dir_all(&self.staging).ok();
+            std::fs::remove_dir_all(&backup)?;
         }
-        self.finished = true;
-        Ok(self.target.clone())
+        Ok(())
     }
 
     /// Leave the partial results where they are (an interrupted run) and say where.
     pub fn abandon(mut self) -> PathBuf {
         self.finished = true;
+        if !self.resumable {
+            self.remove_staging();
+        }
         self.staging.clone()
     }
-}
 
-/// The folder a target lives in ("." for a bare name).
-fn parent_of(target: &Path) -> PathBuf {
-    match target.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    }
-}
-
-/// The staging folder beside a target: `.NAME.partial` (fixed, so `--resume` can find it).
-fn staging_of(target: &Path) -> PathBuf {
-    let leaf = target
-        .file_name()
-        .map(|s| s.to_string_lossy().to_string())
-        .unwrap_or_else(|| "out".into());
-    parent_of(target).join(format!(".{leaf}.partial"))
-}
-
-fn move_into(from: &Path, to: &Path) -> Result<()> {
-    for entry in std::fs::read_dir(from)? {
-        let entry = entry?;
-        let dest = to.join(entry.file_name());
-        if entry.file_type()?.is_dir() {
-            std::fs::create_dir_all(&dest)?;
-            move_into(&entry.path(), &dest)?;
-        } else {
-            std::fs::rename(entry.path(), &dest).with_context(|| {
-                format!("moving {} into {}", entry.path().display(), to.display())
-            })?;
+    fn remove_staging(&self) {
+        let _ = std::fs::remove_dir_all(&self.staging);
+        if self.created_target {
+            // nothing of the user's can be in a folder this run created and left empty
+            let _ = std::fs::remove_file(self.control.join(ABOUT));
+            let _ = std::fs::remove_file(self.control.join(LOCK));
+            let _ = std::fs::remove_dir(&self.control);
+            let _ = std::fs::remove_dir(&self.root);
         }
     }
-    Ok(())
 }
 
 impl Drop for OutputDir {
     fn drop(&mut self) {
-        if !self.finished {
-            // an error before completion: remove the staging folder (only lunacam wrote there)
-            let _ = std::fs::remove_dir_all(&self.staging);
+        if self.finished {
+            return;
         }
+        // an error before completion: a resumable run keeps what it computed (the error
+        // message says so); any other command's staging folder holds only lunacam's files
+        if !(self.resumable && self.staging.join(RESUME_FILE).is_file()) {
+            self.remove_staging();
+        }
+    }
+}
+
+/// The target with symbolic links resolved, created if absent; and whether it was created.
+fn resolve(target: &Path) -> std::result::Result<(PathBuf, bool), OutputLocationError> {
+    if target.as_os_str().is_empty() {
+        return Err(fail(
+            "the output location is empty; give a folder with --out DIR".into(),
+        ));
+    }
+    if let Ok(m) = target.symlink_metadata() {
+        if m.file_type().is_symlink() && !target.exists() {
+            let to = std::fs::read_link(target).unwrap_or_default();
+            return Err(fail(format!(
+                "the output location {} is a symbolic link to {}, which does not exist; create that folder or choose another with --out DIR",
+                target.display(),
+                to.display()
+            )));
+        }
+    }
+    if target.exists() && !target.is_dir() {
+        return Err(fail(format!(
+            "the output location {} exists and is not a folder; choose another with --out DIR",
+            target.display()
+        )));
+    }
+    let created = !target.exists();
+    if created {
+        std::fs::create_dir_all(target).map_err(|e| {
+            fail(format!(
+                "cannot create the output folder {}: {e}; choose a writable location with --out DIR",
+                target.display()
+            ))
+        })?;
+    }
+    let root = target.canonicalize().map_err(|e| {
+        fail(format!(
+            "cannot resolve the output folder {}: {e}",
+            target.display()
+        ))
+    })?;
+    if root
+        .parent()
+        .and_then(|p| p.file_name())
+        .is_some_and(|n| n == CONTROL_DIR)
+    {
+        if created {
+            let _ = std::fs::remove_dir(&root);
+        }
+        return Err(fail(format!(
+            "the output location {} is inside a `{CONTROL_DIR}` folder, lunacam's bookkeeping of another results folder; choose another with --out DIR",
+            target.display()
+        )));
+    }
+    Ok((root, created))
+}
+
+/// Take the folder's lock, or say which process holds it.
+fn take_lock(
+    control: &Path,
+    target: &Path,
+    command: &str,
+) -> std::result::Result<File, OutputLocationError> {
+    let path = control.join(LOCK);
+    let cannot = |e: std::io::Error| {
+        fail(format!(
+            "cannot write in {}: {e}; choose a writable folder with --out DIR",
+            control.display()
+        ))
+    };
+    let mut file = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .map_err(cannot)?;
+    match <File as fs4::FileExt>::try_lock(&file) {
+        Ok(()) => {}
+        Err(fs4::TryLockError::WouldBlock) => {
+            let mut holder = String::new();
+            let _ = file.read_to_string(&mut holder);
+            let holder = holder.trim();
+            let who = if holder.is_empty() {
+                "another lunacam process".to_string()
+            } else {
+                format!("another lunacam process ({holder})")
+            };
+            return Err(fail(format!(
+                "{who} is writing to {} right now; wait for it to finish or stop it, or choose another folder with --out DIR",
+                target.display()
+            )));
+        }
+        Err(fs4::TryLockError::Error(e)) => {
+            return Err(fail(format!(
+                "cannot lock the output folder ({}): {e}",
+                path.display()
+            )))
+        }
+    }
+    file.set_len(0).map_err(cannot)?;
+    writeln!(file, "pid {}, lunacam {command}", std::process::id()).map_err(cannot)?;
+    Ok(file)
+}
+
+#[cfg(unix)]
+fn device(p: &Path) -> Option<u64> {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata(p).ok().map(|m| m.dev())
+}
+
+#[cfg(not(unix))]
+fn device(_: &Path) -> Option<u64> {
+    None
+}
+
+/// A relative path with only normal components (a manifest line lunacam could have written).
+fn is_plain_relative(p: &Path) -> bool {
+    !p.as_os_str().is_empty() && p.components().all(|c| matches!(c, Component::Normal(_)))
+}
+
+/// Every file under `dir`, as paths relative to it, sorted.
+fn list_files(dir: &Path) -> Result<Vec<PathBuf>> {
+    fn walk(base: &Path, rel: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
+        let here = base.join(rel);
+        for entry in
+            std::fs::read_dir(&here).with_context(|| format!("reading {}", here.display()))?
+        {
+            let entry = entry?;
+            let r = rel.join(entry.file_name());
+            if entry.file_type()?.is_dir() {
+                walk(base, &r, out)?;
+            } else {
+                out.push(r);
+            }
+        }
+        Ok(())
+    }
+    let mut out = Vec::new();
+    if dir.is_dir() {
+        walk(dir, Path::new(""), &mut out)?;
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// Rename `from/rel` to `to/rel`, creating the folders on the way.
+fn move_file(from: &Path, to: &Path, rel: &Path) -> Result<()> {
+    let dest = to.join(rel);
+    if let Some(d) = dest.parent() {
+        std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
+    }
+    std::fs::rename(from.join(rel), &dest)
+        .with_context(|| format!("moving {} to {}", from.join(rel).display(), dest.display()))
+}
+
+/// Remove the folders of `rel` under `root` that are left empty (never a non-empty one).
+fn remove_empty_parents(root: &Path, rel: &Path) {
+    let mut p = rel.parent();
+    while let Some(d) = p {
+        if d.as_os_str().is_empty() || std::fs::remove_dir(root.join(d)).is_err() {
+            break;
+        }
+        p = d.parent();
     }
 }

@@ -110,6 +110,10 @@ impl<'a> FrameSink<'a> {
         let t0 = Instant::now();
         let img = self.renderer.frame(r.distance_m);
         let t1 = Instant::now();
+        if crate::cancel::requested() {
+            // cut short by a stop: not written (a resumed run renders it)
+            return Ok(());
+        }
         let [w, h] = self.plan.camera.resolution;
         if img.at((w - 1) / 2, (h - 1) / 2).to_bits() != r.pixel.value.to_bits() {
             self.report.centre_mismatches += 1;
@@ -120,9 +124,7 @@ impl<'a> FrameSink<'a> {
                 FrameFormat::Png => png_bytes(&img, self.report.exposure_w_m2_sr)?,
             };
             // written under a temporary name and renamed: a frame file is whole or absent
-            let tmp = format!("{name}.part");
-            out.write(&tmp, &bytes)?;
-            std::fs::rename(out.staged(&tmp), out.staged(name))?;
+            out.write_atomic(name, &bytes)?;
         }
         self.report.render_wall_s += (t1 - t0).as_secs_f64();
         self.report.write_wall_s += t1.elapsed().as_secs_f64();

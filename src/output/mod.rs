@@ -8,8 +8,9 @@ pub mod exr;
 pub mod frame_sink;
 pub mod plot;
 pub mod png;
+pub mod term;
 
-pub use dir::{OutputDir, OutputLocationError, RESUME_FILE};
+pub use dir::{OutputDir, OutputLocationError, CONTROL_DIR, RESUME_FILE};
 
 /// File name of frame `i` with extension `ext`: frame_000123.exr.
 pub fn frame_file_name(i: u64, ext: &str) -> String {

@@ -365,6 +365,9 @@ impl<'a> FrameRenderer<'a> {
             .enumerate()
             .map(|(j, ((value, error), evals))| {
                 let mut stats = FrameStats::default();
+                if crate::cancel::requested() {
+                    return stats; // a stop: the frame is discarded (FrameSink)
+                }
                 for i in 0..w {
                     let (p, class) = self.pixel(&geom, grid, crossings.as_ref(), i, j as u32);
                     stats.add(class, &p);

@@ -223,7 +223,8 @@ pub struct SequenceStats {
 }
 
 /// Compute every frame and give each, in order, to `sink`. Stops early (and says so) when
-/// `cancel` is set.
+/// `cancel` or the process-wide [`crate::cancel`] flag is set: within a frame's worth of
+/// integrator panels, not at the end of a chunk.
 pub fn run_frames<E: From<TrajectoryError>>(
     plan: &Plan,
     cancel: &AtomicBool,
@@ -248,7 +249,7 @@ pub fn run_frames_from<E: From<TrajectoryError>>(
     let mut positions = Vec::with_capacity(CHUNK as usize);
     let stop = stops_at_impact(plan);
     while start < n && stats.stopped_at_impact_s.is_none() {
-        if cancel.load(Ordering::Relaxed) {
+        if cancel.load(Ordering::Relaxed) || crate::cancel::requested() {
             stats.interrupted = true;
             break;
         }
@@ -270,11 +271,18 @@ pub fn run_frames_from<E: From<TrajectoryError>>(
                 Err(e) => return Err(e.into()),
             }
         }
-        let records: Vec<FrameRecord> = positions
+        // A frame is computed only while no stop is requested, and kept only if none was
+        // requested when it was done (the integrators cut their work short once it is): the
+        // frames handed on are a prefix of the sequence, each computed in full.
+        let stopped = || cancel.load(Ordering::Relaxed) || crate::cancel::requested();
+        let records: Vec<Option<FrameRecord>> = positions
             .par_iter()
             .map(|&(i, (t, d))| {
+                if stopped() {
+                    return None;
+                }
                 let view = eval.view(d);
-                FrameRecord {
+                let r = FrameRecord {
                     frame: i,
                     time_s: t,
                     distance_m: d,
@@ -283,13 +291,21 @@ pub fn run_frames_from<E: From<TrajectoryError>>(
                     pixel: eval.pixel(&view),
                     exact: eval.exact(&view),
                     body_irradiance: eval.body_irradiance(&view),
-                }
+                };
+                (!stopped()).then_some(r)
             })
             .collect();
         for r in &records {
+            let Some(r) = r else {
+                stats.interrupted = true;
+                break;
+            };
             stats.evaluations += r.pixel.evaluations + r.body_irradiance.evaluations;
             stats.frames += 1;
             sink(r)?;
+        }
+        if stats.interrupted {
+            break;
         }
         start = end;
     }

@@ -384,7 +384,17 @@ pub fn run() -> StressReport {
     let start = std::time::Instant::now();
     let table = cases();
     let scenes: Vec<&[Case]> = table.chunk_by(same_scene).collect();
-    let rows: Vec<Row> = scenes.par_iter().flat_map_iter(|c| run_scene(c)).collect();
+    // after a stop (Ctrl-C) no further scene starts; the caller discards the table
+    let rows: Vec<Row> = scenes
+        .par_iter()
+        .flat_map_iter(|c| {
+            if crate::cancel::requested() {
+                Vec::new()
+            } else {
+                run_scene(c)
+            }
+        })
+        .collect();
     let all_passed = rows.iter().all(|r| r.passed);
     StressReport {
         rows,
@@ -927,12 +937,23 @@ pub fn execute(args: Args) -> anyhow::Result<i32> {
     let target = args
         .out
         .unwrap_or_else(|| std::path::Path::new("outputs").join("stress"));
-    let dir = crate::output::OutputDir::prepare(&target, args.force, &["stress.csv", "stress.md"])?;
+    let dir = crate::output::OutputDir::prepare(
+        &target,
+        "stress",
+        args.force,
+        false,
+        &["stress.csv", "stress.md"],
+    )?;
+    let _cancel = super::cancel_flag();
     let report = run();
+    super::check_interrupt("during the stress table")?;
     dir.write("stress.csv", &csv(&report)?)?;
     dir.write("stress.md", markdown(&report).as_bytes())?;
     let written = dir.commit()?;
-    print!("{}", summary(&report));
-    println!("  wrote     {}/ (stress.csv, stress.md)", written.display());
+    crate::output::term::print(&format!(
+        "{}  wrote     {}/ (stress.csv, stress.md)\n",
+        summary(&report),
+        written.display()
+    ))?;
     Ok(super::verdict(report.all_passed))
 }
