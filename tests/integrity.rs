@@ -163,7 +163,7 @@ fn killed_at_many_moments_and_resumed_the_results_are_byte_identical() {
 fn interrupted_run(cfg: &Path, o: &Path, extra: &[&str]) -> Output {
     let mut args = vec!["run", s(cfg), "--out", s(o), "-q"];
     args.extend_from_slice(extra);
-    let (r, _) = interrupt(&args, Duration::from_millis(700), "-TERM");
+    let (r, _) = interrupt(&args, Duration::from_millis(300), "-TERM");
     assert_eq!(r.status.code(), Some(3), "{}", stderr(&r));
     assert!(staging(o).join("curve.csv").is_file(), "{}", stderr(&r));
     r
@@ -174,7 +174,7 @@ fn interrupted_run(cfg: &Path, o: &Path, extra: &[&str]) -> Output {
 #[test]
 fn resume_trims_a_torn_row_or_header_and_survives_a_missing_curve() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = long(dir.path(), 30_000);
+    let cfg = long(dir.path(), 6_000);
     let clean = dir.path().join("clean");
     assert_eq!(
         out(&["run", s(&cfg), "--out", s(&clean), "-q"])
@@ -183,9 +183,16 @@ fn resume_trims_a_torn_row_or_header_and_survives_a_missing_curve() {
         Some(0)
     );
     let want = std::fs::read(clean.join("curve.csv")).unwrap();
+    let first = dir.path().join("first");
+    interrupted_run(&cfg, &first, &[]);
     for damage in ["torn row", "torn header", "missing"] {
+        // a copy of the interrupted folder, damaged
         let o = dir.path().join(damage.replace(' ', "-"));
-        interrupted_run(&cfg, &o, &[]);
+        let copied = Command::new("cp")
+            .args(["-a", s(&first), s(&o)])
+            .status()
+            .unwrap();
+        assert!(copied.success());
         let csv = staging(&o).join("curve.csv");
         let text = std::fs::read(&csv).unwrap();
         match damage {
@@ -211,7 +218,7 @@ fn resume_trims_a_torn_row_or_header_and_survives_a_missing_curve() {
 #[test]
 fn a_changed_config_is_refused_naming_the_key_and_keeps_the_frames_a_comment_may_resume() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = long(dir.path(), 30_000);
+    let cfg = long(dir.path(), 6_000);
     let o = dir.path().join("o");
     interrupted_run(&cfg, &o, &[]);
     let original = std::fs::read_to_string(&cfg).unwrap();
@@ -269,7 +276,7 @@ fn a_changed_config_is_refused_naming_the_key_and_keeps_the_frames_a_comment_may
 #[test]
 fn the_printed_resume_command_completes_an_interrupted_force_run() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = long(dir.path(), 30_000);
+    let cfg = long(dir.path(), 6_000);
     let o = dir.path().join("o");
     let lecture = config("lecture");
     assert_eq!(
@@ -280,7 +287,7 @@ fn the_printed_resume_command_completes_an_interrupted_force_run() {
     );
     let before = tree(&o);
     let r = interrupted_run(&cfg, &o, &["--force"]);
-    assert_eq!(tree(&o), before, "the previous results are untouched");
+    assert!(tree(&o) == before, "the previous results are untouched");
     let err = stderr(&r);
     let cmd = err
         .split('`')
@@ -370,7 +377,7 @@ fn a_commit_that_cannot_complete_changes_nothing_and_names_the_path() {
     let r = out(&["run", s(&half), "--out", s(&o), "-q", "--force"]);
     assert_eq!(r.status.code(), Some(3), "{}", stderr(&r));
     assert!(stderr(&r).contains("curve.svg"), "{}", stderr(&r));
-    assert_eq!(tree(&o), before, "nothing moved");
+    assert!(tree(&o) == before, "nothing moved: {:?}", tree(&o).keys());
     // the complete new results are kept: moving the blocker away and resuming commits them
     std::fs::remove_dir_all(o.join("curve.svg")).unwrap();
     let r = out(&["run", s(&half), "--out", s(&o), "-q", "--resume"]);
