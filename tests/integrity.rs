@@ -132,18 +132,23 @@ fn killed_at_many_moments_and_resumed_the_results_are_byte_identical() {
         .write(dir.path(), "frames.toml");
     let o = dir.path().join("o");
     for ms in [1, 5, 15, 30, 60, 120, 250, 400, 700] {
+        if o.join("run.json").is_file() {
+            break; // completed before the kill (a fast machine): nothing more to interrupt
+        }
         let mut args = vec!["run", s(&cfg), "--out", s(&o), "-q"];
         if staging(&o).join("resume.json").is_file() {
             args.push("--resume");
         }
         let (_o, _) = interrupt(&args, Duration::from_millis(ms), "-KILL");
     }
-    let mut args = vec!["run", s(&cfg), "--out", s(&o), "-q"];
-    if staging(&o).join("resume.json").is_file() {
-        args.push("--resume");
+    if !o.join("run.json").is_file() {
+        let mut args = vec!["run", s(&cfg), "--out", s(&o), "-q"];
+        if staging(&o).join("resume.json").is_file() {
+            args.push("--resume");
+        }
+        let r = out(&args);
+        assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
     }
-    let r = out(&args);
-    assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
     let clean = dir.path().join("clean");
     let r = out(&["run", s(&cfg), "--out", s(&clean), "-q"]);
     assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
@@ -685,4 +690,69 @@ fn write_errors_on_stdout_and_a_failed_thread_pool_exit_3_without_a_panic() {
     }
     // the results were committed whole before stdout failed
     assert!(dir.path().join("a/run.json").is_file());
+}
+
+/// Main: a resume that filled the disk deleted the interrupted run ("run again with --force").
+/// Here: a 64 KiB tmpfs fills during the run and again during the resume; the staged rows
+/// survive both; after the file system grows, the resume completes to the uninterrupted
+/// bytes. Skipped where mount is not allowed.
+#[test]
+fn a_disk_that_fills_during_the_resume_keeps_the_frames_for_the_next_resume() {
+    let dir = tempfile::tempdir().unwrap();
+    let mnt = dir.path().join("tiny");
+    std::fs::create_dir(&mnt).unwrap();
+    let mounted = Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=64k", "tmpfs", s(&mnt)])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|st| st.success());
+    if !mounted {
+        eprintln!("note: cannot mount a tiny tmpfs here; skipped");
+        return;
+    }
+    let cfg = ConfigBuilder::from_shipped("lecture")
+        .set("frames.count", "3000")
+        .write(dir.path(), "lecture.toml");
+    let o = mnt.join("o");
+    let first = out(&["run", s(&cfg), "--out", s(&o), "-q"]);
+    let rows = |o: &Path| {
+        std::fs::read_to_string(staging(o).join("curve.csv"))
+            .map(|t| t.lines().count())
+            .unwrap_or(0)
+    };
+    let staged = rows(&o);
+    let again = out(&["run", s(&cfg), "--out", s(&o), "-q", "--resume"]);
+    let staged_again = rows(&o);
+    let grown = Command::new("mount")
+        .args(["-o", "remount,size=16m", s(&mnt)])
+        .status()
+        .unwrap()
+        .success();
+    let last = out(&["run", s(&cfg), "--out", s(&o), "-q", "--resume"]);
+    let result = std::fs::read(o.join("curve.csv"));
+    Command::new("umount").arg(&mnt).status().unwrap();
+    assert_eq!(first.status.code(), Some(3), "{}", stderr(&first));
+    assert!(
+        stderr(&first).contains("No space left"),
+        "{}",
+        stderr(&first)
+    );
+    assert!(staged > 1, "rows staged before the disk filled");
+    assert_eq!(again.status.code(), Some(3), "{}", stderr(&again));
+    assert!(stderr(&again).contains("kept"), "{}", stderr(&again));
+    // (the first run's last row may be torn by the full disk: the resume trims it)
+    assert!(
+        staged_again + 1 >= staged,
+        "the resume kept the staged rows: {staged} then {staged_again}"
+    );
+    assert!(grown);
+    assert_eq!(last.status.code(), Some(0), "{}", stderr(&last));
+    let clean = dir.path().join("clean");
+    assert_eq!(
+        out(&["run", s(&cfg), "--out", s(&clean), "-q"])
+            .status
+            .code(),
+        Some(0)
+    );
+    assert!(result.unwrap() == std::fs::read(clean.join("curve.csv")).unwrap());
 }
