@@ -580,9 +580,31 @@ fn take_lock(
             )))
         }
     }
+    // the lock file may have been removed (and made anew by another run) between our open
+    // and our lock: then the lock we hold guards nothing
+    if !same_file(&file, &path) {
+        return Err(fail(format!(
+            "another lunacam process changed {} while this one was taking its lock; run again",
+            target.display()
+        )));
+    }
     file.set_len(0).map_err(cannot)?;
     writeln!(file, "pid {}, lunacam {command}", std::process::id()).map_err(cannot)?;
     Ok(file)
+}
+
+#[cfg(unix)]
+fn same_file(file: &File, path: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (file.metadata(), std::fs::metadata(path)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn same_file(_: &File, path: &Path) -> bool {
+    path.is_file()
 }
 
 #[cfg(unix)]
