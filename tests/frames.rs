@@ -238,8 +238,19 @@ fn parse_hex_float(s: &str) -> f64 {
 fn force_replaces_the_frames_folder_instead_of_mixing_two_runs() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    std::fs::create_dir_all(out.join("frames")).unwrap();
-    std::fs::write(out.join("frames/frame_999999.exr"), "old").unwrap();
+    // an earlier run that kept every 30th frame: frame_000030.exr is not one of the new run's
+    let earlier = dir.path().join("every30.toml");
+    std::fs::write(
+        &earlier,
+        std::fs::read_to_string(config("sunlit-frames.toml"))
+            .unwrap()
+            .replace("every = 40", "every = 30"),
+    )
+    .unwrap();
+    run(&earlier, &out, "2");
+    assert!(out.join("frames/frame_000030.exr").exists());
+    // files of the user's, also inside frames/ (issue 11: never removed by lunacam)
+    std::fs::write(out.join("frames/frame_999999.exr"), "mine").unwrap();
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
     // without --force the existing frames/ is refused
     Command::cargo_bin("lunacam")
@@ -264,12 +275,13 @@ fn force_replaces_the_frames_folder_instead_of_mixing_two_runs() {
         ])
         .assert()
         .code(0);
-    assert!(!out.join("frames/frame_999999.exr").exists());
+    // the earlier run's frames are gone, not mixed with the new ones; the user's files stay
+    assert!(!out.join("frames/frame_000030.exr").exists());
     assert!(out.join("frames/frame_000000.exr").exists());
-    assert_eq!(
-        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
-        "mine"
-    );
+    assert!(out.join("frames/frame_000040.exr").exists());
+    for f in ["frames/frame_999999.exr", "notes.txt"] {
+        assert_eq!(std::fs::read_to_string(out.join(f)).unwrap(), "mine");
+    }
 }
 
 #[test]
