@@ -646,6 +646,20 @@ fn config_files_that_are_not_regular_files_are_refused_at_once() {
             assert!(stderr(&r).contains(says), "{}", stderr(&r));
         }
     }
+    // a regular file that reports 0 bytes and holds 5 MB: the cap counts the bytes read
+    // (main trusted the reported size and parsed all of it)
+    let kallsyms = Path::new("/proc/kallsyms");
+    if std::fs::read(kallsyms).is_ok_and(|b| b.len() > 1 << 20) {
+        let r = run_with_limit(bin().args(["check", s(kallsyms)]), Duration::from_secs(5));
+        assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+        assert!(
+            stderr(&r).contains("holds more than 1048576 bytes"),
+            "{}",
+            stderr(&r)
+        );
+    } else {
+        eprintln!("note: no large /proc/kallsyms here; the read-cap case is skipped");
+    }
 }
 
 /// Main: `> /dev/full` panicked (exit 101) after committing; `| true` (a closed pipe)
