@@ -668,3 +668,88 @@ fn remove_empty_parents(root: &Path, rel: &Path) {
         p = d.parent();
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A results folder with lunacam's bookkeeping folder and `files` (path, content).
+    fn folder(files: &[(&str, &str)]) -> tempfile::TempDir {
+        let d = tempfile::tempdir().unwrap();
+        let control = d.path().join(CONTROL_DIR);
+        std::fs::create_dir(&control).unwrap();
+        std::fs::write(control.join(ABOUT), ABOUT_TEXT).unwrap();
+        for (p, text) in files {
+            let p = d.path().join(p);
+            std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+            std::fs::write(p, text).unwrap();
+        }
+        d
+    }
+
+    fn read(d: &tempfile::TempDir, p: &str) -> String {
+        std::fs::read_to_string(d.path().join(p)).unwrap_or_else(|e| format!("({e})"))
+    }
+
+    #[test]
+    fn a_commit_killed_before_its_marker_is_rolled_back_by_the_next_run() {
+        // killed in phase 1: the old curve is in the backup, the new one still staged
+        let d = folder(&[
+            (".lunacam/backup-run/curve.csv", "old"),
+            (".lunacam/staging-run/curve.csv", "new"),
+            ("mine.txt", "mine"),
+        ]);
+        let dir = OutputDir::open(d.path(), "run", false, true).unwrap();
+        assert_eq!(read(&d, "curve.csv"), "old");
+        assert_eq!(read(&d, "mine.txt"), "mine");
+        assert!(!d.path().join(".lunacam/backup-run").exists());
+        drop(dir);
+    }
+
+    #[test]
+    fn a_commit_killed_after_its_marker_is_completed_by_the_next_run() {
+        // killed in phase 2: curve.csv already moved in, run.json still staged
+        let d = folder(&[
+            (".lunacam/backup-run/curve.csv", "old"),
+            (".lunacam/committing-run", "curve.csv\nrun.json\n"),
+            (".lunacam/staging-run/run.json", "new"),
+            (".lunacam/staging-run/resume.json", "{}"),
+            ("curve.csv", "new"),
+        ]);
+        let dir = OutputDir::open(d.path(), "compare", false, false).unwrap();
+        assert_eq!(read(&d, "curve.csv"), "new");
+        assert_eq!(read(&d, "run.json"), "new");
+        assert!(!d.path().join("resume.json").exists());
+        assert_eq!(
+            read(&d, ".lunacam/manifest-run.txt"),
+            "curve.csv\nrun.json\n"
+        );
+        for gone in ["backup-run", "staging-run", "committing-run"] {
+            assert!(!d.path().join(CONTROL_DIR).join(gone).exists(), "{gone}");
+        }
+        drop(dir);
+    }
+
+    #[test]
+    fn a_held_lock_names_its_holder_and_a_foreign_control_folder_is_refused() {
+        let d = folder(&[]);
+        let first = OutputDir::open(d.path(), "run", false, true).unwrap();
+        let err = OutputDir::open(d.path(), "demo", false, false)
+            .err()
+            .unwrap()
+            .0;
+        assert!(
+            err.contains(&format!("pid {}, lunacam run", std::process::id())),
+            "{err}"
+        );
+        drop(first);
+        assert!(OutputDir::open(d.path(), "demo", false, false).is_ok());
+        let foreign = tempfile::tempdir().unwrap();
+        std::fs::create_dir(foreign.path().join(CONTROL_DIR)).unwrap();
+        let err = OutputDir::open(foreign.path(), "run", false, true)
+            .err()
+            .unwrap()
+            .0;
+        assert!(err.contains("not made by lunacam"), "{err}");
+    }
+}
