@@ -210,8 +210,14 @@ fn parse_hex_float(s: &str) -> f64 {
 fn force_replaces_the_frames_folder_instead_of_mixing_two_runs() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    std::fs::create_dir_all(out.join("frames")).unwrap();
-    std::fs::write(out.join("frames/frame_999999.exr"), "old").unwrap();
+    // an earlier run that kept every 30th frame: frame_000030.exr is not one of the new run's
+    let earlier = ConfigBuilder::from_shipped("sunlit-frames")
+        .set("outputs.every", "30")
+        .write(dir.path(), "every30.toml");
+    run(&earlier, &out, &[]);
+    assert!(out.join("frames/frame_000030.exr").exists());
+    // files of the user's, also inside frames/ (issue 11: lunacam removes only what it wrote)
+    std::fs::write(out.join("frames/frame_999999.exr"), "mine").unwrap();
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
     // without --force the existing frames/ is refused
     expect_exit(
@@ -224,12 +230,13 @@ fn force_replaces_the_frames_folder_instead_of_mixing_two_runs() {
         2,
     );
     run(&sunlit_frames(), &out, &["--force"]);
-    assert!(!out.join("frames/frame_999999.exr").exists());
+    // the earlier run's frames are gone, not mixed with the new ones; the user's files stay
+    assert!(!out.join("frames/frame_000030.exr").exists());
     assert!(out.join("frames/frame_000000.exr").exists());
-    assert_eq!(
-        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
-        "mine"
-    );
+    assert!(out.join("frames/frame_000040.exr").exists());
+    for f in ["frames/frame_999999.exr", "notes.txt"] {
+        assert_eq!(std::fs::read_to_string(out.join(f)).unwrap(), "mine");
+    }
 }
 
 #[test]
@@ -374,7 +381,7 @@ fn an_interrupted_run_with_frames_resumes_to_the_same_frame_files() {
         Duration::from_millis(700),
     );
     assert_eq!(code, Some(3), "{stderr}");
-    let partial = dir.path().join(".out.partial/frames");
+    let partial = out.join(".lunacam/staging-run/frames");
     let before = std::fs::read_dir(&partial).map_or(0, |d| d.count());
     assert!(
         before < 240,

@@ -96,13 +96,16 @@ fn curve_of(plan: &Plan, cancel: &AtomicBool) -> Result<DemoCurve> {
     let stride = plan.frames.count.div_ceil(4000).max(1);
     let mut d_over_r = Vec::new();
     let mut value = Vec::new();
-    run_frames::<TrajectoryError>(plan, cancel, |r| {
+    let stats = run_frames::<TrajectoryError>(plan, cancel, |r| {
         if r.frame % stride == 0 || r.frame + 1 == plan.frames.count {
             d_over_r.push(r.distance_m / plan.radius_m);
             value.push(r.pixel.value);
         }
         Ok(())
     })?;
+    if stats.interrupted {
+        anyhow::bail!("interrupted"); // the caller reports it (no figure is drawn)
+    }
     let white = plan.surface.max_radiance();
     let u = plan.camera.half_pitch();
     Ok(DemoCurve {
@@ -221,6 +224,9 @@ pub fn demo(plan: &Plan, cancel: &AtomicBool) -> Result<Demo> {
     let distances = gif_distances(plan, d_first, d_last);
     let n = distances.len();
     let frames = distances.iter().enumerate().map(|(k, &d)| {
+        if crate::cancel::requested() {
+            anyhow::bail!("interrupted"); // the caller reports it
+        }
         let rgb = animation_frame(&title, &curve, &demo.view(d, FRAME_SUB))?;
         // 1/100 s units: a pause on the first and the last frame
         let delay_cs = if k == 0 || k + 1 == n { 150 } else { 12 };
@@ -292,21 +298,22 @@ pub fn execute(args: Args) -> Result<i32> {
     };
     let target = args.out.unwrap_or_else(|| super::default_out(&plan));
     let files = ["demo.gif", "figure8.png", "figure8.svg"];
-    let dir = crate::output::OutputDir::prepare(&target, args.force, &files)?;
+    let dir = crate::output::OutputDir::prepare(&target, "demo", args.force, false, &files)?;
     let cancel = super::cancel_flag();
-    let demo = demo(&plan, &cancel)?;
+    let demo = demo(&plan, &cancel);
+    super::check_interrupt("while drawing the demo")?;
+    let demo = demo?;
     dir.write("demo.gif", &demo.gif)?;
     dir.write("figure8.png", &demo.figure8_png)?;
     dir.write("figure8.svg", demo.figure8_svg.as_bytes())?;
     let written = dir.commit()?;
-    for n in &demo.notes {
-        println!("note: {n}");
-    }
-    println!(
-        "wrote {}/ (demo.gif: {} frames, {:.1} MB; figure8.png, figure8.svg)",
+    let mut text: String = demo.notes.iter().map(|n| format!("note: {n}\n")).collect();
+    text.push_str(&format!(
+        "wrote {}/ (demo.gif: {} frames, {:.1} MB; figure8.png, figure8.svg)\n",
         written.display(),
         demo.gif_frames,
         demo.gif.len() as f64 / 1e6
-    );
+    ));
+    crate::output::term::print(&text)?;
     Ok(0)
 }

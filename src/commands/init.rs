@@ -71,20 +71,22 @@ pub struct Args {
 /// Run the command; the exit code on success (0).
 pub fn execute(args: Args) -> Result<i32> {
     if args.list {
-        for (name, text) in TEMPLATES {
-            println!("{name:<22} {}", summary(text));
-        }
+        let list: String = TEMPLATES
+            .iter()
+            .map(|(name, text)| format!("{name:<22} {}\n", summary(text)))
+            .collect();
+        crate::output::term::print(&list)?;
         return Ok(0);
     }
     let text = template(&args.template).expect("clap allows only known templates");
     write_whole(&args.path, text.as_bytes(), args.force)?;
     if !args.quiet {
-        println!(
-            "wrote {} (template {}): run it with `lunacam run {}`",
+        crate::output::term::print(&format!(
+            "wrote {} (template {}): run it with `lunacam run {}`\n",
             args.path.display(),
             args.template,
             args.path.display()
-        );
+        ))?;
     }
     Ok(0)
 }

@@ -5,6 +5,7 @@
 mod locate;
 mod plan;
 mod raw;
+mod read;
 mod validate;
 
 pub use crate::integrate::method::{IntegratorMethod, IntegratorPlan};
