@@ -1,50 +1,13 @@
 //! The integrator method a run uses for its pixels, its budget, and the one dispatch from a
 //! method to the code that computes a pixel value ([`IntegratorPlan::pixel_value`]).
 //!
-//! Adding a method: one arm here (in [`IntegratorMethod`] or [`Sampler`], with its name in
-//! [`IntegratorMethod::TABLE`]) and the file that implements it.
+//! Adding a method: one arm here (in [`IntegratorMethod`] with its name in
+//! [`IntegratorMethod::TABLE`], or in [`Sampler`] with its name in [`Sampler::TABLE`]) and the
+//! file that implements it.
 
 use super::footprint::{Footprint, PixelValue};
+pub use super::sampling::Sampler;
 use serde::{Serialize, Serializer};
-
-/// How a sampling method chooses its points (see [`super::sampling`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Sampler {
-    /// n×n midpoint rule, n = ⌊√samples⌋.
-    Grid,
-    /// n×n Gauss–Legendre product rule, n = ⌊√samples⌋.
-    GaussLegendre,
-    /// Independent uniform points (plain Monte Carlo).
-    Random,
-    /// Jittered n×n stratification per replica.
-    Stratified,
-    /// Owen-scrambled 2-D Sobol' net per replica, power-of-two count.
-    Sobol,
-}
-
-impl Sampler {
-    /// Every sampler, in the order of [`IntegratorMethod::TABLE`].
-    pub const ALL: [Sampler; 5] = [
-        Sampler::Grid,
-        Sampler::GaussLegendre,
-        Sampler::Random,
-        Sampler::Stratified,
-        Sampler::Sobol,
-    ];
-
-    /// Whether the points are random (replicas and seed apply; the error is a standard error).
-    pub fn is_random(self) -> bool {
-        match self {
-            Sampler::Grid | Sampler::GaussLegendre => false,
-            Sampler::Random | Sampler::Stratified | Sampler::Sobol => true,
-        }
-    }
-
-    /// The method's name in a config, e.g. "gauss-legendre".
-    pub fn as_str(self) -> &'static str {
-        IntegratorMethod::Sampled(self).as_str()
-    }
-}
 
 /// The method of `integrator.method`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -60,43 +23,50 @@ pub enum IntegratorMethod {
 }
 
 impl IntegratorMethod {
-    /// Every method and its name in a config: the one list that parsing, naming and the
-    /// allowed values in error messages come from.
-    pub const TABLE: [(IntegratorMethod, &'static str); 8] = [
+    /// The methods that are not samplers, and their names in a config; with
+    /// [`Sampler::TABLE`] the one list that parsing, naming and the allowed values in error
+    /// messages come from.
+    pub const TABLE: [(IntegratorMethod, &'static str); 3] = [
         (IntegratorMethod::Auto, "auto"),
         (IntegratorMethod::Exact, "exact"),
         (IntegratorMethod::Adaptive, "adaptive"),
-        (IntegratorMethod::Sampled(Sampler::Grid), "grid"),
-        (
-            IntegratorMethod::Sampled(Sampler::GaussLegendre),
-            "gauss-legendre",
-        ),
-        (IntegratorMethod::Sampled(Sampler::Random), "random"),
-        (IntegratorMethod::Sampled(Sampler::Stratified), "stratified"),
-        (IntegratorMethod::Sampled(Sampler::Sobol), "sobol"),
     ];
+
+    /// Every method's name, in order: the fixed methods, then the samplers.
+    fn all_names() -> impl Iterator<Item = &'static str> {
+        Self::TABLE
+            .iter()
+            .map(|(_, n)| *n)
+            .chain(Sampler::TABLE.iter().map(|(_, n)| *n))
+    }
 
     /// The allowed names, quoted and comma-separated, for error messages.
     pub fn names() -> String {
-        Self::TABLE
-            .iter()
-            .map(|(_, n)| format!("{n:?}"))
+        Self::all_names()
+            .map(|n| format!("{n:?}"))
             .collect::<Vec<_>>()
             .join(", ")
     }
 
     /// The method's name in a config.
     pub fn as_str(self) -> &'static str {
-        Self::TABLE
-            .iter()
-            .find(|(m, _)| *m == self)
-            .map(|(_, n)| *n)
-            .expect("every method is in IntegratorMethod::TABLE")
+        match self {
+            IntegratorMethod::Sampled(s) => s.as_str(),
+            m => Self::TABLE
+                .iter()
+                .find(|(t, _)| *t == m)
+                .map(|(_, n)| *n)
+                .expect("every fixed method is in IntegratorMethod::TABLE"),
+        }
     }
 
     /// The method named `s` in a config (`integrator.method`), None if no method has that name.
     pub fn parse(s: &str) -> Option<IntegratorMethod> {
-        Self::TABLE.iter().find(|(_, n)| *n == s).map(|(m, _)| *m)
+        Self::TABLE
+            .iter()
+            .find(|(_, n)| *n == s)
+            .map(|(m, _)| *m)
+            .or_else(|| Sampler::parse(s).map(IntegratorMethod::Sampled))
     }
 
     /// The sampler of a sampling method.

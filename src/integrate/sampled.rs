@@ -3,8 +3,7 @@
 //! the stable ray–sphere intersection of [`crate::scene::sphere`].
 
 use super::footprint::{Footprint, PixelValue};
-use super::method::Sampler;
-use super::sampling::estimate_mean;
+use super::sampling::{estimate_mean, Sampler};
 use crate::scene::sphere::intersect_normal;
 use glam::DVec3;
 

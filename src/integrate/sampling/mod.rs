@@ -90,7 +90,65 @@ use replicas::replicated_estimate;
 use rules::product_rule_estimate;
 
 /// How the points are chosen; see the module documentation.
-pub use super::method::Sampler;
+
+/// How a sampling method chooses its points .
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sampler {
+    /// n×n midpoint rule, n = ⌊√samples⌋.
+    Grid,
+    /// n×n Gauss–Legendre product rule, n = ⌊√samples⌋.
+    GaussLegendre,
+    /// Independent uniform points (plain Monte Carlo).
+    Random,
+    /// Jittered n×n stratification per replica.
+    Stratified,
+    /// Owen-scrambled 2-D Sobol' net per replica, power-of-two count.
+    Sobol,
+}
+
+impl Sampler {
+    /// Every sampler and its method name in a config (`integrator.method`).
+    pub const TABLE: [(Sampler, &'static str); 5] = [
+        (Sampler::Grid, "grid"),
+        (Sampler::GaussLegendre, "gauss-legendre"),
+        (Sampler::Random, "random"),
+        (Sampler::Stratified, "stratified"),
+        (Sampler::Sobol, "sobol"),
+    ];
+
+    /// Every sampler, in the order of [`Sampler::TABLE`].
+    pub const ALL: [Sampler; 5] = {
+        let mut all = [Sampler::Grid; 5];
+        let mut i = 0;
+        while i < all.len() {
+            all[i] = Self::TABLE[i].0;
+            i += 1;
+        }
+        all
+    };
+
+    /// Whether the points are random (replicas and seed apply; the error is a standard error).
+    pub fn is_random(self) -> bool {
+        match self {
+            Sampler::Grid | Sampler::GaussLegendre => false,
+            Sampler::Random | Sampler::Stratified | Sampler::Sobol => true,
+        }
+    }
+
+    /// The method's name in a config, e.g. "gauss-legendre".
+    pub fn as_str(self) -> &'static str {
+        Self::TABLE
+            .iter()
+            .find(|(s, _)| *s == self)
+            .map(|(_, n)| *n)
+            .expect("every sampler is in Sampler::TABLE")
+    }
+
+    /// The sampler named `s`, None if no sampler has that name.
+    pub fn parse(s: &str) -> Option<Sampler> {
+        Self::TABLE.iter().find(|(_, n)| *n == s).map(|(m, _)| *m)
+    }
+}
 
 /// The axis-aligned rectangle [x0, x1] × [y0, y1]: the camera's pixel rectangle type.
 pub use crate::camera::Rect;
