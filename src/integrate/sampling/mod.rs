@@ -89,9 +89,7 @@ use rayon::prelude::*;
 use replicas::replicated_estimate;
 use rules::product_rule_estimate;
 
-/// How the points are chosen; see the module documentation.
-
-/// How a sampling method chooses its points .
+/// How a sampling method chooses its points (see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Sampler {
     /// n×n midpoint rule, n = ⌊√samples⌋.
