@@ -644,16 +644,25 @@ fn sunlit_reference(radius: f64, distance: f64, u: f64, g: f64) -> RefKind {
 }
 
 /// Every case of the table.
-pub fn cases() -> Vec<Case> {
-    let mut out = Vec::new();
-    let mut push = |group: &'static str,
-                    name: String,
-                    radius_m: f64,
-                    distance_m: f64,
-                    half_pitch: f64,
-                    body: Body,
-                    reference: Option<RefKind>,
-                    methods: &[IntegratorMethod]| {
+/// The cases of one group, pushed three times each (once per weighting).
+struct CaseList(Vec<Case>);
+
+impl CaseList {
+    /// Add a case for every weighting; `reference` None: the closed form for a uniform body,
+    /// else the sunlit reference that fits the geometry.
+    #[allow(clippy::too_many_arguments)]
+    fn push(
+        &mut self,
+        group: &'static str,
+        name: String,
+        radius_m: f64,
+        distance_m: f64,
+        half_pitch: f64,
+        body: Body,
+        reference: Option<RefKind>,
+        methods: &[IntegratorMethod],
+    ) {
+        let out = &mut self.0;
         for w in Weighting::ALL {
             let reference = reference.unwrap_or_else(|| match body {
                 Body::Uniform { .. } => RefKind::ClosedForm,
@@ -675,10 +684,24 @@ pub fn cases() -> Vec<Case> {
                 methods: methods.to_vec(),
             });
         }
-    };
-    let both = [IntegratorMethod::Exact, IntegratorMethod::Adaptive];
-    let adaptive = [IntegratorMethod::Adaptive];
+    }
+}
 
+const BOTH: [IntegratorMethod; 2] = [IntegratorMethod::Exact, IntegratorMethod::Adaptive];
+const ADAPTIVE: [IntegratorMethod; 1] = [IntegratorMethod::Adaptive];
+
+pub fn cases() -> Vec<Case> {
+    let mut c = CaseList(Vec::new());
+    distance_cases(&mut c);
+    pixel_cases(&mut c);
+    boundary_cases(&mut c);
+    phase_cases(&mut c);
+    radiance_cases(&mut c);
+    c.0
+}
+
+/// From a hair above the surface to 1e15 radii.
+fn distance_cases(c: &mut CaseList) {
     // distance: from a hair above the surface to 1e15 radii, the Moon's radius in metres
     for (label, k) in [
         ("1 + 1e-12", 1.0 + 1e-12),
@@ -691,7 +714,7 @@ pub fn cases() -> Vec<Case> {
         let d = MOON_R * k;
         for u in [1e-4, 0.5] {
             let name = format!("d/R = {label}, a/f = {}", num(u));
-            push(
+            c.push(
                 "distance",
                 name.clone(),
                 MOON_R,
@@ -699,9 +722,9 @@ pub fn cases() -> Vec<Case> {
                 u,
                 uniform(100.0),
                 None,
-                &both,
+                &BOTH,
             );
-            push(
+            c.push(
                 "distance",
                 name,
                 MOON_R,
@@ -709,11 +732,14 @@ pub fn cases() -> Vec<Case> {
                 u,
                 lambert(0.0),
                 None,
-                &adaptive,
+                &ADAPTIVE,
             );
         }
     }
+}
 
+/// Pixels from 1e-9 rad to tens of degrees, in each regime.
+fn pixel_cases(c: &mut CaseList) {
     // pixel size: tiny to very wide, in each regime; and one so wide that the sphere sits
     // inside it from d/R = 1 + 1e-6
     for u in [1e-9, 1e-2, 0.5, 2.0] {
@@ -725,17 +751,17 @@ pub fn cases() -> Vec<Case> {
         ] {
             let d = distance_for_rho(k * u);
             let name = format!("a/f = {}, ρ = {k}·a ({regime})", num(u));
-            push("pixel", name.clone(), 1.0, d, u, uniform(1.0), None, &both);
-            push("pixel", name, 1.0, d, u, lambert(90.0), None, &adaptive);
+            c.push("pixel", name.clone(), 1.0, d, u, uniform(1.0), None, &BOTH);
+            c.push("pixel", name, 1.0, d, u, lambert(90.0), None, &ADAPTIVE);
         }
     }
     for body in [uniform(1.0), lambert(0.0), lambert(90.0)] {
         let methods: &[IntegratorMethod] = if matches!(body, Body::Uniform { .. }) {
-            &both
+            &BOTH
         } else {
-            &adaptive
+            &ADAPTIVE
         };
-        push(
+        c.push(
             "pixel",
             "a/f = 1e3 (179.9°), d/R = 1 + 1e-6: sphere inside".into(),
             1.0,
@@ -746,7 +772,10 @@ pub fn cases() -> Vec<Case> {
             methods,
         );
     }
+}
 
+/// The regime boundaries exactly and one ulp either side.
+fn boundary_cases(c: &mut CaseList) {
     // boundaries: the limb on the edge (ρ = a) and through the corner (ρ = √2·a), with a
     // taken equal to the code's own ρ (so the regime test sits exactly on its boundary)
     // and one ulp either side; and the distance one ulp either side
@@ -766,7 +795,7 @@ pub fn cases() -> Vec<Case> {
         ];
         for (name, d, u) in variants.drain(..) {
             let name = format!("a/f ≈ {}: {name}", num(u0));
-            push(
+            c.push(
                 "boundary",
                 name.clone(),
                 1.0,
@@ -774,12 +803,15 @@ pub fn cases() -> Vec<Case> {
                 u,
                 uniform(1.0),
                 None,
-                &both,
+                &BOTH,
             );
-            push("boundary", name, 1.0, d, u, lambert(90.0), None, &adaptive);
+            c.push("boundary", name, 1.0, d, u, lambert(90.0), None, &ADAPTIVE);
         }
     }
+}
 
+/// Phase angles where the terminator crosses the pixel, to 180°.
+fn phase_cases(c: &mut CaseList) {
     // phase angle, where the terminator crosses the pixel (or, for g near 180°, where the
     // thin lit crescent is visible at all: d/R > 1/(180° − g) in radians ≈ 5.7e4)
     for g in [0.0, 1e-9, 90.0, 179.999, 180.0] {
@@ -790,7 +822,7 @@ pub fn cases() -> Vec<Case> {
             None
         };
         for (label, d) in [("1 + 1e-12", 1.0 + 1e-12), ("1 + 1e-6", 1.0 + 1e-6)] {
-            push(
+            c.push(
                 "phase",
                 format!("g = {}°, a/f = 1e-9, d/R = {label}", num(g)),
                 1.0,
@@ -801,7 +833,7 @@ pub fn cases() -> Vec<Case> {
                 // the product rule only where the integrand is smooth over the pixel (at 90° the
                 // terminator is a kink through the pixel's centre: algebraic convergence)
                 if g == 90.0 {
-                    &adaptive
+                    &ADAPTIVE
                 } else {
                     &[
                         IntegratorMethod::Adaptive,
@@ -810,7 +842,7 @@ pub fn cases() -> Vec<Case> {
                 },
             );
         }
-        push(
+        c.push(
             "phase",
             format!("g = {}°, a/f = 1e-2, ρ = 1.2·a", num(g)),
             1.0,
@@ -818,7 +850,7 @@ pub fn cases() -> Vec<Case> {
             1e-2,
             lambert(g),
             None,
-            &adaptive,
+            &ADAPTIVE,
         );
         for (label, d, u) in [
             ("1e3", 1e3, 1e-2),
@@ -826,7 +858,7 @@ pub fn cases() -> Vec<Case> {
             ("1e12", 1e12, 0.5),
             ("1e15", 1e15, 0.5),
         ] {
-            push(
+            c.push(
                 "phase",
                 format!("g = {}°, a/f = {}, d/R = {label}", num(g), num(u)),
                 1.0,
@@ -834,12 +866,12 @@ pub fn cases() -> Vec<Case> {
                 u,
                 lambert(g),
                 None,
-                &adaptive,
+                &ADAPTIVE,
             );
         }
     }
     for g in [0.0, 90.0] {
-        push(
+        c.push(
             "phase",
             format!("g = {}°, d/R = 1e15: far-field phase law", num(g)),
             1.0,
@@ -847,10 +879,13 @@ pub fn cases() -> Vec<Case> {
             0.5,
             lambert(g),
             Some(RefKind::FarField),
-            &adaptive,
+            &ADAPTIVE,
         );
     }
+}
 
+/// Radiance scales at the ends of the f64 range.
+fn radiance_cases(c: &mut CaseList) {
     // radiance scale: no overflow or underflow in intermediate products
     for l0 in [1e-300, 1e300] {
         for (name, d, u) in [
@@ -859,7 +894,7 @@ pub fn cases() -> Vec<Case> {
             ("a/f = 1e3, d/R = 1 + 1e-6", 1.0 + 1e-6, 1e3),
             ("a/f = 0.5, d/R = 1e3", 1e3, 0.5),
         ] {
-            push(
+            c.push(
                 "radiance",
                 format!("L0 = {l0:e}, {name}"),
                 1.0,
@@ -867,7 +902,7 @@ pub fn cases() -> Vec<Case> {
                 u,
                 uniform(l0),
                 None,
-                &both,
+                &BOTH,
             );
             for (a, e) in [(1.0, l0), (0.0, SOLAR_E)] {
                 let body = Body::Lambert {
@@ -876,7 +911,7 @@ pub fn cases() -> Vec<Case> {
                     phase_deg: 90.0,
                 };
                 let r = if a == 0.0 { Some(RefKind::Zero) } else { None };
-                push(
+                c.push(
                     "radiance",
                     format!("A = {a}, E = {e:e}, g = 90°, {name}"),
                     1.0,
@@ -884,12 +919,11 @@ pub fn cases() -> Vec<Case> {
                     u,
                     body,
                     r,
-                    &adaptive,
+                    &ADAPTIVE,
                 );
             }
         }
     }
-    out
 }
 
 #[cfg(test)]
