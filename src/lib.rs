@@ -11,6 +11,7 @@ pub mod camera;
 pub mod commands;
 pub mod config;
 pub mod error;
+pub mod fault;
 pub mod integrate;
 pub mod numeric;
 pub mod output;

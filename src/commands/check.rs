@@ -11,6 +11,10 @@ pub struct Args {
     /// Print nothing but errors
     #[arg(long, short)]
     pub quiet: bool,
+    /// Which frames the independent references check: `sample` (at least 8 per regime and
+    /// the frames beside each boundary) or `all` (every frame; its cost is printed)
+    #[arg(long, value_name = "FRAMES", default_value = "sample", value_parser = ["sample", "all"])]
+    pub verify: String,
 }
 
 /// Run the command; the exit code on success (0, or 1 when a check failed).
@@ -18,7 +22,12 @@ pub fn execute(args: Args) -> Result<i32> {
     let plan = crate::config::load_plan(&args.config)?;
     crate::pipeline::sequence::preflight(&plan)?;
     let cancel = super::cancel_flag();
-    let report = super::run::run(&plan, None, &cancel, !args.quiet)?;
+    let verify = if args.verify == "all" {
+        crate::pipeline::check::Verify::All
+    } else {
+        crate::pipeline::check::Verify::Sample
+    };
+    let report = super::run::run_with(&plan, None, &cancel, !args.quiet, false, verify)?;
     if !args.quiet {
         print!("{}", super::run::summary(&report, None));
     }

@@ -7,7 +7,8 @@ use crate::output::csv::CurveWriter;
 use crate::output::frame_sink::{FrameSink, FramesReport};
 use crate::output::plot::{self, CurvePlot, RegimeTag};
 use crate::output::OutputDir;
-use crate::pipeline::check::{CheckResult, Checker};
+use crate::pipeline::boundaries::Boundaries;
+use crate::pipeline::check::{CheckKind, CheckResult, CheckStatus, Checker, Verify};
 use crate::pipeline::sequence::{run_frames_from, FrameRecord, SequenceStats};
 use anyhow::{Context, Result};
 use serde::Serialize;
@@ -36,6 +37,11 @@ pub struct RunReport {
     pub falloff_start_distance_m: f64,
     pub plateau_end_time_s: Option<f64>,
     pub falloff_start_time_s: Option<f64>,
+    /// The exact boundaries: distance in closed form, time from the trajectory (`null` when
+    /// the frames never reach it).
+    pub boundaries: Boundaries,
+    /// Which frames the references checked, and what that cost.
+    pub verification: VerificationReport,
     pub regime_frames: [u64; 3],
     /// The frame a resumed run continued from (its wall time covers only the rest).
     pub resumed_from_frame: Option<u64>,
@@ -53,6 +59,21 @@ pub struct RunReport {
     pub config_toml: String,
     /// The full frames written (`[outputs] frames`), if any.
     pub frame_files: Option<FramesReport>,
+}
+
+/// run.json `verification`: the frames checked against the independent references.
+#[derive(Debug, Clone, Serialize)]
+pub struct VerificationReport {
+    /// "sample" (≥ 8 frames per regime and those beside each boundary) or "all".
+    pub mode: Verify,
+    pub frames_verified: u64,
+    /// Wall time of the references [s] (excluded from the golden hashes with the other wall
+    /// times).
+    pub wall_time_s: f64,
+    /// Checks of each kind that passed, failed, or had nothing to check.
+    pub verification_passed: usize,
+    pub verification_failed: usize,
+    pub not_applicable: usize,
 }
 
 /// Photometry of a run, for run.json and the summary.
@@ -209,46 +230,24 @@ struct Observer<'a> {
     regime_frames: [u64; 3],
     prev: Option<FrameRecord>,
     first: Option<FrameRecord>,
-    t_plateau_end: Option<f64>,
-    t_falloff_start: Option<f64>,
 }
 
 impl<'a> Observer<'a> {
-    fn new(plan: &'a Plan) -> Self {
+    fn new(plan: &'a Plan, verify: Verify) -> Self {
         Observer {
             plan,
-            checker: Checker::new(plan),
+            checker: Checker::with_verify(plan, verify),
             stride: plan.frames.count.div_ceil(PLOT_POINTS).max(1),
             sample: PlotSample::default(),
             regime_frames: [0; 3],
             prev: None,
             first: None,
-            t_plateau_end: None,
-            t_falloff_start: None,
         }
     }
 
     fn observe(&mut self, r: &FrameRecord) {
         self.checker.observe(r);
         self.regime_frames[r.regime as usize] += 1;
-        let d1 = self.checker.plateau_end_distance_m();
-        let d2 = self.checker.falloff_start_distance_m();
-        // the times at which the transition distances are crossed, interpolated in ln d
-        if let Some(p) = self.prev {
-            for (d, slot) in [
-                (d1, &mut self.t_plateau_end),
-                (d2, &mut self.t_falloff_start),
-            ] {
-                if slot.is_none()
-                    && p.distance_m <= d
-                    && r.distance_m >= d
-                    && r.distance_m > p.distance_m
-                {
-                    let x = (d.ln() - p.distance_m.ln()) / (r.distance_m.ln() - p.distance_m.ln());
-                    *slot = Some(p.time_s + x * (r.time_s - p.time_s));
-                }
-            }
-        }
         self.prev = Some(*r);
         self.first.get_or_insert(*r);
         if r.frame % self.stride == 0 || r.frame + 1 == self.plan.frames.count {
@@ -321,7 +320,7 @@ pub fn run(
     cancel: &AtomicBool,
     progress: bool,
 ) -> Result<RunReport> {
-    run_resumable(plan, out, cancel, progress, false)
+    run_with(plan, out, cancel, progress, false, Verify::Sample)
 }
 
 /// As [`run`]; with `resume`, continue the interrupted run whose partial results are in
@@ -333,10 +332,22 @@ pub fn run_resumable(
     progress: bool,
     resume: bool,
 ) -> Result<RunReport> {
+    run_with(plan, out, cancel, progress, resume, Verify::Sample)
+}
+
+/// As [`run_resumable`], with the frames `verify` names checked against the references.
+pub fn run_with(
+    plan: &Plan,
+    out: Option<&OutputDir>,
+    cancel: &AtomicBool,
+    progress: bool,
+    resume: bool,
+    verify: Verify,
+) -> Result<RunReport> {
     let start = Instant::now();
     let with_exact = plan.surface.uniform_radiance().is_some();
     let efficacy = plan.photometry.map(|p| p.luminous_efficacy_lm_w);
-    let mut obs = Observer::new(plan);
+    let mut obs = Observer::new(plan, verify);
     let mut first = 0;
     // full frames only when asked for and written somewhere
     let mut frame_sink = out.and_then(|_| FrameSink::new(plan));
@@ -397,8 +408,8 @@ pub fn run_resumable(
     if let Some(w) = writer {
         w.finish().context("writing curve.csv")?;
     }
+    let mut checks = obs.checker.finish();
     let checker = &obs.checker;
-    let mut checks = checker.finish();
     let mut notes = checker.notes();
     if let Some(t) = stats.stopped_at_impact_s {
         notes.push(format!(
@@ -408,12 +419,37 @@ pub fn run_resumable(
     }
     let trajectory = TrajectoryReport::new(plan, &stats);
     let frame_files = frame_sink.map(|fs| {
-        let (report, check) = fs.finish();
+        let (report, mut check) = fs.finish();
+        // the frame's centre pixel is the curve's evaluator's value by construction
+        check.kind = CheckKind::Identity;
+        check.status = if check.passed {
+            CheckStatus::Pass
+        } else {
+            CheckStatus::Fail
+        };
         checks.push(check);
         report
     });
     let wall = start.elapsed().as_secs_f64();
     let all_passed = checks.iter().all(|c| c.passed) && !stats.interrupted;
+    let boundaries = checker.boundaries();
+    let count = |kind: CheckKind, status: CheckStatus| {
+        checks
+            .iter()
+            .filter(|c| c.kind == kind && c.status == status)
+            .count()
+    };
+    let verification = VerificationReport {
+        mode: checker.verify_mode(),
+        frames_verified: checker.frames_verified(),
+        wall_time_s: checker.verify_seconds(),
+        verification_passed: count(CheckKind::Verification, CheckStatus::Pass),
+        verification_failed: count(CheckKind::Verification, CheckStatus::Fail),
+        not_applicable: checks
+            .iter()
+            .filter(|c| c.status == CheckStatus::NotApplicable)
+            .count(),
+    };
     let report = RunReport {
         lunacam_version: env!("CARGO_PKG_VERSION"),
         git_revision: git_revision(),
@@ -431,8 +467,10 @@ pub fn run_resumable(
         median_error_estimate_w_m2_sr: checker.median_error_estimate(),
         plateau_end_distance_m: checker.plateau_end_distance_m(),
         falloff_start_distance_m: checker.falloff_start_distance_m(),
-        plateau_end_time_s: obs.t_plateau_end,
-        falloff_start_time_s: obs.t_falloff_start,
+        plateau_end_time_s: boundaries.plateau_end.map(|b| b.time_s),
+        falloff_start_time_s: boundaries.falloff_start.map(|b| b.time_s),
+        boundaries,
+        verification,
         regime_frames: obs.regime_frames,
         resumed_from_frame: (first > 0).then_some(first),
         photometry: PhotometryReport::new(plan),
@@ -546,7 +584,7 @@ pub fn summary(report: &RunReport, written: Option<&std::path::Path>) -> String 
     ));
     let t = |x: Option<f64>| {
         x.map_or("not reached by the frames".to_string(), |t| {
-            format!("t = {t:.6e} s")
+            format!("t = {t:.15e} s (exact)")
         })
     };
     s.push_str(&format!(
@@ -606,15 +644,45 @@ pub fn summary(report: &RunReport, written: Option<&std::path::Path>) -> String 
             report.trajectory.function_evaluations.unwrap_or(0)
         ));
     }
-    s.push_str("  checks\n");
-    for c in &report.checks {
-        s.push_str(&format!(
-            "    {} {:<26} {}\n",
-            if c.passed { "pass" } else { "FAIL" },
-            c.name,
-            c.detail
-        ));
+    for (kind, title) in [
+        (CheckKind::Verification, "checks    (against independent references)"),
+        (CheckKind::Status, "status"),
+        (CheckKind::Property, "properties (physical laws, not verification)"),
+        (CheckKind::Identity, "identities (hold by construction, not counted as verification)"),
+    ] {
+        let group: Vec<&CheckResult> = report.checks.iter().filter(|c| c.kind == kind).collect();
+        if group.is_empty() {
+            continue;
+        }
+        s.push_str(&format!("  {title}\n"));
+        for c in group {
+            s.push_str(&format!(
+                "    {:<4} {:<26} {}\n",
+                c.status.as_str(),
+                c.name,
+                c.detail
+            ));
+            if kind == CheckKind::Verification && c.status != CheckStatus::NotApplicable {
+                s.push_str(&format!(
+                    "         {:<26} reference: {}; allowance: {}\n",
+                    "", c.reference, c.allowance
+                ));
+            }
+        }
     }
+    let v = &report.verification;
+    s.push_str(&format!(
+        "  verified  {} verification check(s) passed, {} failed, {} n/a; {} frame(s) against the references ({}) in {:.3} s\n",
+        v.verification_passed,
+        v.verification_failed,
+        v.not_applicable,
+        v.frames_verified,
+        match v.mode {
+            Verify::All => "every frame",
+            Verify::Sample => "sampled; --verify all checks every frame",
+        },
+        v.wall_time_s
+    ));
     for n in &report.notes {
         s.push_str(&format!("  note      {n}\n"));
     }

@@ -454,6 +454,12 @@ impl<'a> Footprint<'a> {
             value += e.value;
             error += e.error;
         }
+        // The tolerance is the ray's, not each piece's: a sliver piece (the lit interval ends
+        // a hair beyond ψ = π/4, so the χ piece is ~1e-9 wide at the terminator, where
+        // L ∝ μ₀ is all rounding) cannot meet a relative tolerance of its own, but its
+        // error is counted in `error`; the ray has converged when the sum meets the tolerance
+        // (issue #12: frame 1,176,957 of sunlit-frames with 3,000,000 frames).
+        let converged = converged || error <= tol.rel * value.abs() + tol.abs;
         (value, error, evals, converged)
     }
 

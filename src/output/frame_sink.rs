@@ -151,6 +151,7 @@ impl<'a> FrameSink<'a> {
                 t.unconverged,
                 t.max_relative_error
             ),
+            ..Default::default()
         };
         (r, check)
     }

@@ -1,6 +1,7 @@
 //! The per-frame pipeline: [`sequence`] walks the frames (time → distance → centre-pixel
 //! value), [`check`] verifies the curve as it streams, [`render`] computes full frames.
 
+pub mod boundaries;
 pub mod check;
 pub mod render;
 pub mod sequence;

@@ -274,15 +274,18 @@ pub fn run_frames_from<E: From<TrajectoryError>>(
             .par_iter()
             .map(|&(i, (t, d))| {
                 let view = eval.view(d);
+                let mut pixel = eval.pixel(&view);
+                let mut body_irradiance = eval.body_irradiance(&view);
+                crate::fault::frame(i, &mut pixel, &mut body_irradiance);
                 FrameRecord {
                     frame: i,
                     time_s: t,
                     distance_m: d,
                     angular_radius_rad: view.angular_radius_rad(),
                     regime: Regime::classify(view.tan_alpha, u),
-                    pixel: eval.pixel(&view),
+                    pixel,
                     exact: eval.exact(&view),
-                    body_irradiance: eval.body_irradiance(&view),
+                    body_irradiance,
                 }
             })
             .collect();

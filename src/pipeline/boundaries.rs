@@ -1,0 +1,250 @@
+//! The exact regime boundaries of a run: the distances in closed form and the times at which
+//! the trajectory reaches them (closed form for a linear trajectory, root-finding on the
+//! dense output of the integrator for a ballistic one).
+//!
+//! - Plateau end, ρ = √2·a: d = R·√(1 + f²/(2a²)); falloff start, ρ = a: d = R·√(1 + f²/a²)
+//!   ([`crate::camera::regime`]), a few ulps.
+//! - Linear: t = (d − d₀)/v, one rounding.
+//! - Ballistic: the first frame interval over which the distance crosses the boundary
+//!   brackets the root; a copy of the integrator advanced to the interval's start is evaluated
+//!   (dense output, the run's own steps) by safeguarded Newton iteration with the radial
+//!   speed as derivative, to |d(t) − d_b| ≤ 4 ulps of d_b. The dense output's own error is the
+//!   trajectory tolerance (1e-12 relative per step).
+//!
+//! A boundary the frames never reach (its distance outside the frames' span) is `None`
+//! (`null` in run.json).
+
+use crate::config::Plan;
+use crate::trajectory::{Trajectory, TrajectoryPlan};
+use serde::Serialize;
+
+/// One boundary: where and when.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BoundaryPoint {
+    pub distance_m: f64,
+    pub time_s: f64,
+}
+
+/// run.json `boundaries`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct Boundaries {
+    pub plateau_end: Option<BoundaryPoint>,
+    pub falloff_start: Option<BoundaryPoint>,
+}
+
+/// The boundary distances of a plan in closed form (plateau end, falloff start).
+pub fn distances(plan: &Plan) -> (f64, f64) {
+    let u = plan.camera.half_pitch();
+    (
+        crate::fault::boundary_distance(crate::camera::regime::plateau_end_distance(
+            plan.radius_m,
+            u,
+        )),
+        crate::fault::boundary_distance(crate::camera::regime::falloff_start_distance(
+            plan.radius_m,
+            u,
+        )),
+    )
+}
+
+/// Watches the frames go by and remembers, for each boundary distance, the first pair of
+/// consecutive frames whose distances bracket it.
+#[derive(Debug, Clone)]
+pub struct BoundaryTracker {
+    targets: [f64; 2],
+    prev: Option<(f64, f64)>,
+    brackets: [Option<((f64, f64), (f64, f64))>; 2],
+    /// A frame exactly at the boundary.
+    exact: [Option<f64>; 2],
+}
+
+impl BoundaryTracker {
+    pub fn new(plan: &Plan) -> Self {
+        let (a, b) = distances(plan);
+        BoundaryTracker {
+            targets: [a, b],
+            prev: None,
+            brackets: [None; 2],
+            exact: [None; 2],
+        }
+    }
+
+    /// Feed one frame (time, distance), in frame order.
+    pub fn observe(&mut self, time_s: f64, distance_m: f64) {
+        for k in 0..2 {
+            let d = self.targets[k];
+            if self.brackets[k].is_some() || self.exact[k].is_some() {
+                continue;
+            }
+            if distance_m == d {
+                self.exact[k] = Some(time_s);
+                continue;
+            }
+            if let Some((t0, d0)) = self.prev {
+                if (d0 - d) * (distance_m - d) < 0.0 {
+                    self.brackets[k] = Some(((t0, d0), (time_s, distance_m)));
+                }
+            }
+        }
+        self.prev = Some((time_s, distance_m));
+    }
+
+    /// The boundaries the frames reached, with their exact times.
+    pub fn finish(&self, plan: &Plan) -> Boundaries {
+        let mut out = [None; 2];
+        for k in 0..2 {
+            let d = self.targets[k];
+            let t = match (self.exact[k], self.brackets[k]) {
+                (Some(t), _) => Some(t),
+                (None, Some(((t0, d0), (t1, d1)))) => time_at(plan, d, (t0, d0), (t1, d1)),
+                (None, None) => None,
+            };
+            out[k] = t.map(|t| BoundaryPoint {
+                distance_m: d,
+                time_s: crate::fault::boundary_time(t),
+            });
+        }
+        Boundaries {
+            plateau_end: out[0],
+            falloff_start: out[1],
+        }
+    }
+}
+
+/// The time in [t0, t1] at which the trajectory is at distance `d` (d between d0 and d1).
+pub fn time_at(plan: &Plan, d: f64, lo: (f64, f64), hi: (f64, f64)) -> Option<f64> {
+    match plan.trajectory {
+        TrajectoryPlan::Linear {
+            start_distance_m,
+            speed_m_s,
+        } => (speed_m_s != 0.0).then(|| (d - start_distance_m) / speed_m_s),
+        TrajectoryPlan::Ballistic { .. } => {
+            let Ok(Trajectory::Ballistic(mut b)) = Trajectory::new(&plan.trajectory, plan.radius_m)
+            else {
+                return None;
+            };
+            // advance to the bracket's start: every later evaluation starts from a copy
+            b.state_at(lo.0).ok()?;
+            let at = |t: f64| {
+                let mut c = b.clone();
+                c.state_at(t).ok()
+            };
+            let (mut a, mut fa) = (lo.0, lo.1 - d);
+            let (mut c, fc) = (hi.0, hi.1 - d);
+            if fa * fc > 0.0 {
+                return None;
+            }
+            // Newton from the linear interpolate, kept inside the bracket [a, c]
+            let mut t = a + (c - a) * (fa / (fa - fc));
+            for _ in 0..200 {
+                let s = at(t)?;
+                let f = s.distance_m - d;
+                if f.abs() <= 4.0 * f64::EPSILON * d {
+                    return Some(t);
+                }
+                if (f < 0.0) == (fa < 0.0) {
+                    a = t;
+                    fa = f;
+                } else {
+                    c = t;
+                }
+                let newton = t - f / s.speed_m_s;
+                t = if newton > a.min(c) && newton < a.max(c) && s.speed_m_s != 0.0 {
+                    newton
+                } else {
+                    0.5 * (a + c)
+                };
+                if (c - a).abs() <= 2.0 * f64::EPSILON * t.abs() {
+                    return Some(t);
+                }
+            }
+            Some(t)
+        }
+    }
+}
+
+/// The distance the trajectory gives at time `t` (a fresh evaluator: the check of the
+/// boundary times).
+pub fn distance_at(plan: &Plan, t: f64) -> Option<f64> {
+    let mut traj = Trajectory::new(&plan.trajectory, plan.radius_m).ok()?;
+    traj.distance_at(t).ok()
+}
+
+/// `sinh x − x` without cancellation.
+fn sinh_minus_x(x: f64) -> f64 {
+    if x.abs() < 0.5 {
+        let x2 = x * x;
+        let mut term = x * x2 / 6.0;
+        let mut sum = term;
+        for n in 2..=10 {
+            let n = f64::from(n);
+            term *= x2 / ((2.0 * n) * (2.0 * n + 1.0));
+            sum += term;
+        }
+        sum
+    } else {
+        x.sinh() - x
+    }
+}
+
+/// `x − sin x` without cancellation.
+fn x_minus_sin(x: f64) -> f64 {
+    if x.abs() < 0.5 {
+        let x2 = x * x;
+        let mut term = x * x2 / 6.0;
+        let mut sum = term;
+        for n in 2..=10 {
+            let n = f64::from(n);
+            term *= -x2 / ((2.0 * n) * (2.0 * n + 1.0));
+            sum += term;
+        }
+        sum
+    } else {
+        x - x.sin()
+    }
+}
+
+/// The time a radial ballistic flight starting outward first reaches distance `r`, from the
+/// radial Kepler problem in closed form (the check's reference for the root-found times):
+/// with ε = v₀²/2 − GM/r₀ and a = GM/(2|ε|),
+///
+/// - ε > 0: r = a(cosh H − 1), t = √(a³/GM)·(sinh H − H);
+/// - ε < 0: r = a(1 − cos E), t = √(a³/GM)·(E − sin E), outward while E ≤ π;
+/// - ε = 0: r^{3/2} = r₀^{3/2} + (3/2)·√(2GM)·t.
+///
+/// None for a linear trajectory, an inward start, or a distance never reached.
+pub fn kepler_time(plan: &Plan, r: f64) -> Option<f64> {
+    let TrajectoryPlan::Ballistic {
+        start_distance_m: r0,
+        speed_m_s: v0,
+        gm_m3_s2: mu,
+        ..
+    } = plan.trajectory
+    else {
+        return None;
+    };
+    if v0 <= 0.0 || r < r0 {
+        return None;
+    }
+    let energy = 0.5 * v0 * v0 - mu / r0;
+    if energy == 0.0 {
+        return Some((r * r.sqrt() - r0 * r0.sqrt()) / (1.5 * (2.0 * mu).sqrt()));
+    }
+    let a = mu / (2.0 * energy.abs());
+    let k = (a * a * a / mu).sqrt();
+    if energy > 0.0 {
+        // H = acosh(1 + r/a) = ln(1 + x + √(x(x + 2))), x = r/a
+        let h = |r: f64| {
+            let x = r / a;
+            (x + (x * (x + 2.0)).sqrt()).ln_1p()
+        };
+        Some(k * (sinh_minus_x(h(r)) - sinh_minus_x(h(r0))))
+    } else {
+        if r > 2.0 * a {
+            return None;
+        }
+        // E = acos(1 − r/a) = 2·asin(√(r/(2a)))
+        let e = |r: f64| 2.0 * (r / (2.0 * a)).sqrt().min(1.0).asin();
+        Some(k * (x_minus_sin(e(r)) - x_minus_sin(e(r0))))
+    }
+}

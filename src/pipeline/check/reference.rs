@@ -1,0 +1,290 @@
+//! The checks' independent reference for sunlit (and any) surfaces: the pixel integral
+//! ∫ L W dA over pixel ∩ disk on the image plane in Cartesian coordinates, by iterated
+//! Gauss–Legendre with every non-smooth place of the integrand as a panel end.
+//!
+//! Nothing is shared with the footprint quadrature ([`crate::integrate::footprint`]): no
+//! polar coordinates, no emission-angle variable, no azimuth breakpoints, no adaptivity, no
+//! ray–sphere intersection code. What it shares is the model itself: the surface law
+//! ([`Surface::relative_radiance`]), the weight W ([`Weighting::weight`], ∫W over the pixel by
+//! [`Weighting::rect_integral`]) and the sphere's angles ([`SphereView`]).
+//!
+//! - Outer x = ρ·sin β, inner y = c·sin η on the chord |y| ≤ c = √(ρ² − x²): the limb's
+//!   square root is smooth in (β, η).
+//! - The hit point's normal in closed form (unit sphere, camera at D = 1/sin α, f = 1, q² =
+//!   1 + r², σ = cos β·cos η = √(1 − r²/ρ²)): n = ((D − σ)·x, (D − σ)·y, σ + D·r²)/q², with
+//!   D − σ = (D − 1) + 2 sin²(β/2) + 2 cos β·sin²(η/2) and D − 1 = cos²α/((1 + sin α)·sin α),
+//!   so nothing cancels a hair above the surface; μ = σ/q.
+//! - Inner panels end where the chord meets the terminator (the plane through the camera and
+//!   the image line x = const meets the terminator's plane s·X = 0 in a line, which meets the
+//!   sphere in at most two points, in closed form), and are graded in |y| on the scale 1 of W.
+//! - Outer panels end where the limb crosses the pixel's edges y = ±u, where the terminator
+//!   crosses those edges, meets the limb, or has a vertical tangent (each a linear equation
+//!   in the terminator's parameter, closed form), graded in |x|; each panel takes the cubic
+//!   map x = c + h·t(3 − t²)/2, whose derivative vanishes at both ends and turns the square
+//!   roots F(x) has there into analytic behaviour.
+//!
+//! Two rules (20 and 30 nodes per panel in each direction) give the value (the 30-node one)
+//! and its error estimate |I₃₀ − I₂₀| + 16ε·I. The tests hold it against the double-double
+//! references of `lunacam stress` where those apply.
+
+use crate::camera::regime::SphereView;
+use crate::camera::{Rect, Weighting};
+use crate::scene::surface::Surface;
+use glam::DVec3;
+
+/// A reference value with its error estimate (absolute).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reference {
+    pub value: f64,
+    pub error: f64,
+}
+
+/// The problem: what is looked at through which rectangle.
+#[derive(Debug, Clone, Copy)]
+pub struct Problem<'a> {
+    pub view: SphereView,
+    pub rect: Rect,
+    pub weighting: Weighting,
+    pub surface: &'a Surface,
+    pub sun: Option<DVec3>,
+}
+
+const N_LO: usize = 20;
+const N_HI: usize = 30;
+
+fn rule(n: usize) -> &'static [(f64, f64)] {
+    use std::sync::OnceLock;
+    static LO: OnceLock<Vec<(f64, f64)>> = OnceLock::new();
+    static HI: OnceLock<Vec<(f64, f64)>> = OnceLock::new();
+    let cell = if n == N_LO { &LO } else { &HI };
+    cell.get_or_init(|| crate::commands::stress::reference::gauss_legendre(n))
+}
+
+/// The pixel value (∫ L W dA / ∫ W dA over the rectangle) with its error estimate.
+pub fn pixel_value(p: &Problem) -> Reference {
+    let norm = p.weighting.rect_integral(&p.rect);
+    let (lo, hi) = (integral(p, rule(N_LO)), integral(p, rule(N_HI)));
+    let scale = p.surface.max_radiance();
+    Reference {
+        value: scale * (hi / norm),
+        error: scale * (((hi - lo).abs() + 16.0 * f64::EPSILON * hi.abs()) / norm),
+    }
+}
+
+/// The whole disk's irradiance at the camera, ∫_disk L cos θ dω = ∫ L W dA with irradiance
+/// weighting over any rectangle holding the disk (f = 1) [W m⁻²].
+pub fn body_irradiance(view: SphereView, surface: &Surface, sun: Option<DVec3>) -> Reference {
+    let r = 2.0 * view.tan_alpha;
+    let p = Problem {
+        view,
+        rect: Rect {
+            x0: -r,
+            x1: r,
+            y0: -r,
+            y1: r,
+        },
+        weighting: Weighting::Irradiance,
+        surface,
+        sun,
+    };
+    let (lo, hi) = (integral(&p, rule(N_LO)), integral(&p, rule(N_HI)));
+    let scale = surface.max_radiance();
+    Reference {
+        value: scale * hi,
+        error: scale * ((hi - lo).abs() + 16.0 * f64::EPSILON * hi.abs()),
+    }
+}
+
+/// Solutions t ∈ (−π, π] of A·cos t + B·sin t = C.
+fn harmonic_roots(a: f64, b: f64, c: f64) -> Vec<f64> {
+    let r = a.hypot(b);
+    if r == 0.0 || c.abs() > r {
+        return Vec::new();
+    }
+    let phase = b.atan2(a);
+    let delta = (c / r).clamp(-1.0, 1.0).acos();
+    vec![phase + delta, phase - delta]
+}
+
+/// Grading points ±0.25·2^k inside (lo, hi): W varies on the scale r ~ 1 (f = 1).
+fn grading(lo: f64, hi: f64, pts: &mut Vec<f64>) {
+    let mut h = 0.25;
+    while h < hi.abs().max(lo.abs()) {
+        for p in [-h, h] {
+            if p > lo && p < hi {
+                pts.push(p);
+            }
+        }
+        h *= 2.0;
+    }
+}
+
+/// ∫_{rect ∩ disk} (L/L_max) W dA with the rule `r`.
+fn integral(p: &Problem, r: &[(f64, f64)]) -> f64 {
+    let v = p.view;
+    let rho = v.tan_alpha;
+    let d = 1.0 / v.sin_alpha;
+    let d_minus_1 = v.cos_alpha * v.cos_alpha / ((1.0 + v.sin_alpha) * v.sin_alpha);
+    let sunlit = p.surface.is_sunlit();
+    let s = if sunlit {
+        p.sun.unwrap_or(DVec3::Z)
+    } else {
+        DVec3::Z
+    };
+    let rect = p.rect;
+    let xa = rect.x0.max(-rho);
+    let xb = rect.x1.min(rho);
+    if xb <= xa {
+        return 0.0;
+    }
+    let mut cuts = vec![xa, xb];
+    let edges = [rect.y0, rect.y1];
+    // the limb crossing the edges y = e
+    for e in edges {
+        if e.abs() < rho {
+            let c = ((rho - e.abs()) * (rho + e.abs())).sqrt();
+            cuts.extend([-c, c]);
+            // the limb passing just beyond the range's ends: panels graded toward it
+            let span = xb - xa;
+            for (x_s, end, dir) in [(c, xb, -1.0), (-c, xa, 1.0)] {
+                let delta = (x_s - end).abs();
+                if (dir < 0.0 && x_s > xb || dir > 0.0 && x_s < xa) && delta < 0.25 * span {
+                    let mut h = delta;
+                    while h < 0.25 * span {
+                        cuts.push(end + h * dir);
+                        h *= 2.0;
+                    }
+                }
+            }
+        }
+    }
+    if xa < 0.0 && xb > 0.0 {
+        cuts.push(0.0);
+    }
+    // the terminator: P(t) = cos t·e1 + sin t·e2 on the great circle s·P = 0
+    if sunlit {
+        let e1 = if s.x.hypot(s.y) > 0.0 {
+            DVec3::new(s.y, -s.x, 0.0).normalize()
+        } else {
+            DVec3::X
+        };
+        let e2 = s.cross(e1);
+        let image_x = |t: f64| {
+            let pt = t.cos() * e1 + t.sin() * e2;
+            pt.x / (d - pt.z)
+        };
+        let mut ts = Vec::new();
+        for e in edges {
+            ts.extend(harmonic_roots(e1.y + e * e1.z, e2.y + e * e2.z, e * d));
+        }
+        ts.extend(harmonic_roots(e1.z, e2.z, v.sin_alpha));
+        ts.extend(harmonic_roots(
+            e2.x,
+            -e1.x,
+            -(e1.x * e2.z - e2.x * e1.z) / d,
+        ));
+        for t in ts {
+            if (t.cos() * e1 + t.sin() * e2).z >= v.sin_alpha * (1.0 - 1e-12) {
+                cuts.push(image_x(t));
+            }
+        }
+    }
+    grading(xa, xb, &mut cuts);
+    cuts.retain(|x| *x >= xa && *x <= xb && x.is_finite());
+    cuts.sort_by(f64::total_cmp);
+    cuts.dedup();
+    let beta = |x: f64| (x / rho).clamp(-1.0, 1.0).asin();
+    let mut total = 0.0;
+    for w in cuts.windows(2) {
+        let (b0, b1) = (beta(w[0]), beta(w[1]));
+        if b1 <= b0 {
+            continue;
+        }
+        let (bc, bh) = (0.5 * (b0 + b1), 0.5 * (b1 - b0));
+        let mut panel = 0.0;
+        for &(t, wt) in r {
+            let xi = 0.5 * t * (3.0 - t * t);
+            let wi = wt * 1.5 * (1.0 - t * t);
+            let b = bc + bh * xi;
+            let (sb, cb) = b.sin_cos();
+            let x = rho * sb;
+            let c = rho * cb;
+            let ya = rect.y0.max(-c);
+            let yb = rect.y1.min(c);
+            if yb <= ya {
+                continue;
+            }
+            let mut ycuts = vec![ya, yb];
+            grading(ya, yb, &mut ycuts);
+            if sunlit {
+                ycuts.extend(chord_terminator(x, s, d, v.sin_alpha));
+            }
+            ycuts.retain(|y| *y >= ya && *y <= yb && y.is_finite());
+            ycuts.sort_by(f64::total_cmp);
+            ycuts.dedup();
+            let sb2 = (0.5 * b).sin();
+            let mut inner = 0.0;
+            for yw in ycuts.windows(2) {
+                let e0 = (yw[0] / c).clamp(-1.0, 1.0).asin();
+                let e1 = (yw[1] / c).clamp(-1.0, 1.0).asin();
+                let (ec, eh) = (0.5 * (e0 + e1), 0.5 * (e1 - e0));
+                if eh <= 0.0 {
+                    continue;
+                }
+                let mut sum = 0.0;
+                for &(tj, wj) in r {
+                    let e = ec + eh * tj;
+                    let (se, ce) = e.sin_cos();
+                    let y = c * se;
+                    let r2 = x * x + y * y;
+                    let q2 = 1.0 + r2;
+                    let sigma = cb * ce;
+                    let se2 = (0.5 * e).sin();
+                    let d_minus_sigma = d_minus_1 + 2.0 * sb2 * sb2 + 2.0 * cb * se2 * se2;
+                    let mu = sigma / q2.sqrt();
+                    let l = if sunlit {
+                        let n = DVec3::new(d_minus_sigma * x, d_minus_sigma * y, sigma + d * r2)
+                            / q2;
+                        let mu0 = n.dot(s);
+                        if mu0 <= 0.0 {
+                            continue;
+                        }
+                        p.surface.relative_radiance(mu0, mu)
+                    } else {
+                        1.0
+                    };
+                    sum += wj * l * p.weighting.weight(r2) * c * ce;
+                }
+                inner += sum * eh;
+            }
+            panel += wi * inner * rho * cb;
+        }
+        total += panel * bh;
+    }
+    total
+}
+
+/// Where the chord of the image line x (camera at (0, 0, D), f = 1) crosses the visible
+/// terminator: image y of at most two points.
+fn chord_terminator(x: f64, s: DVec3, d: f64, sin_alpha: f64) -> Vec<f64> {
+    // the plane through the camera and the line {(x, y, −1)}: n1·P = x·D, n1 = (1, 0, x)
+    let n1 = DVec3::new(1.0, 0.0, x);
+    let h1 = x * d;
+    let m = n1.cross(s);
+    let det = m.length_squared(); // |n1|²|s|² − (n1·s)²
+    if det <= 1e-300 {
+        return Vec::new();
+    }
+    let p0 = (n1 - n1.dot(s) * s) * (h1 / det);
+    let rem = 1.0 - p0.length_squared();
+    if rem < 0.0 {
+        return Vec::new();
+    }
+    let m = m / det.sqrt();
+    let l = rem.sqrt();
+    [p0 + l * m, p0 - l * m]
+        .into_iter()
+        .filter(|p| p.z > sin_alpha)
+        .map(|p| p.y / (d - p.z))
+        .collect()
+}
