@@ -8,14 +8,16 @@
 //! - Ballistic: the first frame interval over which the distance crosses the boundary
 //!   brackets the root; a copy of the integrator advanced to the interval's start is evaluated
 //!   (dense output, the run's own steps) by safeguarded Newton iteration with the radial
-//!   speed as derivative, to |d(t) − d_b| ≤ 4 ulps of d_b. The dense output's own error is the
-//!   trajectory tolerance (1e-12 relative per step).
+//!   speed as derivative, to |d(t) − d_b| ≤ 4 ulps of d_b. The flight is integrated for this
+//!   at the integrator's tightest tolerance (1e-14 per step): at the run's own 1e-12 per step
+//!   the time accumulates 2.6e-12 over the ~900 steps to the lecture camera's plateau end.
 //!
 //! A boundary the frames never reach (its distance outside the frames' span) is `None`
 //! (`null` in run.json).
 
 use crate::config::Plan;
 use crate::trajectory::{Trajectory, TrajectoryPlan};
+
 use serde::Serialize;
 
 /// One boundary: where and when.
@@ -118,11 +120,26 @@ pub fn time_at(plan: &Plan, d: f64, lo: (f64, f64), hi: (f64, f64)) -> Option<f6
             start_distance_m,
             speed_m_s,
         } => (speed_m_s != 0.0).then(|| (d - start_distance_m) / speed_m_s),
-        TrajectoryPlan::Ballistic { .. } => {
-            let Ok(Trajectory::Ballistic(mut b)) = Trajectory::new(&plan.trajectory, plan.radius_m)
-            else {
-                return None;
-            };
+        TrajectoryPlan::Ballistic {
+            start_distance_m,
+            speed_m_s,
+            gm_m3_s2,
+            ..
+        } => {
+            // the same flight integrated at the tightest tolerance the integrator takes: the
+            // run's own (1e-12 per step) accumulates ~3e-12 in time over a thousand steps
+            let rtol = crate::trajectory::ballistic::MIN_RTOL;
+            let mut b = crate::trajectory::ballistic::Ballistic::new(
+                crate::trajectory::ballistic::BallisticParams {
+                    gm_m3_s2,
+                    start_distance_m,
+                    speed_m_s,
+                    surface_radius_m: plan.radius_m,
+                    rtol,
+                    atol_m: rtol * plan.radius_m * 1e-3,
+                },
+            )
+            .ok()?;
             // advance to the bracket's start: every later evaluation starts from a copy
             b.state_at(lo.0).ok()?;
             let at = |t: f64| {

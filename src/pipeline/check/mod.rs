@@ -70,7 +70,8 @@ impl CheckStatus {
 /// One frame that failed a check.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FailingFrame {
-    pub frame: u64,
+    /// None for a failure that belongs to no frame (a boundary distance or time).
+    pub frame: Option<u64>,
     pub time_s: f64,
     pub distance_m: f64,
     pub regime: Regime,
@@ -83,8 +84,9 @@ pub struct FailingFrame {
 impl FailingFrame {
     fn describe(&self) -> String {
         format!(
-            "frame {} (t = {:e} s, d = {:e} m, {}): value {:e}, reference {:e}, difference {:.3e} > allowance {:.3e}",
-            self.frame,
+            "{} (t = {:e} s, d = {:e} m, {}): value {:e}, reference {:e}, difference {:.3e} > allowance {:.3e}",
+            self.frame
+                .map_or("the boundary".to_string(), |i| format!("frame {i}")),
             self.time_s,
             self.distance_m,
             self.regime.as_str(),
@@ -205,16 +207,19 @@ impl Thinned {
 }
 
 /// The verdict on one frame of one value/reference pair.
-#[derive(Debug, Clone, Copy)]
-struct Pair {
-    value: f64,
-    reference: f64,
-    allowance: f64,
-    reference_error: f64,
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pair {
+    pub value: f64,
+    pub reference: f64,
+    /// The largest |value − reference| allowed.
+    pub allowance: f64,
+    /// The reference's own error estimate (part of the allowance).
+    pub reference_error: f64,
 }
 
 impl Pair {
-    fn failed(&self) -> bool {
+    /// Whether the value lies outside the allowance about the reference (NaN fails).
+    pub fn failed(&self) -> bool {
         !((self.value - self.reference).abs() <= self.allowance)
     }
     fn rel(&self) -> f64 {
@@ -256,7 +261,7 @@ impl PairStats {
 
 fn failing(r: &FrameRecord, value: f64, reference: f64, allowance: f64) -> FailingFrame {
     FailingFrame {
-        frame: r.frame,
+        frame: Some(r.frame),
         time_s: r.time_s,
         distance_m: r.distance_m,
         regime: r.regime,
@@ -535,7 +540,8 @@ impl<'a> Checker<'a> {
     }
 
     /// The references of one frame: the pixel value, and (sunlit) the whole body's irradiance.
-    fn verify_frame(&self, r: &FrameRecord) -> (Pair, Option<Pair>) {
+    /// The same comparison the run makes on every frame it verifies.
+    pub fn verify_frame(&self, r: &FrameRecord) -> (Pair, Option<Pair>) {
         let plan = self.plan;
         let u = plan.camera.half_pitch();
         let view = SphereView::new(plan.radius_m, r.distance_m);
@@ -753,7 +759,7 @@ impl<'a> Checker<'a> {
                 failing.insert(
                     0,
                     FailingFrame {
-                        frame: u64::MAX,
+                        frame: None,
                         time_s: f64::NAN,
                         distance_m: got,
                         regime: Regime::Transition,
@@ -841,7 +847,7 @@ impl<'a> Checker<'a> {
             ));
             if !(rel <= tol) {
                 failing_frames.push(FailingFrame {
-                    frame: u64::MAX,
+                    frame: None,
                     time_s: p.time_s,
                     distance_m: p.distance_m,
                     regime: Regime::Transition,

@@ -119,6 +119,17 @@ fn grading(lo: f64, hi: f64, pts: &mut Vec<f64>) {
     }
 }
 
+/// Points ±half·cos h, h = δ·2^k from δ = sin α/4 to π/4: graded toward the chord's ends at
+/// ±half, where the limb is (in the angle variable, h is the distance from the end).
+fn limb_grading(half: f64, sin_alpha: f64, pts: &mut Vec<f64>) {
+    let mut h = 0.25 * sin_alpha;
+    while h < std::f64::consts::FRAC_PI_4 {
+        let x = half * h.cos();
+        pts.extend([-x, x]);
+        h *= 2.0;
+    }
+}
+
 /// ∫_{rect ∩ disk} (L/L_max) W dA with the rule `r`.
 fn integral(p: &Problem, r: &[(f64, f64)]) -> f64 {
     let v = p.view;
@@ -190,6 +201,12 @@ fn integral(p: &Problem, r: &[(f64, f64)]) -> f64 {
         }
     }
     grading(xa, xb, &mut cuts);
+    // laws with μ in the denominator (Lommel–Seeliger, lunar-Lambert) change on the scale
+    // μ ~ μ₀ ~ sin α near the limb: panels graded geometrically toward it
+    let limb_layer = sunlit && !matches!(p.surface, Surface::Lambertian { .. });
+    if limb_layer {
+        limb_grading(rho, v.sin_alpha, &mut cuts);
+    }
     cuts.retain(|x| *x >= xa && *x <= xb && x.is_finite());
     cuts.sort_by(f64::total_cmp);
     cuts.dedup();
@@ -216,6 +233,9 @@ fn integral(p: &Problem, r: &[(f64, f64)]) -> f64 {
             }
             let mut ycuts = vec![ya, yb];
             grading(ya, yb, &mut ycuts);
+            if limb_layer {
+                limb_grading(c, v.sin_alpha, &mut ycuts);
+            }
             if sunlit {
                 ycuts.extend(chord_terminator(x, s, d, v.sin_alpha));
             }

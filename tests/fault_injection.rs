@@ -1,0 +1,142 @@
+//! The checks can fail: deliberate faults of the size each check claims to catch make
+//! `lunacam check` exit 1, and no fault exits 0 (issue #12's contract table). Needs the
+//! `fault-injection` feature (`.ci/run`: `cargo test --release --features fault-injection
+//! --test fault_injection`); without it this file is empty.
+#![cfg(feature = "fault-injection")]
+
+use assert_cmd::Command;
+use std::path::{Path, PathBuf};
+
+fn config(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("configs/{name}.toml"))
+}
+
+/// `lunacam check CONFIG [extra]` with LUNACAM_FAULT = `fault`: (exit code, stdout).
+fn check(name: &str, fault: &str, extra: &[&str]) -> (i32, String) {
+    let mut cmd = Command::cargo_bin("lunacam").unwrap();
+    cmd.arg("check").arg(config(name)).args(extra);
+    if fault.is_empty() {
+        cmd.env_remove("LUNACAM_FAULT");
+    } else {
+        cmd.env("LUNACAM_FAULT", fault);
+    }
+    let out = cmd.output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+    )
+}
+
+const SUNLIT_1E10: [&str; 3] = ["half-moon", "full-moon-lambert", "full-moon-from-earth"];
+const UNIFORM: [&str; 2] = ["lecture", "ascent-escape"];
+
+#[test]
+fn no_fault_passes_every_config() {
+    for name in SUNLIT_1E10.iter().chain(&UNIFORM).chain(&["sunlit-frames"]) {
+        let (code, out) = check(name, "", &[]);
+        assert_eq!(code, 0, "{name}: {out}");
+        assert!(!out.contains("FAIL"), "{name}: {out}");
+    }
+}
+
+#[test]
+fn value_bias_1e_9_fails_every_sunlit_config_at_tolerance_1e_10() {
+    for name in SUNLIT_1E10 {
+        let (code, out) = check(name, "value-bias=1e-9", &[]);
+        assert_eq!(code, 1, "{name}: {out}");
+        assert!(out.contains("FAIL pixel-vs-reference"), "{name}: {out}");
+    }
+    // sunlit-frames runs at 1e-9: the bias is still caught
+    assert_eq!(check("sunlit-frames", "value-bias=1e-9", &[]).0, 1);
+}
+
+#[test]
+fn value_bias_1e_13_fails_every_uniform_config() {
+    for name in UNIFORM {
+        let (code, out) = check(name, "value-bias=1e-13", &[]);
+        assert_eq!(code, 1, "{name}: {out}");
+        assert!(out.contains("FAIL pixel-vs-reference"), "{name}: {out}");
+        // and a bias below the allowance (8 ulps) is not reported
+        let (code, out) = check(name, "value-bias=1e-17", &[]);
+        assert_eq!(code, 0, "{name}: {out}");
+    }
+}
+
+#[test]
+fn estimate_scale_1e_6_fails_a_sunlit_config() {
+    for name in ["half-moon", "sunlit-frames"] {
+        let (code, out) = check(name, "estimate-scale=1e-6", &[]);
+        assert_eq!(code, 1, "{name}: {out}");
+        assert!(out.contains("FAIL"), "{name}: {out}");
+    }
+}
+
+#[test]
+fn frame_bias_fails_and_names_the_frame_with_verify_all() {
+    // the first and last frame, the frames beside both boundaries, and some in between
+    for k in [0u64, 1, 150, 297, 298, 301, 304, 305, 350, 399] {
+        let (code, out) = check("half-moon", &format!("frame-bias={k}:1e-9"), &["--verify", "all"]);
+        assert_eq!(code, 1, "K={k}: {out}");
+        assert!(
+            out.contains(&format!("1 failing frame(s), the first: frame {k} (")),
+            "K={k}: {out}"
+        );
+    }
+}
+
+#[test]
+fn frame_bias_1e_9_fails_the_comparison_of_every_frame() {
+    // every K of half-moon: the comparison `check --verify all` makes on each frame fails
+    // with the frame biased and holds without (the CLI test above shows it is reported)
+    let plan = lunacam::config::load_plan(&config("half-moon")).unwrap();
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let mut records = Vec::new();
+    lunacam::pipeline::sequence::run_frames::<lunacam::trajectory::TrajectoryError>(
+        &plan,
+        &cancel,
+        |r| {
+            records.push(*r);
+            Ok(())
+        },
+    )
+    .unwrap();
+    assert_eq!(records.len(), 400);
+    let checker = lunacam::pipeline::check::Checker::new(&plan);
+    for r in &records {
+        let (clean, _) = checker.verify_frame(r);
+        assert!(!clean.failed(), "frame {} fails without a fault: {clean:?}", r.frame);
+        let mut biased = *r;
+        let f = lunacam::fault::Faults::parse(&format!("frame-bias={}:1e-9", r.frame)).unwrap();
+        f.apply_frame(r.frame, &mut biased.pixel, &mut biased.body_irradiance);
+        let (pair, _) = checker.verify_frame(&biased);
+        assert!(pair.failed(), "frame {}: bias not caught: {pair:?}", r.frame);
+        // the margin: the bias is at least twice the allowance
+        assert!(
+            (pair.value - pair.reference).abs() > 2.0 * pair.allowance,
+            "frame {}: {pair:?}",
+            r.frame
+        );
+    }
+}
+
+#[test]
+fn the_other_checks_fail_on_their_own_faults() {
+    // boundary distances 1e-13 off: `boundary-distances` (4 ulps)
+    let (code, out) = check("lecture", "boundary-bias=1e-13", &[]);
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("FAIL boundary-distances"), "{out}");
+    // ballistic boundary times 1e-11 off: `boundary-times` against the Kepler closed form
+    let (code, out) = check("ascent-escape", "boundary-time-bias=1e-11", &[]);
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("FAIL boundary-times"), "{out}");
+    // the whole body's irradiance 1e-9 off: `body-irradiance`
+    let (code, out) = check("half-moon", "body-bias=1e-9", &[]);
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("FAIL body-irradiance"), "{out}");
+}
+
+#[test]
+fn a_misspelt_fault_is_refused() {
+    let (code, _) = check("lecture", "valeu-bias=1e-9", &[]);
+    assert_eq!(code, 2);
+}
