@@ -75,7 +75,11 @@ fn estimate_scale_1e_6_fails_a_sunlit_config() {
 fn frame_bias_fails_and_names_the_frame_with_verify_all() {
     // the first and last frame, the frames beside both boundaries, and some in between
     for k in [0u64, 1, 150, 297, 298, 301, 304, 305, 350, 399] {
-        let (code, out) = check("half-moon", &format!("frame-bias={k}:1e-9"), &["--verify", "all"]);
+        let (code, out) = check(
+            "half-moon",
+            &format!("frame-bias={k}:1e-9"),
+            &["--verify", "all"],
+        );
         assert_eq!(code, 1, "K={k}: {out}");
         assert!(
             out.contains(&format!("1 failing frame(s), the first: frame {k} (")),
@@ -104,12 +108,20 @@ fn frame_bias_1e_9_fails_the_comparison_of_every_frame() {
     let checker = lunacam::pipeline::check::Checker::new(&plan);
     for r in &records {
         let (clean, _) = checker.verify_frame(r);
-        assert!(!clean.failed(), "frame {} fails without a fault: {clean:?}", r.frame);
+        assert!(
+            !clean.failed(),
+            "frame {} fails without a fault: {clean:?}",
+            r.frame
+        );
         let mut biased = *r;
         let f = lunacam::fault::Faults::parse(&format!("frame-bias={}:1e-9", r.frame)).unwrap();
         f.apply_frame(r.frame, &mut biased.pixel, &mut biased.body_irradiance);
         let (pair, _) = checker.verify_frame(&biased);
-        assert!(pair.failed(), "frame {}: bias not caught: {pair:?}", r.frame);
+        assert!(
+            pair.failed(),
+            "frame {}: bias not caught: {pair:?}",
+            r.frame
+        );
         // the margin: the bias is at least twice the allowance
         assert!(
             (pair.value - pair.reference).abs() > 2.0 * pair.allowance,

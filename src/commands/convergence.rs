@@ -3,14 +3,17 @@
 //!
 //! For each (regime, method, budget) point: the wall time per frame (median of repeats,
 //! repeated until the total is long enough to time reliably), the absolute and relative
-//! error against the best reference available (the closed form; else the adaptive quadrature
-//! at its tightest tolerance, confirmed against the independent iterated Gauss–Legendre
-//! ray-cast rule), and the integrator's own error estimate.
+//! error against an independent reference, and the integrator's own error estimate.
+//!
+//! The reference shares no integration code with the methods studied: for a uniform emitter
+//! PHYSICS.md's closed forms in double-double (accurate to 1e-31·(1 + (f/a)²)); otherwise
+//! the checks' Cartesian iterated Gauss–Legendre rule ([`crate::pipeline::check::reference`]),
+//! whose 20- vs 30-node difference is its confirmed accuracy. "Time to 1e-12" is reported
+//! only where that accuracy is below 1e-13.
 
 use crate::camera::regime::{Regime, SphereView};
 use crate::config::Plan;
 use crate::integrate::footprint::PixelValue;
-use crate::integrate::raycast::iterated_pixel_value;
 use crate::integrate::sampled::sampled_value;
 use crate::integrate::sampling::SamplerKind;
 use crate::output::plot::{ConvergencePanel, ConvergenceSeries};
@@ -45,9 +48,15 @@ pub struct RegimeFrame {
     pub rho_over_a: f64,
     pub reference: f64,
     pub reference_method: String,
-    /// Agreement of the reference with the independent second method (relative).
+    /// Agreement of the reference with the adaptive quadrature at tolerance 1e-14 (relative).
     pub reference_confirmation: f64,
+    /// The reference's own confirmed accuracy (relative): the double-double rounding bound,
+    /// or the quadrature reference's 20- vs 30-node difference + 16ε.
+    pub reference_accuracy: f64,
 }
+
+/// Below this confirmed reference accuracy the table reports the time to 1e-12.
+pub const REFERENCE_FOR_1E12: f64 = 1e-13;
 
 /// Options of the study.
 #[derive(Debug, Clone, Copy)]
@@ -165,21 +174,40 @@ pub fn study(
         let fp = eval.footprint(view);
         let u = plan.camera.half_pitch();
         // the reference
-        let (reference, reference_method, confirmation) = match eval.exact(&view) {
-            Some(e) => {
-                let q = fp.pixel_value(1e-14).value;
-                (e, "closed form".to_string(), rel(q, e))
+        let q = fp.quadrature_value(1e-14).value;
+        let (reference, reference_method, accuracy) = match plan.surface.uniform_radiance() {
+            Some(l0) => {
+                use crate::commands::stress::reference as dd;
+                let w = match plan.camera.weighting {
+                    crate::camera::Weighting::Irradiance => dd::RefWeighting::Irradiance,
+                    crate::camera::Weighting::FilmArea => dd::RefWeighting::FilmArea,
+                    crate::camera::Weighting::SolidAngle => dd::RefWeighting::SolidAngle,
+                };
+                let c = dd::uniform_coverage(w, u, &dd::RefView::new(plan.radius_m, d));
+                (
+                    l0 * c.to_f64(),
+                    "closed form in double-double".to_string(),
+                    1e-31 * (1.0 + 1.0 / (u * u)) + f64::EPSILON / 2.0,
+                )
             }
             None => {
-                let q = fp.pixel_value(1e-14);
-                let it = iterated_pixel_value(&fp, 96);
+                let r = crate::pipeline::check::reference::pixel_value(
+                    &crate::pipeline::check::reference::Problem {
+                        view,
+                        rect: fp.rect,
+                        weighting: fp.weighting,
+                        surface: fp.surface,
+                        sun: fp.sun,
+                    },
+                );
                 (
-                    q.value,
-                    "adaptive at tolerance 1e-14".to_string(),
-                    rel(it, q.value),
+                    r.value,
+                    "Cartesian iterated Gauss–Legendre (checks' reference)".to_string(),
+                    r.error / r.value.abs().max(f64::MIN_POSITIVE),
                 )
             }
         };
+        let confirmation = rel(q, reference);
         frames.push(RegimeFrame {
             regime,
             frame,
@@ -188,6 +216,7 @@ pub fn study(
             reference,
             reference_method,
             reference_confirmation: confirmation,
+            reference_accuracy: accuracy,
         });
         let mut record = |method: &str, budget: f64, wall: f64, v: PixelValue| {
             points.push(ConvergencePoint {
@@ -361,13 +390,14 @@ pub fn table(frames: &[RegimeFrame], points: &[ConvergencePoint]) -> String {
     let mut s = String::new();
     for f in frames {
         s.push_str(&format!(
-            "{:<10} {} at d = {:.6e} m (ρ/a = {:.3}); reference {} = {:.15e} (confirmed to {:.1e})\n",
+            "{:<10} {} at d = {:.6e} m (ρ/a = {:.3}); reference {} = {:.15e}, confirmed accurate to {:.1e} relative (adaptive at 1e-14 agrees to {:.1e})\n",
             f.regime.as_str(),
             f.frame.map_or("synthetic frame".to_string(), |i| format!("frame {i}")),
             f.distance_m,
             f.rho_over_a,
             f.reference_method,
             f.reference,
+            f.reference_accuracy,
             f.reference_confirmation
         ));
     }
@@ -383,6 +413,15 @@ pub fn table(frames: &[RegimeFrame], points: &[ConvergencePoint]) -> String {
                 continue;
             }
             let slope = fitted_slope(&pts).map_or("—".to_string(), |v| format!("{v:.2}"));
+            let accuracy = frames
+                .iter()
+                .find(|f| f.regime == regime)
+                .map_or(f64::INFINITY, |f| f.reference_accuracy);
+            let to_1e12 = if accuracy < REFERENCE_FOR_1E12 {
+                fmt(time_to_reach(&pts, 1e-12))
+            } else {
+                format!("— (reference only to {accuracy:.0e})")
+            };
             s.push_str(&format!(
                 "| {} | {} | {} | {} | {} | {} |\n",
                 regime.as_str(),
@@ -390,7 +429,7 @@ pub fn table(frames: &[RegimeFrame], points: &[ConvergencePoint]) -> String {
                 slope,
                 fmt(time_to_reach(&pts, 1e-3)),
                 fmt(time_to_reach(&pts, 1e-6)),
-                fmt(time_to_reach(&pts, 1e-12))
+                to_1e12
             ));
         }
     }

@@ -645,10 +645,19 @@ pub fn summary(report: &RunReport, written: Option<&std::path::Path>) -> String 
         ));
     }
     for (kind, title) in [
-        (CheckKind::Verification, "checks    (against independent references)"),
+        (
+            CheckKind::Verification,
+            "checks    (against independent references)",
+        ),
         (CheckKind::Status, "status"),
-        (CheckKind::Property, "properties (physical laws, not verification)"),
-        (CheckKind::Identity, "identities (hold by construction, not counted as verification)"),
+        (
+            CheckKind::Property,
+            "properties (physical laws, not verification)",
+        ),
+        (
+            CheckKind::Identity,
+            "identities (hold by construction, not counted as verification)",
+        ),
     ] {
         let group: Vec<&CheckResult> = report.checks.iter().filter(|c| c.kind == kind).collect();
         if group.is_empty() {

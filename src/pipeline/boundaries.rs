@@ -265,3 +265,58 @@ pub fn kepler_time(plan: &Plan, r: f64) -> Option<f64> {
         Some(k * (x_minus_sin(e(r)) - x_minus_sin(e(r0))))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(name: &str) -> Plan {
+        let p =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("configs/{name}.toml"));
+        crate::config::load_plan(&p).unwrap()
+    }
+
+    #[test]
+    fn lecture_boundary_times_are_the_closed_form() {
+        let p = plan("lecture");
+        let (d1, d2) = distances(&p);
+        let t1 = time_at(&p, d1, (0.0, 0.0), (0.0, 0.0)).unwrap();
+        let t2 = time_at(&p, d2, (0.0, 0.0), (0.0, 0.0)).unwrap();
+        // (d − d₀)/v: 5.118140e6 s and 7.238442e6 s (the old interpolation: 5.119842e6)
+        assert!((t1 / ((d1 - 1.7384e6) / 2400.0) - 1.0).abs() < 1e-15);
+        assert!((t1 - 5.118139557994921e6).abs() < 1e-6, "{t1}");
+        assert!((t2 - 7.238442369529168e6).abs() < 1e-6, "{t2}");
+    }
+
+    #[test]
+    fn ballistic_boundary_times_match_kepler_to_1e_14() {
+        let p = plan("ascent-escape");
+        let (d1, d2) = distances(&p);
+        for d in [d1, d2, 1e7, 1e9] {
+            // bracket by the closed form itself, then root-find on the dense output
+            let tk = kepler_time(&p, d).unwrap();
+            let lo = (0.5 * tk, distance_at(&p, 0.5 * tk).unwrap());
+            let hi = (2.0 * tk, distance_at(&p, 2.0 * tk).unwrap());
+            let t = time_at(&p, d, lo, hi).unwrap();
+            assert!((t / tk - 1.0).abs() < 1e-13, "d={d}: {t} vs {tk}");
+        }
+    }
+
+    #[test]
+    fn kepler_time_covers_the_three_energies() {
+        // parabolic: r^{3/2} = r0^{3/2} + (3/2)√(2GM) t; elliptic and hyperbolic close to it
+        // near the parabolic speed
+        let mut p = plan("ascent-escape");
+        let (r0, gm): (f64, f64) = (1.7384e6, 4.9028e12);
+        let r: f64 = 1e8;
+        let want = (r * r.sqrt() - r0 * r0.sqrt()) / (1.5 * (2.0 * gm).sqrt());
+        for (dv, tol) in [(0.0, 1e-15), (1e-9, 1e-7), (-1e-9, 1e-7)] {
+            let v = (2.0 * gm / r0).sqrt() * (1.0 + dv);
+            if let TrajectoryPlan::Ballistic { speed_m_s, .. } = &mut p.trajectory {
+                *speed_m_s = v;
+            }
+            let t = kepler_time(&p, r).unwrap();
+            assert!((t / want - 1.0).abs() < tol, "dv={dv}: {t} vs {want}");
+        }
+    }
+}

@@ -253,7 +253,8 @@ impl PairStats {
         if p.failed() {
             self.failures += 1;
             if self.failing.len() < MAX_LISTED {
-                self.failing.push(failing(r, p.value, p.reference, p.allowance));
+                self.failing
+                    .push(failing(r, p.value, p.reference, p.allowance));
             }
         }
     }
@@ -475,16 +476,18 @@ impl<'a> Checker<'a> {
                 {
                     // (d/R)²·v/L₀ = π/G exactly; the reference π/G in double-double
                     let q = d / plan.radius_m;
-                    let k = DD::PI / ddref::pixel_weight(
-                        ddref::RefWeighting::Irradiance,
-                        DD::from_f64(plan.camera.half_pitch()),
-                    );
+                    let k = DD::PI
+                        / ddref::pixel_weight(
+                            ddref::RefWeighting::Irradiance,
+                            DD::from_f64(plan.camera.half_pitch()),
+                        );
                     let k = k.to_f64();
                     let got = q * q * (v / l0);
                     let p = Pair {
                         value: got,
                         reference: k,
-                        allowance: got.abs() * (self.bar(r.pixel.error) / v.abs().max(f64::MIN_POSITIVE))
+                        allowance: got.abs()
+                            * (self.bar(r.pixel.error) / v.abs().max(f64::MIN_POSITIVE))
                             + 6.0 * f64::EPSILON * k,
                         reference_error: 0.0,
                     };
@@ -658,9 +661,9 @@ impl<'a> Checker<'a> {
             .collect();
         let how = match self.verify {
             Verify::All => "every frame".to_string(),
-            Verify::Sample => format!(
-                "≥ {PER_REGIME} per regime and the frames beside each boundary"
-            ),
+            Verify::Sample => {
+                format!("≥ {PER_REGIME} per regime and the frames beside each boundary")
+            }
         };
         format!("{} frames checked ({how}: {})", s.checked, parts.join(", "))
     }
@@ -885,7 +888,8 @@ impl<'a> Checker<'a> {
             "the value's error estimate (3σ for sampling methods) + 2 ulps",
         );
         if self.plan.surface.uniform_radiance().is_none() {
-            return c.not_applicable("a sunlit surface has no constant plateau (see the note)".into());
+            return c
+                .not_applicable("a sunlit surface has no constant plateau (see the note)".into());
         }
         let s = &self.plateau;
         if s.checked == 0 {

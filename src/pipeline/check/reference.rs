@@ -263,8 +263,8 @@ fn integral(p: &Problem, r: &[(f64, f64)]) -> f64 {
                     let d_minus_sigma = d_minus_1 + 2.0 * sb2 * sb2 + 2.0 * cb * se2 * se2;
                     let mu = sigma / q2.sqrt();
                     let l = if sunlit {
-                        let n = DVec3::new(d_minus_sigma * x, d_minus_sigma * y, sigma + d * r2)
-                            / q2;
+                        let n =
+                            DVec3::new(d_minus_sigma * x, d_minus_sigma * y, sigma + d * r2) / q2;
                         let mu0 = n.dot(s);
                         if mu0 <= 0.0 {
                             continue;
@@ -307,4 +307,136 @@ fn chord_terminator(x: f64, s: DVec3, d: f64, sin_alpha: f64) -> Vec<f64> {
         .filter(|p| p.z > sin_alpha)
         .map(|p| p.y / (d - p.z))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::commands::stress::reference as dd;
+    use crate::numeric::dd::DD;
+    use crate::scene::Sun;
+
+    const LAMBERT: Surface = Surface::Lambertian {
+        albedo: 1.0,
+        irradiance_w_m2: std::f64::consts::PI,
+    };
+
+    fn sun(g: f64) -> DVec3 {
+        Sun {
+            irradiance_w_m2: 1.0,
+            phase_angle_deg: g,
+        }
+        .direction()
+    }
+
+    fn ref_w(w: Weighting) -> dd::RefWeighting {
+        match w {
+            Weighting::Irradiance => dd::RefWeighting::Irradiance,
+            Weighting::FilmArea => dd::RefWeighting::FilmArea,
+            Weighting::SolidAngle => dd::RefWeighting::SolidAngle,
+        }
+    }
+
+    fn assert_close(got: Reference, want: f64, what: &str) {
+        if want == 0.0 {
+            // the visible cap is all night side (g = 150° from close by)
+            assert_eq!(got.value, 0.0, "{what}");
+            return;
+        }
+        let rel = (got.value - want).abs() / want.abs();
+        let est = got.error / want.abs();
+        assert!(est < 1e-13, "{what}: error estimate {est:e}");
+        assert!(
+            rel <= est.max(4.0 * f64::EPSILON),
+            "{what}: {rel:e} > estimate {est:e}"
+        );
+    }
+
+    #[test]
+    fn the_whole_disk_matches_the_double_double_surface_integral_at_every_phase() {
+        // the body irradiance (any phase, any distance) against the DD integral over the
+        // sphere's surface in colatitude: no image plane at all
+        for &dist in &[1.0006, 1.5, 30.0, 1e4] {
+            let view = SphereView::new(1.0, dist);
+            let rv = dd::RefView::new(1.0, dist);
+            for g in [0.0, 30.0, 60.0, 90.0, 150.0] {
+                let want =
+                    dd::sunlit_whole_disk(dd::RefWeighting::Irradiance, &rv, Some(g), 40).to_f64();
+                let got = body_irradiance(view, &LAMBERT, Some(sun(g)));
+                assert_close(got, want, &format!("D={dist} g={g}"));
+            }
+        }
+    }
+
+    #[test]
+    fn the_pixel_matches_the_double_double_references_in_every_regime() {
+        let u = 0.01;
+        for w in [
+            Weighting::Irradiance,
+            Weighting::FilmArea,
+            Weighting::SolidAngle,
+        ] {
+            // plateau, transition (both sides of the corner), falloff: ρ/u
+            for k in [3.0, 1.41, 1.2, 1.0001, 0.5] {
+                let rho: f64 = k * u;
+                let dist = (1.0 + 1.0 / (rho * rho)).sqrt();
+                let view = SphereView::new(1.0, dist);
+                let rv = dd::RefView::new(1.0, dist);
+                let norm = dd::pixel_weight(ref_w(w), DD::from_f64(u));
+                for g in [0.0, 90.0] {
+                    let want = (dd::sunlit_image_plane(ref_w(w), &rv, u, g, 40) / norm).to_f64();
+                    let got = pixel_value(&Problem {
+                        view,
+                        rect: Rect::centred(u),
+                        weighting: w,
+                        surface: &LAMBERT,
+                        sun: Some(sun(g)),
+                    });
+                    assert_close(got, want, &format!("{w:?} k={k} g={g}"));
+                }
+                if k < 1.0 {
+                    // falloff at any phase: the whole disk in the pixel
+                    for g in [30.0, 60.0, 150.0] {
+                        let want =
+                            (dd::sunlit_whole_disk(ref_w(w), &rv, Some(g), 40) / norm).to_f64();
+                        let got = pixel_value(&Problem {
+                            view,
+                            rect: Rect::centred(u),
+                            weighting: w,
+                            surface: &LAMBERT,
+                            sun: Some(sun(g)),
+                        });
+                        assert_close(got, want, &format!("{w:?} k={k} g={g}"));
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_uniform_pixel_matches_the_closed_forms() {
+        let uniform = Surface::Uniform {
+            radiance_w_m2_sr: 1.0,
+        };
+        let u = 1e-4;
+        for w in [
+            Weighting::Irradiance,
+            Weighting::FilmArea,
+            Weighting::SolidAngle,
+        ] {
+            for k in [1.41, 1.2, 1.0001, 0.7] {
+                let rho: f64 = k * u;
+                let dist = (1.0 + 1.0 / (rho * rho)).sqrt();
+                let want = dd::uniform_coverage(ref_w(w), u, &dd::RefView::new(1.0, dist)).to_f64();
+                let got = pixel_value(&Problem {
+                    view: SphereView::new(1.0, dist),
+                    rect: Rect::centred(u),
+                    weighting: w,
+                    surface: &uniform,
+                    sun: None,
+                });
+                assert_close(got, want, &format!("{w:?} k={k}"));
+            }
+        }
+    }
 }
