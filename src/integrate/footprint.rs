@@ -444,9 +444,23 @@ impl<'a> Footprint<'a> {
         };
         let (mut value, mut error, mut evals, mut converged) = (0.0, 0.0, 0u64, true);
         for (lo, hi, in_chi) in emission_pieces(a, b) {
+            // Laws with μ in the denominator (Lommel–Seeliger, lunar-Lambert) change on the
+            // scale χ ~ μ₀ ~ sin α at the limb: a layer far narrower than the first
+            // Gauss–Kronrod panel from afar, which both rules miss alike (7e-10 of the whole
+            // disk at d/R = 5e4 with an estimate of 1e-17; issue #12's body-irradiance check).
+            // Breakpoints graded from sin α/4 toward the limb.
+            let mut pts = vec![lo, hi];
+            if in_chi && lo == 0.0 && self.surface.is_sunlit() && self.surface.depends_on_mu() {
+                let mut h = 0.25 * self.view.sin_alpha;
+                while h < hi {
+                    pts.push(h);
+                    h *= 2.0;
+                }
+                pts.sort_by(f64::total_cmp);
+            }
             let e = integrate(
                 |x: f64| self.integrand_at(x, in_chi, ray.b, sz),
-                &[lo, hi],
+                &pts,
                 tol,
             );
             evals += e.evaluations;

@@ -106,6 +106,15 @@ impl Surface {
         }
     }
 
+    /// Whether the radiance depends on the emission cosine μ (not only on μ₀): such laws
+    /// vary on the scale μ ~ μ₀ next to the limb.
+    pub fn depends_on_mu(&self) -> bool {
+        matches!(
+            self,
+            Surface::LommelSeeliger { .. } | Surface::LunarLambert { .. }
+        )
+    }
+
     /// Whether the law is lit by the sun, and therefore zero on the night side (μ₀ ≤ 0): the
     /// quadrature then splits at the terminator and never evaluates the dark side.
     pub fn is_sunlit(&self) -> bool {
