@@ -700,12 +700,11 @@ impl<'a> Checker<'a> {
         }
         c.failing_frames = s.failing.clone();
         let detail = format!(
-            "{}; largest relative difference {:.1e}, largest relative allowance {:.1e}, reference's own error ≤ {:.1e} relative; verification took {:.3} s",
+            "{}; largest relative difference {:.1e}, largest relative allowance {:.1e}, reference's own error ≤ {:.1e} relative",
             self.coverage_text(s),
             s.worst_rel,
             s.worst_allowance_rel,
             s.worst_reference_error_rel,
-            self.verify_seconds
         );
         c.verdict(s.failures > 0, detail)
     }
