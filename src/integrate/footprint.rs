@@ -458,11 +458,7 @@ impl<'a> Footprint<'a> {
                 }
                 pts.sort_by(f64::total_cmp);
             }
-            let e = integrate(
-                |x: f64| self.integrand_at(x, in_chi, ray.b, sz),
-                &pts,
-                tol,
-            );
+            let e = integrate(|x: f64| self.integrand_at(x, in_chi, ray.b, sz), &pts, tol);
             evals += e.evaluations;
             converged &= e.converged;
             value += e.value;

@@ -49,13 +49,16 @@ pub fn distances(plan: &Plan) -> (f64, f64) {
     )
 }
 
+/// Two consecutive frames' (time, distance).
+type Bracket = ((f64, f64), (f64, f64));
+
 /// Watches the frames go by and remembers, for each boundary distance, the first pair of
 /// consecutive frames whose distances bracket it.
 #[derive(Debug, Clone)]
 pub struct BoundaryTracker {
     targets: [f64; 2],
     prev: Option<(f64, f64)>,
-    brackets: [Option<((f64, f64), (f64, f64))>; 2],
+    brackets: [Option<Bracket>; 2],
     /// A frame exactly at the boundary.
     exact: [Option<f64>; 2],
 }
@@ -93,19 +96,20 @@ impl BoundaryTracker {
 
     /// The boundaries the frames reached, with their exact times.
     pub fn finish(&self, plan: &Plan) -> Boundaries {
-        let mut out = [None; 2];
-        for k in 0..2 {
-            let d = self.targets[k];
-            let t = match (self.exact[k], self.brackets[k]) {
-                (Some(t), _) => Some(t),
-                (None, Some(((t0, d0), (t1, d1)))) => time_at(plan, d, (t0, d0), (t1, d1)),
-                (None, None) => None,
-            };
-            out[k] = t.map(|t| BoundaryPoint {
-                distance_m: d,
-                time_s: crate::fault::boundary_time(t),
-            });
-        }
+        let out: Vec<Option<BoundaryPoint>> = (0..2)
+            .map(|k| {
+                let d = self.targets[k];
+                let t = match (self.exact[k], self.brackets[k]) {
+                    (Some(t), _) => Some(t),
+                    (None, Some((lo, hi))) => time_at(plan, d, lo, hi),
+                    (None, None) => None,
+                };
+                t.map(|t| BoundaryPoint {
+                    distance_m: d,
+                    time_s: crate::fault::boundary_time(t),
+                })
+            })
+            .collect();
         Boundaries {
             plateau_end: out[0],
             falloff_start: out[1],

@@ -220,7 +220,8 @@ pub struct Pair {
 impl Pair {
     /// Whether the value lies outside the allowance about the reference (NaN fails).
     pub fn failed(&self) -> bool {
-        !((self.value - self.reference).abs() <= self.allowance)
+        let diff = (self.value - self.reference).abs();
+        diff.is_nan() || self.allowance.is_nan() || diff > self.allowance
     }
     fn rel(&self) -> f64 {
         let scale = self.reference.abs().max(f64::MIN_POSITIVE);
@@ -847,7 +848,7 @@ impl<'a> Checker<'a> {
                 "{name} t = {:.15e} s ({:.1e} relative)",
                 p.time_s, rel
             ));
-            if !(rel <= tol) {
+            if rel.is_nan() || rel > tol {
                 failing_frames.push(FailingFrame {
                     frame: None,
                     time_s: p.time_s,
@@ -985,7 +986,7 @@ impl<'a> Checker<'a> {
             ..c
         }
         .verdict(
-            !((slope + 2.0).abs() <= tol),
+            (slope + 2.0).is_nan() || (slope + 2.0).abs() > tol,
             format!(
                 "log-log slope {slope:.12} fitted over {n} far-falloff frames from d = {d_lo:.3e} m (allowed |slope + 2| ≤ {tol:.1e})"
             ),
