@@ -284,6 +284,9 @@ fn ref_weighting(w: Weighting) -> ddref::RefWeighting {
 /// Units in the last place allowed on top of both error estimates: the rounding of the
 /// value's own evaluation (closed forms: a few operations, each ≤ ½ ulp, conditioned near 1).
 const ULPS: f64 = 8.0 * f64::EPSILON;
+/// The same near the bottom of the f64 range, where a subnormal value has an absolute
+/// resolution of 4.9e-324: 8 of those (a radiance scale of 1e-300 puts the far falloff there).
+const SUBNORMAL_ULPS: f64 = 8.0 * 4.9406564584124654e-324;
 
 /// Streaming state of the checks.
 pub struct Checker<'a> {
@@ -563,7 +566,8 @@ impl<'a> Checker<'a> {
                     reference,
                     allowance: self.bar(r.pixel.error)
                         + reference_error
-                        + ULPS * v.abs().max(reference.abs()),
+                        + ULPS * v.abs().max(reference.abs())
+                        + SUBNORMAL_ULPS,
                     reference_error,
                 }
             }
@@ -581,7 +585,8 @@ impl<'a> Checker<'a> {
                     reference: rf.value,
                     allowance: self.bar(r.pixel.error)
                         + rf.error
-                        + ULPS * v.abs().max(rf.value.abs()),
+                        + ULPS * v.abs().max(rf.value.abs())
+                        + SUBNORMAL_ULPS,
                     reference_error: rf.error,
                 }
             }
@@ -592,7 +597,10 @@ impl<'a> Checker<'a> {
             Pair {
                 value: b.value,
                 reference: rf.value,
-                allowance: b.error + rf.error + ULPS * b.value.abs().max(rf.value.abs()),
+                allowance: b.error
+                    + rf.error
+                    + ULPS * b.value.abs().max(rf.value.abs())
+                    + SUBNORMAL_ULPS,
                 reference_error: rf.error,
             }
         });
