@@ -286,7 +286,7 @@ fn ref_weighting(w: Weighting) -> ddref::RefWeighting {
 const ULPS: f64 = 8.0 * f64::EPSILON;
 /// The same near the bottom of the f64 range, where a subnormal value has an absolute
 /// resolution of 4.9e-324: 8 of those (a radiance scale of 1e-300 puts the far falloff there).
-const SUBNORMAL_ULPS: f64 = 8.0 * 4.9406564584124654e-324;
+const SUBNORMAL_ULPS: f64 = 8.0 * 5e-324;
 
 /// Streaming state of the checks.
 pub struct Checker<'a> {
