@@ -44,6 +44,7 @@ pub mod cancel;
 pub mod commands;
 pub mod config;
 pub mod error;
+pub mod fault;
 pub mod integrate;
 pub mod numeric;
 pub mod output;

@@ -444,16 +444,32 @@ impl<'a> Footprint<'a> {
         };
         let (mut value, mut error, mut evals, mut converged) = (0.0, 0.0, 0u64, true);
         for (lo, hi, in_chi) in emission_pieces(a, b) {
-            let e = integrate(
-                |x: f64| self.integrand_at(x, in_chi, ray.b, sz),
-                &[lo, hi],
-                tol,
-            );
+            // Laws with μ in the denominator (Lommel–Seeliger, lunar-Lambert) change on the
+            // scale χ ~ μ₀ ~ sin α at the limb: a layer far narrower than the first
+            // Gauss–Kronrod panel from afar, which both rules miss alike (7e-10 of the whole
+            // disk at d/R = 5e4 with an estimate of 1e-17; issue #12's body-irradiance check).
+            // Breakpoints graded from sin α/4 toward the limb.
+            let mut pts = vec![lo, hi];
+            if in_chi && lo == 0.0 && self.surface.is_sunlit() && self.surface.depends_on_mu() {
+                let mut h = 0.25 * self.view.sin_alpha;
+                while h < hi {
+                    pts.push(h);
+                    h *= 2.0;
+                }
+                pts.sort_by(f64::total_cmp);
+            }
+            let e = integrate(|x: f64| self.integrand_at(x, in_chi, ray.b, sz), &pts, tol);
             evals += e.evaluations;
             converged &= e.converged;
             value += e.value;
             error += e.error;
         }
+        // The tolerance is the ray's, not each piece's: a sliver piece (the lit interval ends
+        // a hair beyond ψ = π/4, so the χ piece is ~1e-9 wide at the terminator, where
+        // L ∝ μ₀ is all rounding) cannot meet a relative tolerance of its own, but its
+        // error is counted in `error`; the ray has converged when the sum meets the tolerance
+        // (issue #12: frame 1,176,957 of sunlit-frames with 3,000,000 frames).
+        let converged = converged || error <= tol.rel * value.abs() + tol.abs;
         (value, error, evals, converged)
     }
 
