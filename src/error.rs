@@ -6,10 +6,13 @@ use std::path::PathBuf;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{}", self.render())]
 pub struct ConfigError {
+    /// The configuration file.
     pub file: PathBuf,
+    /// 1-based line of the offending value, when known.
     pub line: Option<usize>,
     /// Dotted key path, e.g. `camera.resolution` (empty for file-level problems).
     pub key: String,
+    /// What was wrong and what is allowed.
     pub message: String,
 }
 

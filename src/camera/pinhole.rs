@@ -7,9 +7,13 @@ use serde::Serialize;
 /// An axis-aligned rectangle on the image plane, in units of the focal length.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rect {
+    /// Left edge (x0 ≤ x1).
     pub x0: f64,
+    /// Right edge.
     pub x1: f64,
+    /// Bottom edge (y0 ≤ y1).
     pub y0: f64,
+    /// Top edge.
     pub y1: f64,
 }
 
@@ -29,10 +33,12 @@ impl Rect {
         }
     }
 
+    /// Whether the optical axis (the origin) lies in the closed rectangle.
     pub fn contains_origin(&self) -> bool {
         self.x0 <= 0.0 && self.x1 >= 0.0 && self.y0 <= 0.0 && self.y1 >= 0.0
     }
 
+    /// Whether the rectangle is a square centred on the axis, as [`Rect::centred`] builds it.
     pub fn is_centred(&self) -> bool {
         self.x0 == -self.x1 && self.y0 == -self.y1 && self.x1 == self.y1
     }
@@ -62,9 +68,13 @@ impl Rect {
 /// The camera of a run: focal length, pixel pitch, resolution and weighting.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Camera {
+    /// Focal length f \[m\].
     pub focal_length_m: f64,
+    /// Pixel pitch: the side of a square pixel \[m\].
     pub pixel_pitch_m: f64,
+    /// Image size in pixels, [width, height].
     pub resolution: [u32; 2],
+    /// How a pixel weights the radiance over its area.
     pub weighting: Weighting,
 }
 

@@ -15,7 +15,9 @@ use serde::Serialize;
 /// factor separately so that d up to ~1e300 does not overflow.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SphereView {
+    /// sin α = R/d.
     pub sin_alpha: f64,
+    /// cos α = √((d−R)(d+R))/d.
     pub cos_alpha: f64,
     /// tan α = R/√(d² − R²): the outline's radius on the image plane at f = 1.
     pub tan_alpha: f64,
@@ -58,6 +60,7 @@ pub enum Regime {
 }
 
 impl Regime {
+    /// The lower-case name used in CSV, JSON and plots: `"plateau"`, `"transition"`, `"falloff"`.
     pub fn as_str(self) -> &'static str {
         match self {
             Regime::Plateau => "plateau",

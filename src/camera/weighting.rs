@@ -17,13 +17,16 @@ pub enum Weighting {
 }
 
 impl Weighting {
+    /// Every weighting, in declaration order.
     pub const ALL: [Weighting; 3] = [
         Weighting::Irradiance,
         Weighting::FilmArea,
         Weighting::SolidAngle,
     ];
+    /// The configuration names, quoted and comma-separated, for error messages.
     pub const NAMES: &'static str = "\"irradiance\", \"film-area\", \"solid-angle\"";
 
+    /// The configuration name: `"irradiance"`, `"film-area"` or `"solid-angle"`.
     pub fn as_str(self) -> &'static str {
         match self {
             Weighting::Irradiance => "irradiance",

@@ -9,24 +9,44 @@ use crate::trajectory::{Trajectory, TrajectoryError, TrajectoryPlan};
 use serde::Serialize;
 use std::path::PathBuf;
 
+/// How the frames' values are spread over their range.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Spacing {
+    /// Equal steps.
     Linear,
+    /// Equal ratios (geometric); both endpoints must be positive.
     Log,
 }
 
+/// What the frames are spaced in: time along the trajectory, or camera distance.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(tag = "by", rename_all = "lowercase")]
 pub enum FrameRange {
-    Time { start_s: f64, end_s: f64 },
-    Distance { from_m: f64, to_m: f64 },
+    /// Frames at times from `start_s` to `end_s`.
+    Time {
+        /// Time of the first frame \[s\].
+        start_s: f64,
+        /// Time of the last frame \[s\].
+        end_s: f64,
+    },
+    /// Frames at camera distances (centre of the body to pinhole) from `from_m` to `to_m`.
+    Distance {
+        /// Distance of the first frame \[m\].
+        from_m: f64,
+        /// Distance of the last frame \[m\].
+        to_m: f64,
+    },
 }
 
+/// When the frames are taken: `count` values spread over a range.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FrameSchedule {
+    /// Number of frames (≥ 1).
     pub count: u64,
+    /// Linear or logarithmic spacing.
     pub spacing: Spacing,
+    /// The range in time or distance; its endpoints are the first and last frame.
     pub range: FrameRange,
 }
 
@@ -64,18 +84,27 @@ impl FrameSchedule {
 /// A validated run: every value known good.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Plan {
+    /// The run's name (`name` in the configuration).
     pub name: String,
+    /// Path of the configuration file.
     #[serde(skip)]
     pub source: PathBuf,
     /// The configuration text as read (kept for error locations and run.json).
     #[serde(skip)]
     pub source_text: String,
+    /// Radius R of the body \[m\].
     pub radius_m: f64,
+    /// How the surface emits or reflects.
     pub surface: Surface,
+    /// The Sun, for a sunlit surface; `None` for a uniform emitter.
     pub sun: Option<Sun>,
+    /// The camera.
     pub camera: Camera,
+    /// How the camera moves away from the body.
     pub trajectory: TrajectoryPlan,
+    /// When the frames are taken.
     pub frames: FrameSchedule,
+    /// Which integrator computes the pixel, and its tolerances.
     pub integrator: IntegratorPlan,
     /// Luminance and illuminance next to the radiometric values (`[photometry] enabled`).
     pub photometry: Option<PhotometryPlan>,
@@ -94,6 +123,7 @@ pub enum FrameFormat {
 }
 
 impl FrameFormat {
+    /// The file extension, without the dot: `"exr"` or `"png"`.
     pub fn extension(self) -> &'static str {
         match self {
             FrameFormat::Exr => "exr",
@@ -114,10 +144,12 @@ pub struct OutputsPlan {
 }
 
 impl OutputsPlan {
+    /// Whether any frame format is asked for.
     pub fn renders_frames(&self) -> bool {
         !self.frames.is_empty()
     }
 
+    /// Whether frames are written in format `f`.
     pub fn wants(&self, f: FrameFormat) -> bool {
         self.frames.contains(&f)
     }

@@ -77,10 +77,14 @@ impl IntegratorMethod {
         }
     }
 
+    /// Whether the method samples points (a [`Sampler`]) rather than integrating exactly or
+    /// adaptively.
     pub fn is_sampling(self) -> bool {
         self.sampler().is_some()
     }
 
+    /// Whether the method's points are random: replicas and seed apply, and the error is a
+    /// standard error.
     pub fn is_random(self) -> bool {
         self.sampler().is_some_and(Sampler::is_random)
     }
@@ -92,8 +96,10 @@ impl Serialize for IntegratorMethod {
     }
 }
 
+/// The `[integrator]` table: the method and its budget.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct IntegratorPlan {
+    /// Which integrator computes the pixel value.
     pub method: IntegratorMethod,
     /// Relative tolerance of the adaptive quadrature.
     pub tolerance: f64,
@@ -101,6 +107,7 @@ pub struct IntegratorPlan {
     pub samples: u64,
     /// Independent replicas for the standard error (random methods).
     pub replicas: u32,
+    /// Seed of the random and scrambled samplers; each replica's seed derives from it.
     pub seed: u64,
 }
 

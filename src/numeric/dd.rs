@@ -1,8 +1,8 @@
 //! Double-double arithmetic: an unevaluated sum `hi + lo` of two f64 with |lo| ≤ ½ ulp(hi),
 //! about 106 bits (32 decimal digits) of precision with the exponent range of f64.
 //!
-//! Used only by the stress references ([`super::reference`]), which must be computed more
-//! accurately than, and independently of, the f64 code under test. Hand-written rather than
+//! Used only by the stress references ([`crate::commands::stress::reference`]), which must
+//! be computed more accurately than, and independently of, the f64 code under test. Hand-written rather than
 //! taken from a crate because the reference runs inside `lunacam stress` (so it must live in
 //! the main crate, not in a dev-dependency), it needs only a handful of operations, and every
 //! one of them is short enough to check here: error-free transformations (Knuth's two-sum,
@@ -17,9 +17,12 @@
 use std::cmp::Ordering;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
+/// A double-double number `hi + lo`, |lo| ≤ ½ ulp(hi).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DD {
+    /// The leading part: the value rounded to f64.
     pub hi: f64,
+    /// The trailing part: the rounding error of `hi`.
     pub lo: f64,
 }
 
@@ -47,7 +50,9 @@ fn two_prod(a: f64, b: f64) -> (f64, f64) {
 }
 
 impl DD {
+    /// 0.
     pub const ZERO: DD = DD { hi: 0.0, lo: 0.0 };
+    /// 1.
     pub const ONE: DD = DD { hi: 1.0, lo: 0.0 };
     /// π to 106 bits.
     pub const PI: DD = DD {
@@ -60,16 +65,19 @@ impl DD {
         lo: 6.123_233_995_736_766e-17,
     };
 
+    /// `x` exactly (lo = 0).
     #[inline]
     pub const fn from_f64(x: f64) -> DD {
         DD { hi: x, lo: 0.0 }
     }
 
+    /// The nearest f64, `hi + lo` rounded once.
     #[inline]
     pub fn to_f64(self) -> f64 {
         self.hi + self.lo
     }
 
+    /// |x|.
     pub fn abs(self) -> DD {
         if self.hi < 0.0 {
             -self
@@ -78,14 +86,17 @@ impl DD {
         }
     }
 
+    /// Whether x = 0.
     pub fn is_zero(self) -> bool {
         self.hi == 0.0
     }
 
+    /// x².
     pub fn sqr(self) -> DD {
         self * self
     }
 
+    /// x·b, with `b` an f64 (cheaper than converting `b` to a DD).
     pub fn mul_f64(self, b: f64) -> DD {
         let (p, e) = two_prod(self.hi, b);
         let (hi, lo) = quick_two_sum(p, e + self.lo * b);
@@ -243,6 +254,7 @@ impl DD {
         r
     }
 
+    /// The larger of `self` and `o`.
     pub fn max(self, o: DD) -> DD {
         if self >= o {
             self
@@ -251,6 +263,7 @@ impl DD {
         }
     }
 
+    /// The smaller of `self` and `o`.
     pub fn min(self, o: DD) -> DD {
         if self <= o {
             self

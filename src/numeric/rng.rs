@@ -26,6 +26,7 @@ pub struct Xoshiro256pp {
 }
 
 impl Xoshiro256pp {
+    /// The generator whose state is four SplitMix64 outputs from `state`.
     pub fn seed_from_u64(mut state: u64) -> Self {
         let mut s = [0u64; 4];
         for v in &mut s {
@@ -35,6 +36,7 @@ impl Xoshiro256pp {
         Self { s }
     }
 
+    /// The next 64 random bits.
     #[inline]
     pub fn next_u64(&mut self) -> u64 {
         let s = &mut self.s;

@@ -52,8 +52,9 @@ pub fn owen_rev32(mut x: u32, seed: u32) -> u32 {
     x
 }
 
+/// Nested uniform scramble of a 32-bit fraction (most significant bit first).
 #[inline]
-pub fn nested_scramble32(x: u32, seed: u32) -> u32 {
+fn nested_scramble32(x: u32, seed: u32) -> u32 {
     owen_rev32(x.reverse_bits(), seed).reverse_bits()
 }
 
@@ -65,6 +66,7 @@ pub struct Owen64 {
 }
 
 impl Owen64 {
+    /// The scramble keyed by `key` (one key per dimension and replica).
     pub fn new(key: u64) -> Self {
         Self {
             hi_seed: (derive(key, 0) >> 32) as u32,
@@ -72,6 +74,7 @@ impl Owen64 {
         }
     }
 
+    /// The scrambled fraction of `x` (a fraction in units of 2⁻⁶⁴).
     #[inline]
     pub fn apply(&self, x: u64) -> u64 {
         let hi = (x >> 32) as u32;

@@ -11,6 +11,7 @@ pub struct Neumaier {
 }
 
 impl Neumaier {
+    /// Adds `v`.
     #[inline]
     pub fn add(&mut self, v: f64) {
         let t = self.sum + v;
@@ -22,11 +23,13 @@ impl Neumaier {
         self.sum = t;
     }
 
+    /// Adds another sum, with its compensation.
     pub fn merge(&mut self, other: &Neumaier) {
         self.add(other.sum);
         self.add(other.comp);
     }
 
+    /// The compensated sum; the plain sum if that is not finite (∞ or NaN).
     pub fn total(&self) -> f64 {
         if self.sum.is_finite() {
             self.sum + self.comp

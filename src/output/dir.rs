@@ -212,6 +212,7 @@ impl OutputDir {
         Ok(dir)
     }
 
+    /// The output folder.
     pub fn target(&self) -> &Path {
         &self.target
     }
@@ -221,6 +222,7 @@ impl OutputDir {
         self.force
     }
 
+    /// Allows (or forbids) replacing files of an earlier run.
     pub fn set_force(&mut self, force: bool) {
         self.force = force;
     }

@@ -13,17 +13,29 @@ use std::io::Cursor;
 /// What the EXR header says about the frame.
 #[derive(Debug, Clone)]
 pub struct FrameMeta {
+    /// The run's name.
     pub scene: String,
+    /// Index of the frame in the sequence.
     pub frame: u64,
+    /// Time of the frame along the trajectory \[s\].
     pub time_s: f64,
+    /// Distance from the body's centre to the pinhole \[m\].
     pub distance_m: f64,
+    /// Radius of the body \[m\].
     pub radius_m: f64,
+    /// Angular radius α of the body seen from the pinhole \[rad\].
     pub angular_radius_rad: f64,
+    /// The centre pixel's regime ([`crate::camera::Regime::as_str`]).
     pub regime: String,
+    /// Focal length \[m\].
     pub focal_length_m: f64,
+    /// Pixel pitch \[m\].
     pub pixel_pitch_m: f64,
+    /// The pixel weighting's configuration name.
     pub weighting: String,
+    /// The surface (and Sun, if any) as JSON.
     pub surface: String,
+    /// Label of the integrator that computed the pixels.
     pub integrator: String,
     /// The configuration file's text.
     pub config_toml: String,

@@ -1,5 +1,5 @@
 //! The kept frames of a run (`[outputs] frames`): each frame of the curve's stream that
-//! `every` keeps is rendered in full ([`crate::render`]), its centre checked against the
+//! `every` keeps is rendered in full ([`crate::pipeline::render`]), its centre checked against the
 //! curve's value bit for bit, and written to `frames/frame_000123.exr` / `.png` as it
 //! streams. The PNG exposure is fixed before the run (`outputs.exposure_w_m2_sr`, by default
 //! the surface's largest radiance), so one exposure serves the whole sequence.
@@ -22,13 +22,19 @@ pub const FRAMES_DIR: &str = "frames";
 /// What the frames of a run cost and found, for run.json and the summary.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct FramesReport {
+    /// Formats the frames were written in.
     pub formats: Vec<FrameFormat>,
+    /// Every `every`-th frame was kept.
     pub every: u64,
+    /// Frames rendered and written by this run.
     pub frames_written: u64,
+    /// Frame size in pixels, [width, height].
     pub resolution: [u32; 2],
+    /// Radiance drawn as white in the PNG frames [W m⁻² sr⁻¹].
     pub exposure_w_m2_sr: f64,
-    /// Wall time spent rendering (all threads) and encoding + writing.
+    /// Wall time spent rendering, all threads \[s\].
     pub render_wall_s: f64,
+    /// Wall time spent encoding and writing \[s\].
     pub write_wall_s: f64,
     /// Pixel counts and evaluations summed over the frames.
     pub totals: FrameStats,

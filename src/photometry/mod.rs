@@ -13,7 +13,7 @@ use serde::Serialize;
 /// The maximum luminous efficacy, at 540 THz (555 nm): 1 cd = 1/683 W sr⁻¹ there [lm/W].
 pub const KM_LM_PER_W: f64 = 683.0;
 
-/// Temperature of the blackbody fallback: the Sun's effective temperature (IAU 2015 B3) [K].
+/// Temperature of the blackbody fallback: the Sun's effective temperature (IAU 2015 B3) \[K\].
 pub const SUN_EFFECTIVE_TEMPERATURE_K: f64 = 5772.0;
 
 const VLAMBDA_CSV: &str = include_str!("data/cie1924_photopic_vlambda.csv");
@@ -31,8 +31,10 @@ pub enum Spectrum {
 }
 
 impl Spectrum {
+    /// The configuration names, quoted and described, for error messages.
     pub const NAMES: &'static str = "\"astm-e490\" (ASTM E-490 AM0 solar spectrum, the default), \"blackbody-5772k\" (fallback)";
 
+    /// The spectrum named `s` in the configuration (`"astm-e490"`, `"blackbody-5772k"`).
     pub fn parse(s: &str) -> Option<Spectrum> {
         match s {
             "astm-e490" => Some(Spectrum::AstmE490),
@@ -41,6 +43,7 @@ impl Spectrum {
         }
     }
 
+    /// The configuration name; [`Spectrum::parse`] inverts it.
     pub fn as_str(self) -> &'static str {
         match self {
             Spectrum::AstmE490 => "astm-e490",
@@ -48,6 +51,7 @@ impl Spectrum {
         }
     }
 
+    /// One line naming the spectrum and the V(λ) curve, for reports.
     pub fn description(self) -> &'static str {
         match self {
             Spectrum::AstmE490 => "ASTM E-490-00a AM0 solar spectrum × CIE 1924 V(λ)",
@@ -69,7 +73,7 @@ impl Spectrum {
 pub struct PhotometryPlan {
     /// The light's spectrum; None when the efficacy was given directly (a `uniform` emitter).
     pub spectrum: Option<Spectrum>,
-    /// K [lm/W]: luminance [cd m⁻²] = K · radiance [W m⁻² sr⁻¹], illuminance [lx] = K ·
+    /// K [lm/W]: luminance [cd m⁻²] = K · radiance [W m⁻² sr⁻¹], illuminance \[lx\] = K ·
     /// irradiance [W m⁻²].
     pub luminous_efficacy_lm_w: f64,
 }
@@ -83,6 +87,7 @@ impl PhotometryPlan {
         }
     }
 
+    /// Where the efficacy came from, for reports.
     pub fn description(&self) -> String {
         match self.spectrum {
             Some(s) => s.description().to_string(),
@@ -102,10 +107,12 @@ pub struct Efficacy {
     pub total_integral: f64,
 }
 
-/// A tabulated function of wavelength [nm].
+/// A tabulated function of wavelength \[nm\].
 #[derive(Debug, Clone)]
 pub struct Table {
+    /// Wavelengths, strictly increasing \[nm\].
     pub wavelength_nm: Vec<f64>,
+    /// The function's value at each wavelength (≥ 0), in the table's units.
     pub value: Vec<f64>,
 }
 
@@ -176,7 +183,7 @@ pub fn solar_am0() -> Table {
     Table::parse(SOLAR_AM0_CSV, "solar_am0.csv")
 }
 
-/// ∫V·S dλ on V's grid with S given as a function of λ [nm].
+/// ∫V·S dλ on V's grid with S given as a function of λ \[nm\].
 fn v_weighted(v: &Table, s: impl Fn(f64) -> f64) -> f64 {
     trapezoid(&v.wavelength_nm, |i| v.value[i] * s(v.wavelength_nm[i]))
 }
@@ -194,7 +201,7 @@ pub fn solar_efficacy() -> Efficacy {
     }
 }
 
-/// Planck's spectral radiance B_λ(T) [W m⁻² sr⁻¹ nm⁻¹] at λ [nm] (exact SI h, c, k).
+/// Planck's spectral radiance B_λ(T) [W m⁻² sr⁻¹ nm⁻¹] at λ \[nm\] (exact SI h, c, k).
 pub fn planck_w_m2_sr_nm(lambda_nm: f64, t_k: f64) -> f64 {
     const H: f64 = 6.626_070_15e-34;
     const C: f64 = 299_792_458.0;

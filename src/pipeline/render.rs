@@ -64,13 +64,19 @@ pub enum PixelClass {
 /// Counts of a rendered grid, by how each pixel was obtained.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct FrameStats {
+    /// Pixels rendered.
     pub pixels: u64,
+    /// Pixels wholly off the disk (0 without rays).
     pub off_disk: u64,
+    /// Pixels given by a closed form.
     pub closed_form: u64,
+    /// Pixels wholly on the night side (0 without rays).
     pub dark: u64,
+    /// Smooth sunlit pixels computed by the certified Gauss–Legendre rule.
     pub smooth_rule: u64,
     /// Pixels that needed the adaptive quadrature (crossing the limb or the terminator).
     pub quadrature: u64,
+    /// Pixels computed by a sampling integrator.
     pub sampled: u64,
     /// Radiance evaluations in all.
     pub evaluations: u64,
@@ -105,6 +111,7 @@ impl FrameStats {
         }
     }
 
+    /// Adds the counts of `o` (the largest relative error is the larger of the two).
     pub fn merge(&mut self, o: &FrameStats) {
         self.pixels += o.pixels;
         self.off_disk += o.off_disk;
@@ -120,13 +127,16 @@ impl FrameStats {
     }
 }
 
-/// A grid of rectangles on the image plane (f = 1): column i spans [xs[i], xs[i+1]], row j
-/// spans [ys[j+1], ys[j]] (rows from the top, y decreasing). `centre` is the cell that is the
+/// A grid of rectangles on the image plane (f = 1): column i spans `[xs[i], xs[i+1]]`, row j
+/// spans `[ys[j+1], ys[j]]` (rows from the top, y decreasing). `centre` is the cell that is the
 /// camera's centre pixel, if the grid has it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grid {
+    /// Column edges, increasing (one more than the columns).
     pub xs: Vec<f64>,
+    /// Row edges, from the top: decreasing (one more than the rows).
     pub ys: Vec<f64>,
+    /// (column, row) of the camera's centre pixel, if the grid has it.
     pub centre: Option<(u32, u32)>,
 }
 
@@ -160,14 +170,20 @@ impl Grid {
         }
     }
 
+    /// Number of columns.
     pub fn width(&self) -> u32 {
         (self.xs.len() - 1) as u32
     }
 
+    /// Number of rows.
     pub fn height(&self) -> u32 {
         (self.ys.len() - 1) as u32
     }
 
+    /// The cell of column `i`, row `j` (from the top).
+    ///
+    /// # Panics
+    /// If `i ≥ width()` or `j ≥ height()`.
     pub fn rect(&self, i: u32, j: u32) -> Rect {
         let (i, j) = (i as usize, j as usize);
         Rect {
@@ -182,7 +198,9 @@ impl Grid {
 /// A rendered grid: values row by row from the top-left.
 #[derive(Debug, Clone)]
 pub struct FrameImage {
+    /// Width in pixels.
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
     /// Pixel values (weighted mean radiance) [W m⁻² sr⁻¹].
     pub radiance: Vec<f64>,
@@ -190,10 +208,15 @@ pub struct FrameImage {
     pub error: Vec<f64>,
     /// Radiance evaluations spent on each pixel (0: no rays).
     pub evaluations: Vec<u32>,
+    /// How the pixels were obtained, and what they cost.
     pub stats: FrameStats,
 }
 
 impl FrameImage {
+    /// The value of pixel (`i`, `j`) (column, row from the top) [W m⁻² sr⁻¹].
+    ///
+    /// # Panics
+    /// If the pixel is outside the image.
     pub fn at(&self, i: u32, j: u32) -> f64 {
         self.radiance[(j * self.width + i) as usize]
     }
@@ -327,6 +350,7 @@ pub struct FrameRenderer<'a> {
 }
 
 impl<'a> FrameRenderer<'a> {
+    /// The renderer of `plan`'s camera and scene.
     pub fn new(plan: &'a Plan) -> Self {
         FrameRenderer {
             plan,

@@ -14,13 +14,19 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// One frame of the curve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrameRecord {
+    /// Index of the frame in the sequence.
     pub frame: u64,
+    /// Time along the trajectory \[s\] (0 for a distance range the trajectory never reaches).
     pub time_s: f64,
+    /// Distance from the body's centre to the pinhole \[m\].
     pub distance_m: f64,
+    /// Angular radius α of the body seen from the pinhole \[rad\].
     pub angular_radius_rad: f64,
+    /// The centre pixel's regime.
     pub regime: Regime,
+    /// The centre pixel's value: weighted mean radiance [W m⁻² sr⁻¹], error and cost.
     pub pixel: PixelValue,
-    /// The closed form, where the scene has one.
+    /// The closed form of the pixel value [W m⁻² sr⁻¹], where the scene has one.
     pub exact: Option<f64>,
     /// What the whole body delivers at the camera: irradiance from the full disk [W m⁻²]
     /// (`value`), with its error estimate and cost; independent of the pixel.
@@ -32,11 +38,13 @@ const CHUNK: u64 = 2048;
 
 /// Everything needed to evaluate the centre pixel at a distance.
 pub struct PixelEvaluator<'a> {
+    /// The run.
     pub plan: &'a Plan,
     sun_dir: Option<glam::DVec3>,
 }
 
 impl<'a> PixelEvaluator<'a> {
+    /// The evaluator of `plan`'s centre pixel.
     pub fn new(plan: &'a Plan) -> Self {
         PixelEvaluator {
             plan,
@@ -44,6 +52,7 @@ impl<'a> PixelEvaluator<'a> {
         }
     }
 
+    /// The body seen from `distance_m` (centre to pinhole) \[m\]; must exceed the radius.
     pub fn view(&self, distance_m: f64) -> SphereView {
         SphereView::new(self.plan.radius_m, distance_m)
     }
@@ -101,8 +110,11 @@ impl<'a> PixelEvaluator<'a> {
 /// Statistics of a finished sequence.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct SequenceStats {
+    /// Frames handed to the sink.
     pub frames: u64,
+    /// Radiance evaluations spent on those frames (pixel and body irradiance).
     pub evaluations: u64,
+    /// Whether the run was cancelled before its last frame.
     pub interrupted: bool,
     /// The trajectory integrator's work and error (ballistic only).
     pub trajectory: Option<crate::trajectory::ballistic::BallisticStats>,

@@ -7,7 +7,9 @@ use serde::Serialize;
 /// body's centre to the camera), is s = (sin g, 0, cos g) for phase angle g.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Sun {
+    /// The Sun's irradiance at the body, on a surface facing it [W m⁻²].
     pub irradiance_w_m2: f64,
+    /// Phase angle g, Sun–body–camera [°]; 0 is full phase.
     pub phase_angle_deg: f64,
 }
 

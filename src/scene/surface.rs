@@ -8,21 +8,38 @@
 use serde::Serialize;
 use std::f64::consts::PI;
 
+/// How the surface emits or reflects: a uniform emitter, or a sunlit reflectance law.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(tag = "model", rename_all = "kebab-case")]
 pub enum Surface {
     /// A self-luminous Lambertian emitter: the same radiance in every direction, no sun.
-    Uniform { radiance_w_m2_sr: f64 },
+    Uniform {
+        /// L₀ [W m⁻² sr⁻¹].
+        radiance_w_m2_sr: f64,
+    },
     /// Sunlit Lambertian reflector: L = A/π · E · max(0, μ₀). Geometric albedo p = 2A/3.
-    Lambertian { albedo: f64, irradiance_w_m2: f64 },
+    Lambertian {
+        /// A, the Lambert albedo.
+        albedo: f64,
+        /// E: the Sun's irradiance at the body, on a surface facing it [W m⁻²].
+        irradiance_w_m2: f64,
+    },
     /// Sunlit Lommel–Seeliger (single isotropic scattering, A the single-scattering albedo):
     /// L = A/(4π) · E · μ₀/(μ₀ + μ) for μ₀ > 0. Geometric albedo p = A/8.
-    LommelSeeliger { albedo: f64, irradiance_w_m2: f64 },
+    LommelSeeliger {
+        /// A, the single-scattering albedo.
+        albedo: f64,
+        /// E: the Sun's irradiance at the body, on a surface facing it [W m⁻²].
+        irradiance_w_m2: f64,
+    },
     /// Sunlit lunar-Lambert (McEwen 1991): L = A/π · E · [2β·μ₀/(μ₀+μ) + (1−β)·μ₀] for μ₀ > 0,
     /// with β = exp(−g/60°) fixed at plan time from the phase angle g. Geometric albedo p = A.
     LunarLambert {
+        /// A, the normal albedo (p = A).
         albedo: f64,
+        /// E: the Sun's irradiance at the body, on a surface facing it [W m⁻²].
         irradiance_w_m2: f64,
+        /// β = exp(−g/60°), the Lommel–Seeliger weight in [0, 1].
         beta: f64,
     },
 }
@@ -57,6 +74,7 @@ impl Surface {
         })
     }
 
+    /// The configuration name (`surface.model`), e.g. `"lommel-seeliger"`.
     pub fn name(&self) -> &'static str {
         match self {
             Surface::Uniform { .. } => "uniform",

@@ -14,14 +14,21 @@ use serde::Serialize;
 pub enum TrajectoryPlan {
     /// d(t) = start + speed·t
     Linear {
+        /// Distance from the body's centre to the pinhole at t = 0 \[m\].
         start_distance_m: f64,
+        /// Radial speed at t = 0, positive outward [m/s].
         speed_m_s: f64,
     },
     /// radial motion under gravity
     Ballistic {
+        /// Distance from the body's centre to the pinhole at t = 0 \[m\].
         start_distance_m: f64,
+        /// Radial speed at t = 0, positive outward [m/s].
         speed_m_s: f64,
+        /// The body's gravitational parameter GM [m³ s⁻²].
         gm_m3_s2: f64,
+        /// Relative tolerance per step of the integrator (its absolute tolerance is
+        /// `tolerance · radius · 1e-3` \[m\]).
         tolerance: f64,
         /// End the sequence at the last frame before the camera reaches the surface (with a
         /// note) instead of refusing the configuration.
@@ -30,6 +37,7 @@ pub enum TrajectoryPlan {
 }
 
 impl TrajectoryPlan {
+    /// Distance from the body's centre to the pinhole at t = 0 \[m\].
     pub fn start_distance_m(&self) -> f64 {
         match *self {
             TrajectoryPlan::Linear {
@@ -55,24 +63,40 @@ impl TrajectoryPlan {
 
 /// A streaming evaluator of the trajectory: times must be non-decreasing across calls.
 pub enum Trajectory {
-    Linear { start_m: f64, speed_m_s: f64 },
+    /// d(t) = start + speed·t.
+    Linear {
+        /// Distance at t = 0 \[m\].
+        start_m: f64,
+        /// Radial speed, positive outward [m/s].
+        speed_m_s: f64,
+    },
+    /// Radial motion under gravity, integrated as the times are asked for.
     Ballistic(Box<ballistic::Ballistic>),
 }
 
 /// Why a trajectory cannot give a distance.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TrajectoryError {
+    /// The camera is at or inside the body's surface at a frame's time.
     #[error("the camera reaches the body's surface at t = {time_s} s (distance {distance_m} m ≤ radius {radius_m} m); end the frames before then")]
     Inside {
+        /// The frame's time \[s\].
         time_s: f64,
+        /// Distance from the body's centre to the pinhole \[m\].
         distance_m: f64,
+        /// Radius of the body \[m\].
         radius_m: f64,
     },
+    /// The ballistic integrator failed.
     #[error("ballistic trajectory: {0}")]
     Ballistic(#[from] ballistic::BallisticError),
 }
 
 impl Trajectory {
+    /// The evaluator of `plan` around a body of radius `radius_m` \[m\].
+    ///
+    /// # Errors
+    /// A ballistic parameter out of range ([`TrajectoryError::Ballistic`]).
     pub fn new(plan: &TrajectoryPlan, radius_m: f64) -> Result<Trajectory, TrajectoryError> {
         Ok(match *plan {
             TrajectoryPlan::Linear {
@@ -101,7 +125,7 @@ impl Trajectory {
         })
     }
 
-    /// Distance at time t [m].
+    /// Distance at time t \[m\].
     pub fn distance_at(&mut self, t_s: f64) -> Result<f64, TrajectoryError> {
         match self {
             Trajectory::Linear { start_m, speed_m_s } => Ok(*start_m + *speed_m_s * t_s),

@@ -121,22 +121,46 @@ pub struct RadialState {
 pub enum BallisticError {
     /// The requested time lies after the point has hit the surface.
     #[error("the camera reaches the surface at t = {impact_time_s} s")]
-    Impact { impact_time_s: f64 },
+    Impact {
+        /// Time the camera reaches the surface \[s\].
+        impact_time_s: f64,
+    },
     /// Requested times must not decrease from one call to the next.
     #[error("requested time {requested_s} s is before the previous request {previous_s} s")]
-    TimeNotMonotone { previous_s: f64, requested_s: f64 },
+    TimeNotMonotone {
+        /// The previous request \[s\].
+        previous_s: f64,
+        /// This request \[s\].
+        requested_s: f64,
+    },
     /// The controller asked for a step that no longer advances time.
     #[error("step size underflow at t = {t_s} s (step {step_s} s)")]
-    StepSizeUnderflow { t_s: f64, step_s: f64 },
+    StepSizeUnderflow {
+        /// Time reached \[s\].
+        t_s: f64,
+        /// The step asked for \[s\].
+        step_s: f64,
+    },
     /// The state or step size became infinite or NaN.
     #[error("non-finite state or step at t = {t_s} s")]
-    NonFinite { t_s: f64 },
+    NonFinite {
+        /// Time reached \[s\].
+        t_s: f64,
+    },
     /// A parameter is out of range (see [`BallisticParams`]).
     #[error("invalid ballistic parameter {name} = {value}")]
-    InvalidParameter { name: &'static str, value: f64 },
+    InvalidParameter {
+        /// The parameter's field name in [`BallisticParams`].
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
     /// A requested time is negative, infinite or NaN.
     #[error("invalid time t = {t_s} s (must be finite and >= 0)")]
-    InvalidTime { t_s: f64 },
+    InvalidTime {
+        /// The requested time \[s\].
+        t_s: f64,
+    },
 }
 
 /// Work done so far by one [`Ballistic`].
