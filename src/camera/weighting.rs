@@ -51,7 +51,7 @@ impl Weighting {
     /// - solid-angle: atan(x·y/√(1 + x² + y²))
     ///
     /// The function is odd in x and in y, so any rectangle follows by inclusion–exclusion.
-    pub fn quadrant_integral(self, x: f64, y: f64) -> f64 {
+    fn quadrant_integral(self, x: f64, y: f64) -> f64 {
         let sign = x.signum() * y.signum();
         let (x, y) = (x.abs(), y.abs());
         if x == 0.0 || y == 0.0 {

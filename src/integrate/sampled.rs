@@ -12,7 +12,7 @@ use glam::DVec3;
 /// underflows into the subnormals for L₀ = 1e-300 and a wide pixel (W ~ 1e-13 at its corners),
 /// and 1/L_max overflows for a subnormal scale.
 #[inline]
-pub fn weighted_radiance(fp: &Footprint, camera: DVec3, sun: DVec3, x: f64, y: f64) -> f64 {
+fn weighted_radiance(fp: &Footprint, camera: DVec3, sun: DVec3, x: f64, y: f64) -> f64 {
     let dir = DVec3::new(x, y, -1.0).normalize();
     match intersect_normal(camera, dir, 1.0) {
         None => 0.0,

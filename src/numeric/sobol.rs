@@ -43,7 +43,7 @@ pub fn sobol_point(index: u64) -> [f64; 2] {
 /// Owen scramble of a bit-reversed 32-bit value (Vegdahl's improved Laine–Karras
 /// hash, as in Burley 2020): output bit k depends on input bits ≤ k only.
 #[inline]
-pub fn owen_rev32(mut x: u32, seed: u32) -> u32 {
+fn owen_rev32(mut x: u32, seed: u32) -> u32 {
     x ^= x.wrapping_mul(0x3d20_adea);
     x = x.wrapping_add(seed);
     x = x.wrapping_mul((seed >> 16) | 1);

@@ -238,7 +238,7 @@ impl Surface {
 }
 
 /// McEwen's lunar-Lambert weight β = exp(−g/60°).
-pub fn lunar_lambert_beta(phase_angle_deg: f64) -> f64 {
+fn lunar_lambert_beta(phase_angle_deg: f64) -> f64 {
     (-phase_angle_deg / 60.0).exp()
 }
 
