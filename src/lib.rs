@@ -39,8 +39,6 @@
 //! assert!(values[2] < 1e-2); // the falloff: 1/d²
 //! ```
 
-#![warn(missing_docs)]
-
 pub mod camera;
 pub mod cancel;
 pub mod commands;
