@@ -17,13 +17,16 @@ pub enum Weighting {
 }
 
 impl Weighting {
+    /// Every weighting, in declaration order.
     pub const ALL: [Weighting; 3] = [
         Weighting::Irradiance,
         Weighting::FilmArea,
         Weighting::SolidAngle,
     ];
+    /// The configuration names, quoted and comma-separated, for error messages.
     pub const NAMES: &'static str = "\"irradiance\", \"film-area\", \"solid-angle\"";
 
+    /// The configuration name: `"irradiance"`, `"film-area"` or `"solid-angle"`.
     pub fn as_str(self) -> &'static str {
         match self {
             Weighting::Irradiance => "irradiance",
@@ -48,7 +51,7 @@ impl Weighting {
     /// - solid-angle: atan(x·y/√(1 + x² + y²))
     ///
     /// The function is odd in x and in y, so any rectangle follows by inclusion–exclusion.
-    pub fn quadrant_integral(self, x: f64, y: f64) -> f64 {
+    fn quadrant_integral(self, x: f64, y: f64) -> f64 {
         let sign = x.signum() * y.signum();
         let (x, y) = (x.abs(), y.abs());
         if x == 0.0 || y == 0.0 {
