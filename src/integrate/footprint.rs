@@ -73,9 +73,9 @@ impl PixelValue {
 /// χ ~ 1e-5, where ψ ≈ π/2 resolves cos ψ only to 2e-16 absolute: 1e-12 relative error;
 /// stress group "phase").
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Emission {
-    psi: f64,
-    chi: f64,
+pub(super) struct Emission {
+    pub(super) psi: f64,
+    pub(super) chi: f64,
 }
 
 impl Emission {
@@ -119,16 +119,16 @@ impl Emission {
 }
 
 /// Geometry along one azimuth: the ψ range inside the rectangle and the disk that is lit.
-struct Ray {
+pub(super) struct Ray {
     /// The ψ interval to integrate, if any.
-    piece: Option<(Emission, Emission)>,
+    pub(super) piece: Option<(Emission, Emission)>,
     /// s_x cos φ + s_y sin φ (the sun's component along the azimuth).
-    b: f64,
+    pub(super) b: f64,
 }
 
 /// The lit ψ interval [a, b] as at most two pieces, (lo, hi, in χ): ψ below π/4 is
 /// integrated in ψ, above it in χ = π/2 − ψ (see `Emission`), each where it keeps its digits.
-fn emission_pieces(a: Emission, b: Emission) -> impl Iterator<Item = (f64, f64, bool)> {
+pub(super) fn emission_pieces(a: Emission, b: Emission) -> impl Iterator<Item = (f64, f64, bool)> {
     let below = (a.psi < FRAC_PI_4).then(|| (a.psi, b.psi.min(FRAC_PI_4), false));
     let above = (b.psi > FRAC_PI_4).then(|| (b.chi, a.chi.min(FRAC_PI_4), true));
     below.into_iter().chain(above)
@@ -155,7 +155,7 @@ impl<'a> Footprint<'a> {
 
     /// Image-plane radii [r_in, r_out] where the ray of azimuth φ is inside the rectangle
     /// (slab clipping), or None.
-    fn clip(&self, phi: f64) -> Option<(f64, f64)> {
+    pub(super) fn clip(&self, phi: f64) -> Option<(f64, f64)> {
         let (s, c) = phi.sin_cos();
         let mut lo = 0.0f64;
         let mut hi = f64::INFINITY;
@@ -177,7 +177,7 @@ impl<'a> Footprint<'a> {
         (hi > lo).then_some((lo, hi))
     }
 
-    fn ray(&self, phi: f64) -> Ray {
+    pub(super) fn ray(&self, phi: f64) -> Ray {
         let mut ray = Ray {
             piece: None,
             b: 0.0,
@@ -276,7 +276,7 @@ impl<'a> Footprint<'a> {
     /// For a rectangle that contains the whole disk (`whole_disk`) only the terminator
     /// meeting the limb can be one: the corners and edges lie outside the outline, and no
     /// point of the sphere images onto an edge.
-    fn breakpoints(&self, lo: f64, hi: f64, whole_disk: bool) -> Vec<f64> {
+    pub(super) fn breakpoints(&self, lo: f64, hi: f64, whole_disk: bool) -> Vec<f64> {
         let r = &self.rect;
         let rho = self.rho();
         let mut pts = vec![lo, hi];
@@ -374,7 +374,7 @@ impl<'a> Footprint<'a> {
     }
 
     /// The azimuth range to integrate and the multiplicity from symmetry.
-    fn azimuth_range(&self) -> (f64, f64, f64) {
+    pub(super) fn azimuth_range(&self) -> (f64, f64, f64) {
         let r = &self.rect;
         let sun_y0 = self.sun.is_none_or(|s| s.y == 0.0) || !self.surface.is_sunlit();
         let radial = self.sun.is_none_or(|s| s.x == 0.0 && s.y == 0.0) || !self.surface.is_sunlit();
@@ -426,7 +426,7 @@ impl<'a> Footprint<'a> {
 
     /// The integrand at x = ψ (`in_chi` false) or x = χ = π/2 − ψ (`in_chi` true).
     #[inline]
-    fn integrand_at(&self, x: f64, in_chi: bool, b: f64, sz: f64) -> f64 {
+    pub(super) fn integrand_at(&self, x: f64, in_chi: bool, b: f64, sz: f64) -> f64 {
         let (s, c) = x.sin_cos();
         if in_chi {
             self.integrand(c, s, b, sz)
@@ -438,7 +438,7 @@ impl<'a> Footprint<'a> {
     /// The inner integral along one azimuth: ∫ (L/scale)(W dA/dψ dφ)/sin²α dψ over the lit part
     /// of the ray, ψ below π/4 in ψ and above it in χ = π/2 − ψ (see `Emission`). Returns
     /// (value, error, evaluations, converged).
-    fn ray_integral(&self, ray: &Ray, sz: f64, tol: Tolerance) -> (f64, f64, u64, bool) {
+    pub(super) fn ray_integral(&self, ray: &Ray, sz: f64, tol: Tolerance) -> (f64, f64, u64, bool) {
         let Some((a, b)) = ray.piece else {
             return (0.0, 0.0, 0, true);
         };
@@ -458,7 +458,7 @@ impl<'a> Footprint<'a> {
     }
 
     /// ∫_{pixel ∩ disk} (L/scale) W dA / sin²α: every factor of order one.
-    fn scaled_integral(&self, rel_tol: f64, whole_disk: bool) -> Estimate {
+    pub(super) fn scaled_integral(&self, rel_tol: f64, whole_disk: bool) -> Estimate {
         let (lo, hi, mult) = self.azimuth_range();
         let breaks = self.breakpoints(lo, hi, whole_disk);
         let inner_tol = Tolerance {
@@ -510,24 +510,7 @@ impl<'a> Footprint<'a> {
             };
         }
         let k = scale * fp.view.sin_alpha * fp.view.sin_alpha;
-        let axial = !fp.surface.is_sunlit() || fp.sun.is_none_or(|s| s.x == 0.0 && s.y == 0.0);
-        let e = if axial {
-            let tol = Tolerance {
-                rel: rel_tol.max(2.0 * f64::EPSILON),
-                abs: 0.0,
-                max_panels: 100,
-            };
-            let sz = fp.sun.map_or(1.0, |s| s.z);
-            let (v, err, n, c) = fp.ray_integral(&fp.ray(0.0), sz, tol);
-            Estimate {
-                value: 2.0 * PI * v,
-                error: 2.0 * PI * err,
-                evaluations: n,
-                converged: c,
-            }
-        } else {
-            fp.scaled_integral(rel_tol, true)
-        };
+        let e = super::footprint_fixed::scaled_integral(&fp, rel_tol, true);
         Estimate {
             value: e.value * k,
             error: e.error * k,
@@ -618,7 +601,7 @@ impl<'a> Footprint<'a> {
         // the order of the coverage, the last of order one
         let norm = self.weighting.rect_integral(&self.rect);
         let ratio = self.view.sin_alpha * self.view.sin_alpha / norm;
-        let e = self.scaled_integral(rel_tol, false);
+        let e = super::footprint_fixed::scaled_integral(self, rel_tol, false);
         PixelValue {
             value: scale * (e.value * ratio),
             error: scale * (e.error * ratio),

@@ -2,6 +2,7 @@
 
 pub mod exact;
 pub mod footprint;
+pub mod footprint_fixed;
 pub mod gauss_kronrod;
 pub mod sampled;
 pub mod sampling;

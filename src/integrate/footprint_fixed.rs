@@ -1,0 +1,364 @@
+//! Fixed Gauss–Legendre rules on the exact breakpoints of the footprint integral, with the
+//! next rule as the error estimate: the fast path of [`Footprint::pixel_value`] and
+//! [`Footprint::disk_integral`].
+//!
+//! Between the breakpoints of [`Footprint::breakpoints`] (corners, limb ∩ edges, terminator ∩
+//! edges, terminator ∩ limb) the outer integrand F(φ) is analytic but for a √ at a panel end
+//! where the limb meets an edge, which the cubic change of variable φ = c + h·t(3 − t²)/2
+//! removes; along each azimuth the lit ψ interval has exact ends (clip, limb, terminator), and
+//! the inner integrand is analytic on it (ψ below π/4, χ = π/2 − ψ above, as in the adaptive
+//! rule). So a tensor Gauss–Legendre rule converges geometrically in the number of nodes, and
+//! no bisection is needed. The rules form a ladder of increasing order; the first rule that
+//! agrees with the one before it to the tolerance is returned, with that difference as its
+//! error estimate (the difference measures the error of the *lower* rule, so the estimate is
+//! conservative for the value returned). When no two rungs agree (a pixel where the terminator
+//! meets the limb inside it, where Lommel–Seeliger's μ₀/(μ₀ + μ) jumps; or a tolerance near
+//! the rounding floor), the caller falls back to the adaptive Gauss–Kronrod quadrature, and
+//! the evaluations spent on the ladder are counted in its cost.
+
+use super::footprint::{emission_pieces, Footprint, Ray};
+use super::gauss_kronrod::{integrate_with_error, Estimate, Tolerance};
+use crate::integrate::sampling::gauss_legendre;
+use std::f64::consts::PI;
+use std::sync::OnceLock;
+
+/// Orders (outer φ, inner ψ) of the ladder's rungs.
+const LADDER: [(usize, usize); 10] = [
+    (4, 4),
+    (6, 6),
+    (8, 8),
+    (10, 9),
+    (12, 10),
+    (14, 11),
+    (16, 12),
+    (20, 14),
+    (24, 16),
+    (32, 20),
+];
+
+/// The rungs to climb for a tolerance: the lowest rungs cannot reach a tight tolerance, so
+/// they are skipped (they would only be spent as the first estimate).
+fn ladder(rel_tol: f64) -> &'static [(usize, usize)] {
+    if rel_tol < 1e-11 {
+        &LADDER[2..]
+    } else if rel_tol < 1e-8 {
+        &LADDER[1..]
+    } else {
+        &LADDER[..]
+    }
+}
+
+/// One Gauss–Legendre rule on [−1, 1], and the same rule under the cubic map
+/// t ↦ t(3 − t²)/2 (for the outer φ panels).
+struct Rule {
+    x: Vec<f64>,
+    w: Vec<f64>,
+    /// Nodes and weights on [−1, 1] after each end map (see [`EndMap`]), indexed by it.
+    mapped: [(Vec<f64>, Vec<f64>); 4],
+}
+
+/// Which ends of an azimuth panel carry a √ (the limb meeting an edge there): the variable is
+/// then mapped so that dφ/dt vanishes at those ends, which makes F analytic again; a plain
+/// end is left alone (a map there only slows the convergence).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum EndMap {
+    Plain = 0,
+    Left = 1,
+    Right = 2,
+    Both = 3,
+}
+
+impl Rule {
+    fn new(n: usize) -> Rule {
+        let (x, w) = gauss_legendre(n);
+        let map = |f: &dyn Fn(f64) -> (f64, f64)| -> (Vec<f64>, Vec<f64>) {
+            x.iter()
+                .zip(&w)
+                .map(|(&t, &wt)| {
+                    let (y, dy) = f(t);
+                    (y, wt * dy)
+                })
+                .unzip()
+        };
+        let mapped = [
+            map(&|t| (t, 1.0)),
+            // y = −1 + (1 + t)²/2: dy/dt = 1 + t vanishes at t = −1
+            map(&|t| (-1.0 + 0.5 * (1.0 + t) * (1.0 + t), 1.0 + t)),
+            // y = 1 − (1 − t)²/2
+            map(&|t| (1.0 - 0.5 * (1.0 - t) * (1.0 - t), 1.0 - t)),
+            // y = t(3 − t²)/2: dy/dt = 3(1 − t²)/2 vanishes at both ends
+            map(&|t| (0.5 * t * (3.0 - t * t), 1.5 * (1.0 - t * t))),
+        ];
+        Rule { x, w, mapped }
+    }
+}
+
+/// The rules of every order up to the ladder's largest, built once.
+fn rule(n: usize) -> &'static Rule {
+    static RULES: OnceLock<Vec<Rule>> = OnceLock::new();
+    let rules = RULES.get_or_init(|| (0..=32).map(Rule::new).collect());
+    &rules[n]
+}
+
+/// The footprint integral's geometry for one frame, computed once for every rung.
+struct Prepared<'f, 'a> {
+    fp: &'f Footprint<'a>,
+    /// The azimuth panels between consecutive breakpoints, with their end maps.
+    panels: Vec<(f64, f64, EndMap)>,
+    mult: f64,
+    sz: f64,
+    /// Whole disk with the sun on the axis: every azimuth alike, one ray times 2π.
+    axial: bool,
+}
+
+impl<'f, 'a> Prepared<'f, 'a> {
+    fn new(fp: &'f Footprint<'a>, whole_disk: bool) -> Self {
+        let sz = fp.sun.map_or(1.0, |s| s.z);
+        let axial = whole_disk
+            && (!fp.surface.is_sunlit() || fp.sun.is_none_or(|s| s.x == 0.0 && s.y == 0.0));
+        if axial {
+            return Prepared {
+                fp,
+                panels: Vec::new(),
+                mult: 2.0 * PI,
+                sz,
+                axial,
+            };
+        }
+        let (lo, hi, mult) = fp.azimuth_range();
+        let breaks = fp.breakpoints(lo, hi, whole_disk);
+        // an end where the ray leaves the rectangle exactly at the limb: the limb crosses an
+        // edge there (or passes through a corner), and F(φ) has a √ at it
+        let rho = fp.view.tan_alpha;
+        let limb_end = |phi: f64| {
+            !whole_disk
+                && fp
+                    .clip(phi)
+                    .is_some_and(|(_, r_out)| (r_out - rho).abs() <= 1e-9 * rho)
+        };
+        let ends: Vec<bool> = breaks.iter().map(|&p| limb_end(p)).collect();
+        let panels = breaks
+            .windows(2)
+            .zip(ends.windows(2))
+            .filter(|(w, _)| w[1] > w[0])
+            .map(|(w, e)| {
+                let map = match (e[0], e[1]) {
+                    (false, false) => EndMap::Plain,
+                    (true, false) => EndMap::Left,
+                    (false, true) => EndMap::Right,
+                    (true, true) => EndMap::Both,
+                };
+                (w[0], w[1], map)
+            })
+            .collect();
+        Prepared {
+            fp,
+            panels,
+            mult,
+            sz,
+            axial,
+        }
+    }
+
+    /// ∫ (L/L_max)(W dA/dψ dφ)/sin²α dψ along one ray by the inner rule.
+    #[inline]
+    fn inner(&self, ray: &Ray, inner: &Rule, evaluations: &mut u64) -> f64 {
+        let Some((a, b)) = ray.piece else {
+            return 0.0;
+        };
+        let mut total = 0.0;
+        for (lo, hi, in_chi) in emission_pieces(a, b) {
+            let (c, h) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+            let mut s = 0.0;
+            for (x, w) in inner.x.iter().zip(&inner.w) {
+                s += w * self.fp.integrand_at(c + h * x, in_chi, ray.b, self.sz);
+            }
+            total += s * h;
+            *evaluations += inner.x.len() as u64;
+        }
+        total
+    }
+
+    /// The scaled integral (as `Footprint::scaled_integral`) by one tensor rule.
+    fn tensor(&self, outer_n: usize, inner_n: usize, evaluations: &mut u64) -> f64 {
+        let inner = rule(inner_n);
+        if self.axial {
+            return self.mult * self.inner(&self.fp.ray(0.0), inner, evaluations);
+        }
+        let mut total = 0.0;
+        for &(a, b, map) in &self.panels {
+            total += self.panel(a, b, map, (outer_n, inner_n), evaluations);
+        }
+        total * self.mult
+    }
+}
+
+/// The scaled footprint integral (`Footprint::scaled_integral`'s quantity, whole disk or
+/// pixel) by the ladder of fixed rules, panel by panel: each azimuth panel climbs the ladder
+/// until two consecutive rungs agree to 0.9·`rel_tol` of the panel's value (the integrand is
+/// non-negative, so the panels' relative errors add up to at most that of the total) or to
+/// a tenth of the tolerance's share of the whole; a panel where no two rungs agree is
+/// integrated by the adaptive Gauss–Kronrod quadrature to the same share. The ladder's
+/// evaluations are counted whether kept or not.
+pub(super) fn scaled_integral(fp: &Footprint, rel_tol: f64, whole_disk: bool) -> Estimate {
+    let prep = Prepared::new(fp, whole_disk);
+    let mut evaluations = 0u64;
+    if prep.axial {
+        return prep.axial_ray(rel_tol);
+    }
+    let panels = &prep.panels;
+    let rungs = ladder(rel_tol);
+    let first: Vec<f64> = panels
+        .iter()
+        .map(|&(a, b, map)| prep.panel(a, b, map, rungs[0], &mut evaluations))
+        .collect();
+    let scale: f64 = first.iter().map(|v| v.abs()).sum();
+    let share = 0.1 * rel_tol * scale / panels.len().max(1) as f64;
+    let (mut value, mut error, mut converged) = (0.0, 0.0, true);
+    for (&(a, b, map), &q0) in panels.iter().zip(&first) {
+        let mut done = None;
+        let mut seen = vec![q0];
+        for &rung in &rungs[1..] {
+            let cur = prep.panel(a, b, map, rung, &mut evaluations);
+            seen.push(cur);
+            if let Some(err) = spread(&seen) {
+                if err <= 0.9 * rel_tol * cur.abs() || err <= share {
+                    done = Some((cur, err));
+                    break;
+                }
+            }
+        }
+        let (v, e) = done.unwrap_or_else(|| {
+            let e = prep.adaptive_panel(a, b, 0.9 * rel_tol, share);
+            evaluations += e.evaluations;
+            converged &= e.converged;
+            (e.value, e.error)
+        });
+        value += v;
+        error += e;
+    }
+    Estimate {
+        value: value * prep.mult,
+        error: error * prep.mult,
+        evaluations,
+        converged,
+    }
+}
+
+/// The error estimate of the last of a ladder's values: its largest difference from the two
+/// rungs before it, None before three rungs. One difference alone estimates the error of the
+/// lower rule when the convergence is geometric; where it is slower (a √ not wholly removed,
+/// a near-singularity close to a panel), two close rungs can agree better than either is
+/// accurate (found by `quadrature_of_a_uniform_sphere_matches_the_closed_forms`: solid-angle
+/// weighting, a/f = 2, ρ = 1.41·a, true error 4.3e-13 against a one-difference estimate of
+/// 2.3e-13), and the difference from two rungs back covers that.
+fn spread(seen: &[f64]) -> Option<f64> {
+    let [.., q2, q1, q0] = seen else {
+        return None;
+    };
+    Some((q0 - q1).abs().max((q0 - q2).abs()))
+}
+
+impl Prepared<'_, '_> {
+    /// One panel [a, b] of the outer integral by the tensor rule `(outer, inner)`.
+    fn panel(
+        &self,
+        a: f64,
+        b: f64,
+        map: EndMap,
+        (outer_n, inner_n): (usize, usize),
+        evaluations: &mut u64,
+    ) -> f64 {
+        let (outer, inner) = (rule(outer_n), rule(inner_n));
+        let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
+        let (xs, ws) = &outer.mapped[map as usize];
+        let mut panel = 0.0;
+        for (xi, wi) in xs.iter().zip(ws) {
+            let ray = self.fp.ray(c + h * xi);
+            panel += wi * self.inner(&ray, inner, evaluations);
+        }
+        panel * h
+    }
+
+    /// The panel [a, b] by the nested adaptive Gauss–Kronrod quadrature of
+    /// `Footprint::scaled_integral`, to `rel` of its value or `abs`.
+    fn adaptive_panel(&self, a: f64, b: f64, rel: f64, abs: f64) -> Estimate {
+        let inner_tol = Tolerance {
+            rel: (0.1 * rel).max(2.0 * f64::EPSILON),
+            abs: 0.0,
+            max_panels: 100,
+        };
+        let mut inner_evals = 0u64;
+        let mut inner_ok = true;
+        let outer = integrate_with_error(
+            |phi| {
+                let ray = self.fp.ray(phi);
+                let (v, e, n, c) = self.fp.ray_integral(&ray, self.sz, inner_tol);
+                inner_evals += n;
+                inner_ok &= c;
+                (v, e)
+            },
+            &[a, b],
+            Tolerance {
+                rel,
+                abs,
+                max_panels: 400,
+            },
+        );
+        Estimate {
+            value: outer.value,
+            error: outer.error,
+            evaluations: inner_evals,
+            converged: outer.converged && inner_ok,
+        }
+    }
+
+    /// The whole disk with the sun on the axis: 2π times one ray, by the inner rules of the
+    /// ladder until two agree to `rel_tol`, else by the adaptive rule.
+    fn axial_ray(&self, rel_tol: f64) -> Estimate {
+        let ray = self.fp.ray(0.0);
+        let mut evaluations = 0u64;
+        let rungs = ladder(rel_tol);
+        let mut seen = Vec::with_capacity(rungs.len());
+        for &(_, n) in rungs {
+            let cur = self.inner(&ray, rule(n), &mut evaluations);
+            seen.push(cur);
+            match spread(&seen) {
+                Some(err) if err <= rel_tol * cur.abs() || (err == 0.0 && cur == 0.0) => {
+                    return Estimate {
+                        value: self.mult * cur,
+                        error: self.mult * err,
+                        evaluations,
+                        converged: true,
+                    };
+                }
+                _ => {}
+            }
+        }
+        let tol = Tolerance {
+            rel: rel_tol.max(2.0 * f64::EPSILON),
+            abs: 0.0,
+            max_panels: 100,
+        };
+        let (v, e, n, c) = self.fp.ray_integral(&ray, self.sz, tol);
+        Estimate {
+            value: self.mult * v,
+            error: self.mult * e,
+            evaluations: evaluations + n,
+            converged: c,
+        }
+    }
+}
+
+/// One tensor rule of orders (outer, inner) on the scaled integral: for tests and studies.
+pub fn scaled_tensor(
+    fp: &Footprint,
+    whole_disk: bool,
+    outer_n: usize,
+    inner_n: usize,
+) -> (f64, u64) {
+    let prep = Prepared::new(fp, whole_disk);
+    let mut evaluations = 0u64;
+    let v = prep.tensor(outer_n, inner_n, &mut evaluations);
+    (v, evaluations)
+}
