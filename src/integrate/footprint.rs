@@ -271,6 +271,20 @@ impl<'a> Footprint<'a> {
         radiance * jac
     }
 
+    /// (μ₀, μ) at x = ψ (`in_chi` false) or x = χ = π/2 − ψ (`in_chi` true) along an azimuth
+    /// with sun component `b` (as `integrand`; for the fixed rules' grading near the limb).
+    pub(super) fn mu_pair_at(&self, x: f64, in_chi: bool, b: f64, sz: f64) -> (f64, f64) {
+        let (s, c) = x.sin_cos();
+        let (sin_psi, cos_psi) = if in_chi { (c, s) } else { (s, c) };
+        let sa = self.view.sin_alpha;
+        let ca = self.view.cos_alpha;
+        let cos_psi = cos_psi.max(0.0);
+        let cos_theta = (ca * ca + sa * sa * cos_psi * cos_psi).sqrt();
+        let sin_gamma = sin_psi * (ca * ca) / (cos_theta + sa * cos_psi);
+        let cos_gamma = cos_psi * cos_theta + sin_psi * sa * sin_psi;
+        (b * sin_gamma + sz * cos_gamma, cos_psi)
+    }
+
     /// Azimuths at which F(φ) has a kink, within [lo, hi].
     ///
     /// For a rectangle that contains the whole disk (`whole_disk`) only the terminator

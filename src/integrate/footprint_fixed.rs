@@ -19,6 +19,7 @@
 use super::footprint::{emission_pieces, Footprint, Ray};
 use super::gauss_kronrod::{integrate_with_error, Estimate, Tolerance};
 use crate::integrate::sampling::gauss_legendre;
+use crate::scene::surface::Surface;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
@@ -105,24 +106,35 @@ struct Prepared<'f, 'a> {
     fp: &'f Footprint<'a>,
     /// The azimuth panels between consecutive breakpoints, with their end maps.
     panels: Vec<(f64, f64, EndMap)>,
+    /// Per panel: whether its left / right end is an azimuth where the terminator meets the
+    /// limb (only looked for with a ratio law, whose integrand is discontinuous there).
+    corners: Vec<(bool, bool)>,
     mult: f64,
     sz: f64,
     /// Whole disk with the sun on the axis: every azimuth alike, one ray times 2π.
     axial: bool,
+    /// Whether the law has the ratio μ₀/(μ₀ + μ) (Lommel–Seeliger, lunar-Lambert).
+    ratio_law: bool,
 }
 
 impl<'f, 'a> Prepared<'f, 'a> {
     fn new(fp: &'f Footprint<'a>, whole_disk: bool) -> Self {
         let sz = fp.sun.map_or(1.0, |s| s.z);
+        let ratio_law = matches!(
+            fp.surface,
+            Surface::LommelSeeliger { .. } | Surface::LunarLambert { .. }
+        ) && fp.sun.is_some();
         let axial = whole_disk
             && (!fp.surface.is_sunlit() || fp.sun.is_none_or(|s| s.x == 0.0 && s.y == 0.0));
         if axial {
             return Prepared {
                 fp,
                 panels: Vec::new(),
+                corners: Vec::new(),
                 mult: 2.0 * PI,
                 sz,
                 axial,
+                ratio_law,
             };
         }
         let (lo, hi, mult) = fp.azimuth_range();
@@ -150,31 +162,97 @@ impl<'f, 'a> Prepared<'f, 'a> {
                 };
                 (w[0], w[1], map)
             })
+            .collect::<Vec<_>>();
+        let term_limb = if ratio_law {
+            terminator_limb_azimuths(fp)
+        } else {
+            Vec::new()
+        };
+        let is_corner = |p: f64| {
+            term_limb.iter().any(|&q| {
+                [-2.0, 0.0, 2.0]
+                    .iter()
+                    .any(|k| (p - (q + k * PI)).abs() <= 1e-12 * (1.0 + p.abs()))
+            })
+        };
+        let corners = panels
+            .iter()
+            .map(|&(a, b, _)| (is_corner(a), is_corner(b)))
             .collect();
         Prepared {
             fp,
             panels,
+            corners,
             mult,
             sz,
             axial,
+            ratio_law,
         }
     }
 
     /// ∫ (L/L_max)(W dA/dψ dφ)/sin²α dψ along one ray by the inner rule.
     #[inline]
     fn inner(&self, ray: &Ray, inner: &Rule, evaluations: &mut u64) -> f64 {
+        self.inner_pieces(ray, inner, Pieces::All, evaluations)
+    }
+
+    /// As `inner`, on the pieces selected (ψ below π/4, χ above, or both).
+    fn inner_pieces(&self, ray: &Ray, inner: &Rule, which: Pieces, evaluations: &mut u64) -> f64 {
         let Some((a, b)) = ray.piece else {
             return 0.0;
         };
         let mut total = 0.0;
-        for (lo, hi, in_chi) in emission_pieces(a, b) {
+        let mut rule_on = |lo: f64, hi: f64, in_chi: bool| {
             let (c, h) = (0.5 * (lo + hi), 0.5 * (hi - lo));
             let mut s = 0.0;
             for (x, w) in inner.x.iter().zip(&inner.w) {
                 s += w * self.fp.integrand_at(c + h * x, in_chi, ray.b, self.sz);
             }
-            total += s * h;
             *evaluations += inner.x.len() as u64;
+            s * h
+        };
+        for (lo, hi, in_chi) in emission_pieces(a, b) {
+            if (which == Pieces::Psi && in_chi) || (which == Pieces::Chi && !in_chi) {
+                continue;
+            }
+            if !(in_chi && self.ratio_law) {
+                total += rule_on(lo, hi, in_chi);
+                continue;
+            }
+            // μ₀/(μ₀ + μ) has a pole where μ₀ + μ = 0, a distance ≈ (μ₀ + μ)/2 or more beyond
+            // an end where both are small (near the limb at small phase, near the terminator
+            // as it meets the limb): grade the piece geometrically toward that end, so that
+            // every sub-piece sees the pole at least twice its own half-length away
+            let len = hi - lo;
+            let dist = |x: f64| {
+                let (m0, m) = self.fp.mu_pair_at(x, true, ray.b, self.sz);
+                0.5 * (m0.max(0.0) + m)
+            };
+            let (d_lo, d_hi) = (dist(lo), dist(hi));
+            let (delta, from_lo) = if d_lo <= d_hi {
+                (d_lo, true)
+            } else {
+                (d_hi, false)
+            };
+            if delta >= len {
+                total += rule_on(lo, hi, in_chi);
+                continue;
+            }
+            // sub-pieces of lengths δ, δ, 2δ, 4δ, … (ends at δ·2^k) from the small end
+            let mut near = 0.0;
+            // (at most 53 sub-pieces: δ is floored at ε of the piece)
+            let mut step = delta.max(len * f64::EPSILON);
+            while near < len {
+                let far = step.min(len);
+                let (x0, x1) = if from_lo {
+                    (lo + near, lo + far)
+                } else {
+                    (hi - far, hi - near)
+                };
+                total += rule_on(x0, x1, in_chi);
+                near = far;
+                step *= 2.0;
+            }
         }
         total
     }
@@ -186,8 +264,8 @@ impl<'f, 'a> Prepared<'f, 'a> {
             return self.mult * self.inner(&self.fp.ray(0.0), inner, evaluations);
         }
         let mut total = 0.0;
-        for &(a, b, map) in &self.panels {
-            total += self.panel(a, b, map, (outer_n, inner_n), evaluations);
+        for k in 0..self.panels.len() {
+            total += self.panel_rung(k, (outer_n, inner_n), evaluations);
         }
         total * self.mult
     }
@@ -208,18 +286,17 @@ pub(super) fn scaled_integral(fp: &Footprint, rel_tol: f64, whole_disk: bool) ->
     }
     let panels = &prep.panels;
     let rungs = ladder(rel_tol);
-    let first: Vec<f64> = panels
-        .iter()
-        .map(|&(a, b, map)| prep.panel(a, b, map, rungs[0], &mut evaluations))
+    let first: Vec<f64> = (0..panels.len())
+        .map(|k| prep.panel_rung(k, rungs[0], &mut evaluations))
         .collect();
     let scale: f64 = first.iter().map(|v| v.abs()).sum();
     let share = 0.1 * rel_tol * scale / panels.len().max(1) as f64;
     let (mut value, mut error, mut converged) = (0.0, 0.0, true);
-    for (&(a, b, map), &q0) in panels.iter().zip(&first) {
+    for (k, (&(a, b, _), &q0)) in panels.iter().zip(&first).enumerate() {
         let mut done = None;
         let mut seen = vec![q0];
         for &rung in &rungs[1..] {
-            let cur = prep.panel(a, b, map, rung, &mut evaluations);
+            let cur = prep.panel_rung(k, rung, &mut evaluations);
             seen.push(cur);
             if let Some(err) = spread(&seen) {
                 if err <= 0.9 * rel_tol * cur.abs() || err <= share {
@@ -245,6 +322,40 @@ pub(super) fn scaled_integral(fp: &Footprint, rel_tol: f64, whole_disk: bool) ->
     }
 }
 
+/// Which pieces of a ray's lit interval to integrate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Pieces {
+    All,
+    Psi,
+    Chi,
+}
+
+/// The width of the corner part of a panel [a, b] at a terminator–limb end: half the panel
+/// (a quarter at each end when both are corners). Measured on the Lommel–Seeliger disk at
+/// g = 30°: with a quarter, the Duffy rule converged ~10× per rung (the corner square's
+/// aspect), with a half ~100×.
+fn corner_width(a: f64, b: f64, both: bool) -> f64 {
+    (b - a) * if both { 0.25 } else { 0.5 }
+}
+
+/// The azimuths where the terminator meets the limb (as in `Footprint::breakpoints`):
+/// cos α (s_x cos φ + s_y sin φ) = −s_z sin α.
+fn terminator_limb_azimuths(fp: &Footprint) -> Vec<f64> {
+    let Some(s) = fp.sun else {
+        return Vec::new();
+    };
+    let (sa, ca) = (fp.view.sin_alpha, fp.view.cos_alpha);
+    let (aa, bb, cc) = (s.x * ca, s.y * ca, -s.z * sa);
+    let m = aa.hypot(bb);
+    if m > 0.0 && cc.abs() <= m {
+        let base = bb.atan2(aa);
+        let off = (cc / m).acos();
+        vec![base + off, base - off]
+    } else {
+        Vec::new()
+    }
+}
+
 /// The error estimate of the last of a ladder's values: its largest difference from the two
 /// rungs before it, None before three rungs. One difference alone estimates the error of the
 /// lower rule when the convergence is geometric; where it is slower (a √ not wholly removed,
@@ -266,18 +377,115 @@ impl Prepared<'_, '_> {
         a: f64,
         b: f64,
         map: EndMap,
-        (outer_n, inner_n): (usize, usize),
+        rung: (usize, usize),
         evaluations: &mut u64,
     ) -> f64 {
+        self.panel_pieces(a, b, map, rung, Pieces::All, evaluations)
+    }
+
+    fn panel_pieces(
+        &self,
+        a: f64,
+        b: f64,
+        map: EndMap,
+        (outer_n, inner_n): (usize, usize),
+        which: Pieces,
+        evaluations: &mut u64,
+    ) -> f64 {
+        // a ratio law's inner integrand keeps a pole near the limb-side end of the χ piece
+        // (graded toward, but still within a few sub-piece lengths): the inner rule then
+        // needs the outer rule's order (measured: with the lower inner orders the ladder
+        // converged only as fast as the inner rule)
+        let inner_n = if self.ratio_law { outer_n } else { inner_n };
         let (outer, inner) = (rule(outer_n), rule(inner_n));
         let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
         let (xs, ws) = &outer.mapped[map as usize];
         let mut panel = 0.0;
         for (xi, wi) in xs.iter().zip(ws) {
             let ray = self.fp.ray(c + h * xi);
-            panel += wi * self.inner(&ray, inner, evaluations);
+            panel += wi * self.inner_pieces(&ray, inner, which, evaluations);
         }
         panel * h
+    }
+
+    /// Panel `k` by one rung. A panel with an end where the terminator meets the limb (with
+    /// a ratio law) is split: the part within `corner_width` of that end has its χ pieces
+    /// integrated by the Duffy rule [`Self::duffy`] and its ψ pieces by the plain rule; the
+    /// rest of the panel by the plain rule.
+    fn panel_rung(&self, k: usize, rung: (usize, usize), evaluations: &mut u64) -> f64 {
+        let (a, b, map) = self.panels[k];
+        let (left, right) = self.corners[k];
+        if !(left || right) {
+            return self.panel(a, b, map, rung, evaluations);
+        }
+        let w = corner_width(a, b, left && right);
+        let mut total = 0.0;
+        let (rest_a, rest_b) = (if left { a + w } else { a }, if right { b - w } else { b });
+        // the rest keeps the √ map of an end that is not a corner
+        let rest_map = match (map, left, right) {
+            (EndMap::Both, true, false) | (EndMap::Right, true, false) => EndMap::Right,
+            (EndMap::Both, false, true) | (EndMap::Left, false, true) => EndMap::Left,
+            _ => EndMap::Plain,
+        };
+        total += self.panel(rest_a, rest_b, rest_map, rung, evaluations);
+        for (is, phi_b, dir) in [(left, a, 1.0), (right, b, -1.0)] {
+            if is {
+                let (lo, hi) = if dir > 0.0 { (a, a + w) } else { (b - w, b) };
+                total += self.panel_pieces(lo, hi, EndMap::Plain, rung, Pieces::Psi, evaluations);
+                total += self.duffy(phi_b, dir * w, rung.0, evaluations);
+            }
+        }
+        total
+    }
+
+    /// ∫ over φ from φ_b to φ_b + w (w of either sign) of the χ piece's integral, by the Duffy
+    /// rule: in (Δ = |φ − φ_b|/|w|, x ∈ [0, 1] along the χ piece from its limb-side end) the
+    /// integrand near the corner (0, 0) is μ₀/(μ₀ + μ)·(Jacobian) with μ₀ and μ both linear in
+    /// (Δ, x), homogeneous of degree 0 (times degree 1): discontinuous at the corner, smooth
+    /// along every ray from it. Splitting the square along its diagonal and mapping each
+    /// triangle to the unit square by (s, t) ↦ (s, s·t) (Jacobian s) blows the corner up into
+    /// an edge, and the integrand becomes analytic: an n × n Gauss–Legendre rule on each
+    /// triangle converges geometrically.
+    fn duffy(&self, phi_b: f64, w: f64, n: usize, evaluations: &mut u64) -> f64 {
+        let g = rule(n);
+        let node = |x: f64| 0.5 * (1.0 + x);
+        // the χ integrand at (Δ, x), times the χ piece's length; 0 where the ray has none
+        let value = |ray: &Ray, x: f64| -> f64 {
+            let Some((a, b)) = ray.piece else {
+                return 0.0;
+            };
+            let Some((lo, hi, _)) = emission_pieces(a, b).find(|p| p.2) else {
+                return 0.0;
+            };
+            (hi - lo)
+                * self
+                    .fp
+                    .integrand_at(lo + x * (hi - lo), true, ray.b, self.sz)
+        };
+        let mut total = 0.0;
+        // triangle x ≤ Δ: Δ = s, x = s·t (the ray depends on s alone)
+        for (&si, &wi) in g.x.iter().zip(&g.w) {
+            let sv = node(si);
+            let ray = self.fp.ray(phi_b + w * sv);
+            let mut col = 0.0;
+            for (&tj, &wj) in g.x.iter().zip(&g.w) {
+                col += wj * value(&ray, sv * node(tj));
+            }
+            total += wi * sv * col;
+        }
+        // triangle x ≥ Δ: x = s, Δ = s·t
+        for (&si, &wi) in g.x.iter().zip(&g.w) {
+            let sv = node(si);
+            let mut col = 0.0;
+            for (&tj, &wj) in g.x.iter().zip(&g.w) {
+                let ray = self.fp.ray(phi_b + w * sv * node(tj));
+                col += wj * value(&ray, sv);
+            }
+            total += wi * sv * col;
+        }
+        *evaluations += 2 * (n * n) as u64;
+        // each rule is on [0, 1]², weights sum to 4 on [−1, 1]²; dφ = |w| dΔ
+        0.25 * total * w.abs()
     }
 
     /// The panel [a, b] by the nested adaptive Gauss–Kronrod quadrature of

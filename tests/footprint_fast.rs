@@ -1,0 +1,159 @@
+//! The fixed-rule footprint path (`Footprint::pixel_value`, `Footprint::disk_integral`: the
+//! Gauss–Legendre ladder of `integrate::footprint_fixed`) against the nested adaptive
+//! Gauss–Kronrod path it replaced (`Footprint::integral`), across the weightings, the sunlit
+//! laws, phase 0–180°, d/R from 1 + 1e-9 to 1e12 and pixels from 1e-9 rad to ~27° half-width.
+//!
+//! For every case: (1) the new value agrees with the adaptive one at the same tolerance 1e-12
+//! within the two error estimates and within 1e-12 relative; (2) against the adaptive value at
+//! 1e-14 (the truth here), the new error estimate covers the new value's true error.
+
+use lunacam::camera::{Rect, Weighting};
+use lunacam::geometry::SphereView;
+use lunacam::integrate::footprint::Footprint;
+use lunacam::scene::surface::Surface;
+use lunacam::scene::Sun;
+
+const TOL: f64 = 1e-12;
+
+fn sun(g: f64) -> glam::DVec3 {
+    Sun {
+        irradiance_w_m2: 1361.0,
+        phase_angle_deg: g,
+    }
+    .direction()
+}
+
+/// (d/R, u = a/f) pairs: every regime, near the surface and far away, tiny and huge pixels.
+fn geometries() -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for &u in &[1e-9, 1e-4, 1e-2, 0.5] {
+        // ρ/u = k: deep plateau, plateau edge, transition, falloff edge, deep falloff
+        for &k in &[50.0, 1.5, 1.3, 1.05, 0.9, 0.2] {
+            let rho: f64 = k * u;
+            out.push(((1.0 + 1.0 / (rho * rho)).sqrt(), u));
+        }
+    }
+    // near the surface and very far
+    out.push((1.0 + 1e-9, 1e-9));
+    out.push((1.0 + 1e-9, 1e-2));
+    out.push((1.0 + 1e-6, 0.5));
+    out.push((1e12, 1e-9));
+    out.push((1e8, 1e-4));
+    out
+}
+
+/// Worst |new − adaptive(1e-12)|/|value| and worst (true error)/(estimate) over the cases.
+fn compare(surface_of: &dyn Fn(f64) -> Surface, phases: &[f64], weightings: &[Weighting]) {
+    let (mut worst_rel, mut worst_ratio) = (0.0f64, 0.0f64);
+    for &w in weightings {
+        for &g in phases {
+            let surface = surface_of(g);
+            for (d, u) in geometries() {
+                let fp = Footprint {
+                    view: SphereView::new(1.0, d),
+                    rect: Rect::centred(u),
+                    weighting: w,
+                    surface: &surface,
+                    sun: Some(sun(g)),
+                };
+                let case = format!("{} {w:?} g={g} d={d:e} u={u:e}", surface.name());
+                let new = fp.pixel_value(TOL);
+                assert!(new.converged, "{case}: not converged");
+                // the adaptive path as a pixel value: ∫ L W dA / ∫ W dA
+                let norm = w.rect_integral(&fp.rect);
+                let old = fp.integral(TOL);
+                let truth = fp.integral(1e-14);
+                let (old_v, old_e) = (old.value / norm, old.error / norm);
+                let truth_v = truth.value / norm;
+                let scale = new.value.abs().max(old_v.abs());
+                if scale == 0.0 {
+                    assert_eq!(new.value, 0.0, "{case}");
+                    continue;
+                }
+                let floor = 8.0 * f64::EPSILON * scale;
+                let diff = (new.value - old_v).abs();
+                assert!(
+                    diff <= new.error.max(old_e) + floor,
+                    "{case}: |new − old| = {diff:e} > estimates {:e}, {old_e:e}",
+                    new.error
+                );
+                assert!(
+                    diff <= TOL * scale + floor,
+                    "{case}: new {:e} vs old {old_v:e}: {:e} relative",
+                    new.value,
+                    diff / scale
+                );
+                // the truth's own error (its estimate) is allowed on top
+                let true_err = (new.value - truth_v).abs();
+                let allowed = new.error + truth.error / norm + floor;
+                assert!(
+                    true_err <= allowed,
+                    "{case}: true error {true_err:e} > estimate {:e}",
+                    new.error
+                );
+                worst_rel = worst_rel.max(diff / scale);
+                worst_ratio = worst_ratio.max(true_err / allowed);
+            }
+        }
+    }
+    println!("worst |new − old|/value {worst_rel:.2e}; worst true error / (estimate + reference error + 8ε) {worst_ratio:.2e}");
+}
+
+#[test]
+fn lambert_fixed_rules_match_the_adaptive_path() {
+    let lambert = |_g: f64| Surface::Lambertian {
+        albedo: 0.12,
+        irradiance_w_m2: 1361.0,
+    };
+    compare(
+        &lambert,
+        &[0.0, 30.0, 60.0, 90.0, 120.0, 150.0, 179.999, 180.0],
+        &Weighting::ALL,
+    );
+}
+
+#[test]
+fn lommel_seeliger_and_lunar_lambert_fixed_rules_match_the_adaptive_path() {
+    for name in ["lommel-seeliger", "lunar-lambert"] {
+        let law = |g: f64| Surface::sunlit(name, 0.12, 1361.0, g).unwrap();
+        compare(&law, &[0.0, 30.0, 90.0, 150.0], &[Weighting::Irradiance]);
+    }
+}
+
+#[test]
+fn whole_disk_fixed_rules_match_the_adaptive_path() {
+    // disk_integral (fixed rules) against the adaptive integral over a square around the disk
+    // at 1e-14: the error estimate covers the truth, and the value is within 1e-12.
+    for name in Surface::SUNLIT_NAMES {
+        for &g in &[0.0, 30.0, 90.0, 150.0, 179.999] {
+            let surface = Surface::sunlit(name, 0.12, 1361.0, g).unwrap();
+            for &d in &[1.0 + 1e-9, 1.001, 3.0, 85.0, 1e4, 1e12] {
+                let view = SphereView::new(1.0, d);
+                let fp = Footprint {
+                    view,
+                    rect: Rect::centred(1e-3),
+                    weighting: Weighting::FilmArea,
+                    surface: &surface,
+                    sun: Some(sun(g)),
+                };
+                let new = fp.disk_integral(TOL);
+                let truth = Footprint {
+                    rect: Rect::centred(2.0 * view.tan_alpha),
+                    weighting: Weighting::Irradiance,
+                    ..fp
+                }
+                .integral(1e-14);
+                let case = format!("{name} g={g} d={d:e}");
+                assert!(new.converged, "{case}");
+                let err = (new.value - truth.value).abs();
+                let floor = 8.0 * f64::EPSILON * truth.value.abs();
+                assert!(
+                    err <= new.error + truth.error + floor,
+                    "{case}: true error {err:e} > estimate {:e}",
+                    new.error
+                );
+                assert!(err <= TOL * truth.value.abs() + floor, "{case}: {err:e}");
+            }
+        }
+    }
+}
