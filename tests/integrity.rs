@@ -179,7 +179,7 @@ fn interrupted_run(cfg: &Path, o: &Path, extra: &[&str]) -> Output {
 #[test]
 fn resume_trims_a_torn_row_or_header_and_survives_a_missing_curve() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = long(dir.path(), 6_000);
+    let cfg = long(dir.path(), 60_000);
     let clean = dir.path().join("clean");
     assert_eq!(
         out(&["run", s(&cfg), "--out", s(&clean), "-q"])
@@ -223,7 +223,7 @@ fn resume_trims_a_torn_row_or_header_and_survives_a_missing_curve() {
 #[test]
 fn a_changed_config_is_refused_naming_the_key_and_keeps_the_frames_a_comment_may_resume() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = long(dir.path(), 6_000);
+    let cfg = long(dir.path(), 60_000);
     let o = dir.path().join("o");
     interrupted_run(&cfg, &o, &[]);
     let original = std::fs::read_to_string(&cfg).unwrap();
@@ -281,7 +281,7 @@ fn a_changed_config_is_refused_naming_the_key_and_keeps_the_frames_a_comment_may
 #[test]
 fn the_printed_resume_command_completes_an_interrupted_force_run() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = long(dir.path(), 6_000);
+    let cfg = long(dir.path(), 60_000);
     let o = dir.path().join("o");
     let lecture = config("lecture");
     assert_eq!(

@@ -266,7 +266,14 @@ fn photometry_columns_appear_only_when_enabled_and_a_uniform_emitter_names_its_s
     };
     // without [photometry]: the radiometric columns only, body irradiance = L₀·π·sin²α
     let (h, rows) = run(&lecture, "plain");
-    assert_eq!(h.last().map(String::as_str), Some("body_irradiance_w_m2"));
+    assert_eq!(
+        h.iter()
+            .rev()
+            .take(2)
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+        ["body_irradiance_error_w_m2", "body_irradiance_w_m2"]
+    );
     assert!(!h.iter().any(|c| c.contains("lux") || c.contains("cd_m2")));
     for r in &rows {
         let sa = R / cell(&h, r, "distance_m");

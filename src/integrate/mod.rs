@@ -4,6 +4,7 @@
 
 pub mod exact;
 pub mod footprint;
+pub mod footprint_fixed;
 pub mod gauss_kronrod;
 pub mod method;
 pub mod raycast;

@@ -109,8 +109,8 @@ pub fn table_bytes<S: AsRef<str>>(
 }
 
 /// curve.csv's columns, with `exact_w_m2_sr` only where the scene has a closed form, and the
-/// photometric columns `luminance_cd_m2`, `body_illuminance_lux` only with photometry (new
-/// columns go last).
+/// photometric columns `luminance_cd_m2`, `body_illuminance_lux` only with photometry, and
+/// last the whole body's error estimate `body_irradiance_error_w_m2` (new columns go last).
 pub fn curve_header(with_exact: bool, photometry: bool) -> Vec<&'static str> {
     let mut h = vec![
         "frame",
@@ -128,6 +128,7 @@ pub fn curve_header(with_exact: bool, photometry: bool) -> Vec<&'static str> {
     if photometry {
         h.extend(["luminance_cd_m2", "body_illuminance_lux"]);
     }
+    h.push("body_irradiance_error_w_m2");
     h
 }
 
@@ -152,6 +153,7 @@ pub fn curve_row(r: &FrameRecord, with_exact: bool, efficacy_lm_w: Option<f64>) 
         s.push((k * r.pixel.value).into());
         s.push((k * r.body_irradiance.value).into());
     }
+    s.push(r.body_irradiance.error.into());
     s
 }
 
@@ -226,9 +228,18 @@ pub fn parse_row(header: &[&str], line: &str, tolerance: f64) -> Option<FrameRec
             converged: error <= tolerance * value.abs() || error == 0.0,
         },
         exact: get("exact_w_m2_sr").and_then(|c| c.parse().ok()),
-        // the CSV keeps the body's value only (its error and cost are not stored)
-        body_irradiance: crate::integrate::footprint::PixelValue::exact(num(
-            "body_irradiance_w_m2",
-        )?),
+        // the CSV keeps the body's value and error estimate (not its cost); a curve written
+        // before the error column existed gets the bound its convergence implies, tolerance ×
+        // value, never 0 (a replayed frame must not claim to be exact)
+        body_irradiance: {
+            let value = num("body_irradiance_w_m2")?;
+            let error = num("body_irradiance_error_w_m2").unwrap_or(tolerance * value.abs());
+            crate::integrate::footprint::PixelValue {
+                value,
+                error,
+                evaluations: 0,
+                converged: error <= tolerance * value.abs() || error == 0.0,
+            }
+        },
     })
 }
