@@ -23,9 +23,31 @@ impl ConfigError {
             s.push_str(&format!(", key `{}`", self.key));
         }
         s.push_str(": ");
-        s.push_str(&self.message);
+        s.push_str(&shorten_values(&self.message));
         s
     }
+}
+
+/// Longest run of text without a space that a message quotes whole (a value echoed back).
+const MAX_QUOTED: usize = 80;
+
+/// Cut every space-free run longer than [`MAX_QUOTED`] characters (an echoed value: a
+/// million-character name, a 300-digit number) to its first 60 characters, saying how long
+/// it was.
+pub fn shorten_values(message: &str) -> String {
+    message
+        .split(' ')
+        .map(|w| {
+            let n = w.chars().count();
+            if n <= MAX_QUOTED {
+                w.to_string()
+            } else {
+                let head: String = w.chars().take(60).collect();
+                format!("{head}… ({n} characters)")
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// Exit codes of the binary.

@@ -293,8 +293,8 @@ pub fn run_frame_bench(min_total_s: f64, sizes: &[u32]) -> (Vec<FrameBenchResult
 /// cores) and print a markdown table (docs/performance.md).
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Least total time per measurement in seconds (more repeats → steadier medians)
-    #[arg(long, default_value_t = 2.0)]
+    /// Least total time per measurement in seconds, 0 to 600 (more repeats → steadier medians)
+    #[arg(long, default_value_t = 2.0, value_parser = super::seconds_in_range::<600>)]
     pub min_time: f64,
     /// Time full frames instead (101² … 2001², uniform and sunlit scenes)
     #[arg(long)]

@@ -428,8 +428,8 @@ pub struct Args {
     /// Largest sample budget as a power of two (the ladder is 1, 4, 16, … 2^N)
     #[arg(long, default_value_t = 24, value_parser = clap::value_parser!(u32).range(0..=30))]
     pub max_log2_samples: u32,
-    /// Least time spent timing each point [s]
-    #[arg(long, default_value_t = 0.05)]
+    /// Least time spent timing each point [s], 0 to 60
+    #[arg(long, default_value_t = 0.05, value_parser = super::seconds_in_range::<60>)]
     pub min_time: f64,
 }
 

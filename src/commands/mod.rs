@@ -70,3 +70,19 @@ pub fn check_interrupt(what: &str) -> anyhow::Result<()> {
 pub fn default_out(plan: &Plan) -> PathBuf {
     Path::new("outputs").join(&plan.name)
 }
+
+/// A clap value parser for a duration in seconds: a finite number from 0 to `MAX` (refuses
+/// `inf`, `NaN` and negatives, which would run a measurement loop for ever).
+pub fn seconds_in_range<const MAX: u32>(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("expected a number of seconds from 0 to {MAX}"))?;
+    if !v.is_finite() || !(0.0..=f64::from(MAX)).contains(&v) {
+        return Err(format!(
+            "must be a finite number of seconds from 0 to {MAX}; got {}",
+            crate::error::shorten_values(s)
+        ));
+    }
+    Ok(v)
+}

@@ -115,6 +115,11 @@ impl Locator {
         best
     }
 
+    /// The whole source text.
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
     /// The source text of a byte range (for naming a duplicate key).
     pub fn text_of(&self, span: std::ops::Range<usize>) -> &str {
         self.text.get(span).unwrap_or("")

@@ -41,6 +41,14 @@ impl TrajectoryPlan {
         }
     }
 
+    /// Radial speed at t = 0 (m/s).
+    pub fn speed_m_s(&self) -> f64 {
+        match *self {
+            TrajectoryPlan::Linear { speed_m_s, .. }
+            | TrajectoryPlan::Ballistic { speed_m_s, .. } => speed_m_s,
+        }
+    }
+
     /// Whether a ballistic sequence ends at the surface (`stop_at_impact = true`).
     pub fn stops_at_impact(&self) -> bool {
         matches!(

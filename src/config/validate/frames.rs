@@ -63,10 +63,10 @@ pub(super) fn frames(
             let a = ctx.finite("frames.start_s", a, "seconds")?;
             let b = ctx.finite("frames.end_s", b, "seconds")?;
             if a < 0.0 {
-                return Err(ctx.err("frames.start_s", format!("must be ≥ 0 (time since the start of the trajectory); got {a}")));
+                return Err(ctx.err("frames.start_s", format!("must be ≥ 0 (time since the start of the trajectory); got {}", super::num(a))));
             }
             if b < a {
-                return Err(ctx.err("frames.end_s", format!("must be ≥ start_s = {a}; got {b}")));
+                return Err(ctx.err("frames.end_s", format!("must be ≥ start_s = {}; got {}", super::num(a), super::num(b))));
             }
             if spacing == Spacing::Log && a <= 0.0 {
                 return Err(ctx.err("frames.start_s", "log spacing needs start_s > 0 (a log scale has no zero); use spacing = \"linear\" or a start such as 1e-3"));
@@ -76,11 +76,11 @@ pub(super) fn frames(
         (false, true) => {
             let a = ctx.required("frames.from_distance_m", f.from_distance_m, "a distance range needs both from_distance_m and to_distance_m")?;
             let b = ctx.required("frames.to_distance_m", f.to_distance_m, "a distance range needs both from_distance_m and to_distance_m")?;
-            let a = ctx.positive("frames.from_distance_m", a, "metres")?;
-            let b = ctx.positive("frames.to_distance_m", b, "metres")?;
+            let a = ctx.positive_at_most("frames.from_distance_m", a, super::MAX_DISTANCE_M, "metres")?;
+            let b = ctx.positive_at_most("frames.to_distance_m", b, super::MAX_DISTANCE_M, "metres")?;
             for (k, v) in [("frames.from_distance_m", a), ("frames.to_distance_m", b)] {
                 if v <= radius_m {
-                    return Err(ctx.err(k, format!("{v} m is at or inside the body (radius {radius_m} m): the camera must stay outside")));
+                    return Err(ctx.err(k, format!("{} m is at or inside the body (radius {} m): the camera must stay outside", super::num(v), super::num(radius_m))));
                 }
             }
             match *trajectory {
@@ -90,7 +90,7 @@ pub(super) fn frames(
                     }
                     for (k, v) in [("frames.from_distance_m", a), ("frames.to_distance_m", b)] {
                         if speed_m_s != 0.0 && (v - start_distance_m) / speed_m_s < 0.0 {
-                            return Err(ctx.err(k, format!("the trajectory reaches {v} m only before t = 0 (it starts at {start_distance_m} m moving at {speed_m_s} m/s)")));
+                            return Err(ctx.err(k, format!("the trajectory reaches {} m only before t = 0 (it starts at {} m moving at {} m/s)", super::num(v), super::num(start_distance_m), super::num(speed_m_s))));
                         }
                     }
                     let (ta, tb) = ((a - start_distance_m) / speed_m_s, (b - start_distance_m) / speed_m_s);

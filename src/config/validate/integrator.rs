@@ -6,6 +6,41 @@ use crate::error::ConfigError;
 use crate::integrate::method::{IntegratorMethod, IntegratorPlan};
 use crate::scene::surface::Surface;
 
+/// Smallest relative tolerance the adaptive quadrature reaches on the shipped sunlit
+/// configurations (half-moon, full-moon-lambert, sunlit-frames): at 1e-13 every frame and
+/// pixel converges in under a second; at 3e-14 some frame pixels do not, at 2e-14 and below
+/// every frame ends "not converged" after 4–70 s (docs/reliability.md).
+pub const MIN_TOLERANCE: f64 = 1e-13;
+
+/// Seconds one ray of a sampling integrator costs on one core (as outputs.rs estimates).
+const SECONDS_PER_RAY: f64 = 3e-8;
+
+/// A sampling run's centre-pixel curve: frames × samples rays, refused above
+/// `MAX_FRAME_RAYS` with its estimated cost.
+pub(super) fn curve_ray_budget(
+    ctx: &Ctx,
+    frames: u64,
+    integrator: &IntegratorPlan,
+) -> Result<(), ConfigError> {
+    if !integrator.method.is_sampling() {
+        return Ok(());
+    }
+    let rays = frames as f64 * integrator.samples as f64;
+    if rays > super::MAX_FRAME_RAYS {
+        return Err(ctx.err(
+            "integrator.samples",
+            format!(
+                "{frames} frames × {} rays per pixel = {:.2e} rays, about {:.1} hours on one core; lunacam casts at most {:.0e} rays in a run: lower integrator.samples (or frames.count), or use method \"adaptive\"",
+                integrator.samples,
+                rays,
+                rays * SECONDS_PER_RAY / 3600.0,
+                super::MAX_FRAME_RAYS
+            ),
+        ));
+    }
+    Ok(())
+}
+
 pub(super) fn integrator(
     ctx: &Ctx,
     raw_int: Option<&RawIntegrator>,
@@ -54,13 +89,19 @@ pub(super) fn integrator(
         ctx.unused("integrator.replicas", replicas_present, &by)?;
         ctx.unused("integrator.seed", seed_present, &by)?;
     }
-    let tolerance = ctx.in_range(
-        "integrator.tolerance",
-        raw_int.and_then(|i| i.tolerance).unwrap_or(1e-10),
-        1e-15,
-        0.1,
-        "relative",
-    )?;
+    let tol = raw_int.and_then(|i| i.tolerance).unwrap_or(1e-10);
+    if tol.is_finite() && tol > 0.0 && tol < MIN_TOLERANCE {
+        return Err(ctx.err(
+            "integrator.tolerance",
+            format!(
+                "{} is below what the footprint quadrature reaches in double precision: the reachable limit is {} (measured: at 2e-14 every frame of the sunlit configs ends \"not converged\" after seconds of work); allowed: [{}, 0.1]",
+                super::num(tol),
+                super::num(MIN_TOLERANCE),
+                super::num(MIN_TOLERANCE)
+            ),
+        ));
+    }
+    let tolerance = ctx.in_range("integrator.tolerance", tol, MIN_TOLERANCE, 0.1, "relative")?;
     let samples = raw_int.and_then(|i| i.samples).unwrap_or(1 << 16);
     if method.is_sampling() && !(1..=(1i64 << 32)).contains(&samples) {
         return Err(ctx.err(

@@ -6,6 +6,7 @@ mod integrator;
 mod outputs;
 mod photometry;
 mod preflight;
+mod shape;
 mod sun;
 mod surface;
 mod toml_error;
@@ -24,6 +25,12 @@ pub const MAX_FRAMES: u64 = 100_000_000;
 pub const MAX_FRAME_PIXELS: u64 = 500_000_000;
 /// Largest number of rays a run with a sampling integrator may spend on its frames.
 const MAX_FRAME_RAYS: f64 = 1e12;
+/// Largest distance (body radius, camera distance) lunacam accepts, in metres: squares of
+/// distances and their products with radiances stay finite.
+pub const MAX_DISTANCE_M: f64 = 1e100;
+/// Largest radiance or irradiance lunacam accepts (W m⁻² sr⁻¹ or W m⁻²): every derived
+/// quantity (whole-body irradiance, luminance, illuminance, frame values) stays finite.
+pub const MAX_RADIANCE: f64 = 1e30;
 
 /// Read and validate a configuration file.
 pub fn load_plan(path: &Path) -> Result<Plan, ConfigError> {
@@ -50,7 +57,32 @@ impl Ctx<'_> {
         if !v.is_finite() || v <= 0.0 {
             return Err(self.err(
                 key,
-                format!("must be a finite number greater than zero (in {unit}); got {v}"),
+                format!(
+                    "must be a finite number greater than zero (in {unit}); got {}",
+                    num(v)
+                ),
+            ));
+        }
+        Ok(v)
+    }
+
+    /// A finite number strictly above zero and at most `max`.
+    fn positive_at_most(
+        &self,
+        key: &str,
+        v: f64,
+        max: f64,
+        unit: &str,
+    ) -> Result<f64, ConfigError> {
+        let v = self.positive(key, v, unit)?;
+        if v > max {
+            return Err(self.err(
+                key,
+                format!(
+                    "must be a finite number greater than zero and at most {} (in {unit}); got {}",
+                    num(max),
+                    num(v)
+                ),
             ));
         }
         Ok(v)
@@ -58,7 +90,7 @@ impl Ctx<'_> {
 
     fn finite(&self, key: &str, v: f64, unit: &str) -> Result<f64, ConfigError> {
         if !v.is_finite() {
-            return Err(self.err(key, format!("must be a finite number (in {unit}); got {v}")));
+            return Err(self.err(key, format!("must be a finite number (in {unit}); got {}", num(v))));
         }
         Ok(v)
     }
@@ -105,15 +137,18 @@ pub fn parse_plan(text: &str, file: &Path) -> Result<Plan, ConfigError> {
         file,
         loc: Locator::new(text),
     };
+    shape::check(&ctx, text)?;
     let raw: RawConfig = toml::from_str(text).map_err(|e| toml_error::config_error(&ctx, &e))?;
     let name = plain_name(&ctx, &raw.name)?;
-    let radius_m = ctx.positive("body.radius_m", raw.body.radius_m, "metres")?;
+    let radius_m =
+        ctx.positive_at_most("body.radius_m", raw.body.radius_m, MAX_DISTANCE_M, "metres")?;
     let (surface, sun) = surface::surface_and_sun(&ctx, &raw.surface, raw.sun.as_ref())?;
     let photometry = photometry::photometry(&ctx, raw.photometry.as_ref(), &surface)?;
     let camera = camera::camera(&ctx, &raw.camera)?;
     let trajectory = trajectory::trajectory(&ctx, &raw.trajectory, radius_m)?;
     let frames = frames::frames(&ctx, &raw.frames, radius_m, &trajectory)?;
     let integrator = integrator::integrator(&ctx, raw.integrator.as_ref(), &surface)?;
+    integrator::curve_ray_budget(&ctx, frames.count, &integrator)?;
     let outputs = outputs::outputs(
         &ctx,
         raw.outputs.as_ref(),
@@ -163,7 +198,7 @@ fn plain_name(ctx: &Ctx, name: &str) -> Result<String, ConfigError> {
 }
 
 /// A number as a person writes it: 1e-15 rather than 0.000000000000001.
-fn num(v: f64) -> String {
+pub(crate) fn num(v: f64) -> String {
     if v != 0.0 && v.is_finite() && (v.abs() < 1e-3 || v.abs() >= 1e7) {
         format!("{v:e}")
     } else {

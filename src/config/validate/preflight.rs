@@ -1,7 +1,7 @@
 //! Every frame must put the camera outside the body: checked along the trajectory itself,
 //! before any work or output, so that a [`Plan`] that exists can be run.
 
-use super::Ctx;
+use super::{num, Ctx, MAX_DISTANCE_M};
 use crate::config::plan::{FrameRange, Plan};
 use crate::error::ConfigError;
 use crate::trajectory::ballistic::BallisticError;
@@ -29,8 +29,42 @@ pub(super) fn every_frame_outside(ctx: &Ctx, plan: &Plan) -> Result<(), ConfigEr
         }
     };
     let n = plan.frames.count;
+    // every frame's time and distance finite, distances at most MAX_DISTANCE_M (linear: the
+    // end frames bound the rest; ballistic: checked frame by frame below)
+    let overflow = |i: u64, t: f64, d: f64| -> Option<ConfigError> {
+        if !t.is_finite() {
+            Some(ctx.err(
+                "trajectory.speed_m_s",
+                format!(
+                    "frame {i} (at {} m) is reached only after {} s: the speed {} m/s is too slow for the distance range; frame times must stay finite (below 1.8e308 s)",
+                    num(d),
+                    num(t),
+                    num(plan.trajectory.speed_m_s())
+                ),
+            ))
+        } else if d.is_nan() || d > MAX_DISTANCE_M {
+            Some(ctx.err(
+                key,
+                format!(
+                    "frame {i} (t = {} s) puts the camera {} m from the centre, beyond the {} m lunacam supports: lower `trajectory.speed_m_s` or end the frames earlier",
+                    num(t),
+                    if d.is_finite() { num(d) } else { "more than 1.8e308".to_string() },
+                    num(MAX_DISTANCE_M)
+                ),
+            ))
+        } else {
+            None
+        }
+    };
     match &traj {
         Trajectory::Linear { .. } => {
+            for i in [0, n - 1] {
+                if let Ok((t, d)) = plan.frames.position(&mut traj, i) {
+                    if let Some(e) = overflow(i, t, d) {
+                        return Err(e);
+                    }
+                }
+            }
             let last = inside(&mut traj, n - 1).map_err(err)?;
             let first = inside(&mut traj, 0).map_err(err)?;
             if first.is_none() && last.is_none() {
@@ -55,26 +89,33 @@ pub(super) fn every_frame_outside(ctx: &Ctx, plan: &Plan) -> Result<(), ConfigEr
                 .position(&mut traj, hi)
                 .map_err(|e| err(format!("{e}")))?;
             Err(err(format!(
-                "frame {hi} (t = {t} s) puts the camera {d} m from the centre, at or inside the body (radius {} m); every frame must keep the camera outside: end the frames earlier or change the trajectory",
-                plan.radius_m
+                "frame {hi} (t = {} s) puts the camera {} m from the centre, at or inside the body (radius {} m); every frame must keep the camera outside: end the frames earlier or change the trajectory",
+                num(t),
+                num(d),
+                num(plan.radius_m)
             )))
         }
         Trajectory::Ballistic(_) => {
             // walk the frames in order (the integrator streams; a few hundred steps in all)
             let stop = plan.trajectory.stops_at_impact();
             for i in 0..n {
+                if let Ok((t, d)) = plan.frames.position(&mut traj, i) {
+                    if let Some(e) = overflow(i, t, d) {
+                        return Err(e);
+                    }
+                }
                 match inside(&mut traj, i).map_err(err)? {
                     None => {}
                     // the sequence will end before frame i (run_frames)
                     Some(_) if stop && i > 0 => return Ok(()),
                     Some((t, impact)) if stop => {
                         return Err(err(format!(
-                            "the first frame (t = {t} s) already comes after the camera reaches the surface at t = {impact} s: no frame is left to compute; start the frames before t = {impact} s"
+                            "the first frame (t = {} s) already comes after the camera reaches the surface at t = {} s: no frame is left to compute; start the frames before t = {}", num(t), num(impact), num(impact)
                         )))
                     }
                     Some((t, impact)) => {
                         return Err(err(format!(
-                            "frame {i} (t = {t} s) comes after the camera reaches the surface at t = {impact} s: the ballistic start falls back onto the body; end the frames before t = {impact} s, start faster, or set `stop_at_impact = true` in [trajectory] to end the sequence there"
+                            "frame {i} (t = {} s) comes after the camera reaches the surface at t = {} s: the ballistic start falls back onto the body; end the frames before t = {} s, start faster, or set `stop_at_impact = true` in [trajectory] to end the sequence there", num(t), num(impact), num(impact)
                         )))
                     }
                 }

@@ -15,7 +15,12 @@ pub(super) fn sun(ctx: &Ctx, raw: Option<&RawSun>, by: &str) -> Result<Sun, Conf
             format!("is missing; {by} is lit by the sun: add a [sun] table with irradiance_w_m2 and phase_angle_deg"),
         )
     })?;
-    let e = ctx.positive("sun.irradiance_w_m2", sun.irradiance_w_m2, "W m⁻²")?;
+    let e = ctx.positive_at_most(
+        "sun.irradiance_w_m2",
+        sun.irradiance_w_m2,
+        super::MAX_RADIANCE,
+        "W m⁻²",
+    )?;
     let g = ctx.in_range(
         "sun.phase_angle_deg",
         sun.phase_angle_deg,

@@ -31,7 +31,12 @@ pub(super) fn surface_and_sun(
                 s.radiance_w_m2_sr,
                 "surface model `uniform` needs its radiance in W m⁻² sr⁻¹, e.g. radiance_w_m2_sr = 100.0",
             )?;
-            let l = ctx.positive("surface.radiance_w_m2_sr", l, "W m⁻² sr⁻¹")?;
+            let l = ctx.positive_at_most(
+                "surface.radiance_w_m2_sr",
+                l,
+                super::MAX_RADIANCE,
+                "W m⁻² sr⁻¹",
+            )?;
             (Surface::Uniform { radiance_w_m2_sr: l }, None)
         }
         name if Surface::SUNLIT_NAMES.contains(&name) => {

@@ -10,15 +10,16 @@ pub(super) fn trajectory(
     t: &RawTrajectory,
     radius_m: f64,
 ) -> Result<TrajectoryPlan, ConfigError> {
-    let start = ctx.positive(
+    let start = ctx.positive_at_most(
         "trajectory.start_distance_m",
         t.start_distance_m,
+        super::MAX_DISTANCE_M,
         "metres, from the body's centre",
     )?;
     if start <= radius_m {
         return Err(ctx.err(
             "trajectory.start_distance_m",
-            format!("the camera starts at {start} m from the centre, at or inside the body (radius {radius_m} m); it must start outside"),
+            format!("the camera starts at {} m from the centre, at or inside the body (radius {} m); it must start outside", super::num(start), super::num(radius_m)),
         ));
     }
     let speed = ctx.finite("trajectory.speed_m_s", t.speed_m_s, "m/s")?;
