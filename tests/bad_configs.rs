@@ -120,3 +120,36 @@ fn an_unreadable_file_is_refused() {
     assert_eq!(code, Some(2));
     assert!(err.contains("cannot read"), "{err}");
 }
+
+/// Issue 11: a 1,000,000-character name is quoted to at most ~80 characters, not echoed whole.
+#[test]
+fn a_huge_value_is_not_echoed_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let name = format!("\"{}\"", "a".repeat(1_000_000));
+    let p = common::ConfigBuilder::from_shipped("lecture")
+        .set("name", &name)
+        .write(dir.path(), "huge-name.toml");
+    let (code, err) = refuse(p.to_str().unwrap());
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("key `name`"), "{err}");
+    assert!(err.len() < 600, "{} bytes: {}", err.len(), &err[..600]);
+    assert!(err.contains("1000002 characters"), "{err}");
+}
+
+/// Issue 11: no number in a message is printed with more than 17 significant digits.
+#[test]
+fn numbers_in_messages_have_at_most_17_digits() {
+    for f in corpus() {
+        let rel = format!(
+            "tests/bad_configs/{}",
+            f.file_name().unwrap().to_string_lossy()
+        );
+        let (_, err) = refuse(&rel);
+        let longest = err
+            .split(|c: char| !c.is_ascii_digit())
+            .map(str::len)
+            .max()
+            .unwrap_or(0);
+        assert!(longest <= 20, "{rel}: a {longest}-digit run: {err}");
+    }
+}

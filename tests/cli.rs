@@ -289,12 +289,13 @@ fn run_prints_the_regimes_checks_and_wall_time() {
 
 #[test]
 fn a_failing_check_exits_one() {
-    // A real failure: the adaptive quadrature cannot meet 1e-15 (below its roundoff floor of
-    // 10ε per panel) within its panel budget, so `integrator-converged` fails.
+    // A real failure. A tolerance below the quadrature's floor (1e-15) is now refused before
+    // work (exit 2, issue 11), so this uses the old run check's known weakness instead: at
+    // pixel_pitch_m = 1 the ray-cast reference (24 vs 48 nodes, terminator not split) is 5 %
+    // off, while the quadrature is right (it converges to 1e-5 with 1536 nodes; issue 12).
     let dir = tempfile::tempdir().unwrap();
     let cfg = ConfigBuilder::from_shipped("half-moon")
-        .set("integrator.tolerance", "1e-15")
-        .set("frames.count", "3")
+        .set("camera.pixel_pitch_m", "1.0")
         .write(dir.path(), "tight.toml");
     lunacam()
         .args(["check", cfg.to_str().unwrap(), "--quiet"])
@@ -326,4 +327,47 @@ fn extreme_radiance_scales_pass_every_check_end_to_end() {
             String::from_utf8_lossy(&out.stdout)
         );
     }
+}
+
+/// Issue 11: `--min-time inf` or NaN would time a measurement for ever; refused by clap.
+#[test]
+fn bench_and_convergence_refuse_an_unbounded_min_time() {
+    for v in ["inf", "NaN", "-1", "1e9"] {
+        let arg = format!("--min-time={v}");
+        let (_, err) = expect_exit(lunacam().args(["bench", &arg]), 2);
+        assert!(
+            err.contains("--min-time") && err.contains("0 to 600"),
+            "{v}: {err}"
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c");
+    let (_, err) = expect_exit(
+        lunacam()
+            .args(["convergence", "--min-time", "inf", "--out"])
+            .arg(&out)
+            .arg(common::config("half-moon")),
+        2,
+    );
+    assert!(err.contains("0 to 60"), "{err}");
+}
+
+/// Issue 11: compare names the key the configuration wrote (`geometric_albedo`), not
+/// `surface.albedo`, with the range every compared model accepts.
+#[test]
+fn compare_names_geometric_albedo_when_the_config_gave_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = ConfigBuilder::from_shipped("half-moon")
+        .remove("surface.albedo")
+        .set("surface.geometric_albedo", "0.5")
+        .write(dir.path(), "ga.toml");
+    let (_, err) = expect_exit(
+        lunacam()
+            .args(["compare", "--models", "lambertian,lommel-seeliger", "--out"])
+            .arg(dir.path().join("o"))
+            .arg(&cfg),
+        2,
+    );
+    assert!(err.contains("key `surface.geometric_albedo`"), "{err}");
+    assert!(err.contains("[0, 0.1250]"), "{err}");
 }

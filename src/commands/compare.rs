@@ -140,11 +140,23 @@ pub fn surfaces(
                 let f = law.geometric_albedo_factor().expect("sunlit");
                 let a = p / f;
                 if a > 1.0 {
+                    // name the key the configuration wrote
+                    let given_geometric = plan
+                        .source_text
+                        .parse::<toml::Table>()
+                        .ok()
+                        .and_then(|t| t.get("surface")?.get("geometric_albedo").cloned())
+                        .is_some();
+                    let key = if given_geometric {
+                        "surface.geometric_albedo"
+                    } else {
+                        "surface.albedo"
+                    };
                     return Err(config_error(
                         plan,
-                        "surface.albedo",
+                        key,
                         format!(
-                            "model `{m}` reaches at most geometric albedo {f:.4} (albedo 1), below this configuration's {p:.4}; lower the albedo, or pass --albedo parameter to give every model the same albedo parameter"
+                            "model `{m}` reaches at most geometric albedo {f:.4} (albedo 1), below this configuration's {p:.4}; allowed for every compared model: geometric albedo in [0, {f:.4}]; lower `{key}`, or pass --albedo parameter to give every model the same albedo parameter"
                         ),
                     ));
                 }

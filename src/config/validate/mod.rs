@@ -29,8 +29,11 @@ const MAX_FRAME_RAYS: f64 = 1e12;
 /// distances and their products with radiances stay finite.
 pub const MAX_DISTANCE_M: f64 = 1e100;
 /// Largest radiance or irradiance lunacam accepts (W m⁻² sr⁻¹ or W m⁻²): every derived
-/// quantity (whole-body irradiance, luminance, illuminance, frame values) stays finite.
-pub const MAX_RADIANCE: f64 = 1e30;
+/// quantity (whole-body irradiance π·L, luminance K·L, illuminance K·π·L, K ≤ 683) stays
+/// finite with a margin of 1e8.
+pub const MAX_RADIANCE: f64 = 1e300;
+/// Largest surface radiance an EXR frame (32-bit float) holds without turning into inf.
+pub const MAX_EXR_RADIANCE: f64 = 1e38;
 
 /// Read and validate a configuration file.
 pub fn load_plan(path: &Path) -> Result<Plan, ConfigError> {
@@ -90,7 +93,10 @@ impl Ctx<'_> {
 
     fn finite(&self, key: &str, v: f64, unit: &str) -> Result<f64, ConfigError> {
         if !v.is_finite() {
-            return Err(self.err(key, format!("must be a finite number (in {unit}); got {}", num(v))));
+            return Err(self.err(
+                key,
+                format!("must be a finite number (in {unit}); got {}", num(v)),
+            ));
         }
         Ok(v)
     }

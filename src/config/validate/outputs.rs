@@ -90,6 +90,16 @@ pub(super) fn outputs(
             "frames are images, and camera.resolution is [1, 1]: the centre pixel alone is already curve.csv; set a resolution such as [101, 101], or remove `frames`",
         ));
     }
+    if plan.frames.contains(&FrameFormat::Exr) && surface.max_radiance() > super::MAX_EXR_RADIANCE {
+        return Err(ctx.err(
+            "outputs.frames",
+            format!(
+                "EXR frames hold 32-bit floats, which end at 3.4e38: this surface's radiance reaches {} W m⁻² sr⁻¹; allowed with \"exr\": radiance (L₀, or A·E/π) at most {}; lower the radiance or irradiance, or write \"png\" only",
+                super::num(surface.max_radiance()),
+                super::num(super::MAX_EXR_RADIANCE)
+            ),
+        ));
+    }
     // the budget: pixel values, bytes and (for sampling integrators) rays
     let kept = plan.kept_frames(frames.count);
     let pixels = w as u64 * h as u64;

@@ -66,7 +66,11 @@ fn key_on_line(text: &str, offset: usize) -> Option<String> {
     let line = &text[start..end];
     let (k, _) = line.split_once('=')?;
     let k = k.trim().trim_matches('"');
-    if k.is_empty() || !k.chars().all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c)) {
+    if k.is_empty()
+        || !k
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
+    {
         return None;
     }
     let table = text[..start]
@@ -89,10 +93,10 @@ pub(super) fn allowed(key: &str) -> Option<&'static str> {
         "name" => "a string of 1 to 100 letters, digits, '-', '_' or '.'",
         "body.radius_m" => "a finite number > 0 (metres), at most 1e100",
         "surface.model" => "\"uniform\", \"lambertian\", \"lommel-seeliger\", \"lunar-lambert\"",
-        "surface.radiance_w_m2_sr" => "a finite number > 0 (W m⁻² sr⁻¹), at most 1e30",
+        "surface.radiance_w_m2_sr" => "a finite number > 0 (W m⁻² sr⁻¹), at most 1e300",
         "surface.albedo" => "a number in [0, 1]",
         "surface.geometric_albedo" => "a number in [0, 2/3], [0, 1/8] or [0, 1] by model",
-        "sun.irradiance_w_m2" => "a finite number > 0 (W m⁻²), at most 1e30",
+        "sun.irradiance_w_m2" => "a finite number > 0 (W m⁻²), at most 1e300",
         "sun.phase_angle_deg" => "a number in [0, 180] (degrees)",
         "camera.focal_length_m" => "a finite number > 0 (metres)",
         "camera.pixel_pitch_m" => "a finite number > 0 (metres), 1e-12 ≤ pitch/(2·focal length) ≤ 1e6",
