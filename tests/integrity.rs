@@ -539,12 +539,15 @@ fn the_output_location_is_checked_before_any_work() {
 // ---------------------------------------------------------------------------------------
 
 /// Main: at tolerance 1e-15 a frame costs seconds and the signal was honoured only between
-/// 2048-frame chunks (ignored for a minute).
+/// 2048-frame chunks (ignored for a minute). That tolerance is now refused before work (its
+/// floor is 1e-13, issue 11 part B); 2^32 random rays a frame cost minutes instead.
 #[test]
 fn a_signal_stops_a_run_within_a_second_whatever_a_frame_costs() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = ConfigBuilder::from_shipped("half-moon")
-        .set("integrator.tolerance", "1e-15")
+        .remove("integrator.tolerance")
+        .set("integrator.method", "\"random\"")
+        .set("integrator.samples", "4294967296")
         .set("frames.count", "50")
         .write(dir.path(), "slow.toml");
     let o = dir.path().join("o");
