@@ -289,18 +289,24 @@ fn run_prints_the_regimes_checks_and_wall_time() {
 
 #[test]
 fn a_failing_check_exits_one() {
-    // A real failure. A tolerance below the quadrature's floor (1e-15) is now refused before
-    // work (exit 2, issue 11), so this uses the old run check's known weakness instead: at
-    // pixel_pitch_m = 1 the ray-cast reference (24 vs 48 nodes, terminator not split) is 5 %
-    // off, while the quadrature is right (it converges to 1e-5 with 1536 nodes; issue 12).
+    // A real failure: a 4×4 midpoint grid cannot see the limb cross the pixel, and its error
+    // estimate does not cover that, so `pixel-vs-reference` (against the independent
+    // Cartesian reference) fails in the transition and names the frame.
     let dir = tempfile::tempdir().unwrap();
     let cfg = ConfigBuilder::from_shipped("half-moon")
-        .set("camera.pixel_pitch_m", "1.0")
-        .write(dir.path(), "tight.toml");
-    lunacam()
-        .args(["check", cfg.to_str().unwrap(), "--quiet"])
+        .remove("integrator.tolerance")
+        .set("integrator.method", "\"grid\"")
+        .set("integrator.samples", "16")
+        .write(dir.path(), "coarse.toml");
+    let a = lunacam()
+        .args(["check", cfg.to_str().unwrap()])
         .assert()
         .code(1);
+    let out = String::from_utf8_lossy(&a.get_output().stdout).to_string();
+    assert!(
+        out.contains("FAIL pixel-vs-reference") && out.contains("the first: frame "),
+        "{out}"
+    );
 }
 
 #[test]
