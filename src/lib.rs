@@ -41,6 +41,7 @@
 
 pub mod camera;
 pub mod cancel;
+pub mod cli;
 pub mod commands;
 pub mod config;
 pub mod error;

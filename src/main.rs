@@ -1,50 +1,11 @@
-//! The lunacam command line: parse arguments, run the command, print `Error:` and exit
+//! The lunacam command line: parse arguments, run the command, print `error:` (as clap does) and exit
 //! non-zero (2 for bad input, 1 for a failed check, 3 for anything else).
 
-use clap::{Parser, Subcommand};
+use clap::Parser;
+use lunacam::cli::{Cli, Command};
 use lunacam::commands;
 use lunacam::error::{exit, ConfigError};
 use lunacam::output::OutputLocationError;
-
-#[derive(Parser)]
-#[command(
-    name = "lunacam",
-    version,
-    about = "What one camera pixel sees as a lander's camera retreats from the Moon: exact, checked radiometry."
-)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Compute the centre-pixel curve, check it, and write outputs/<name>/ (curve.csv,
-    /// curve.png, curve.svg, run.json).
-    Run(commands::run::Args),
-    /// Error against run time: every integrator over a ladder of budgets on one
-    /// representative frame per regime → convergence.csv, convergence.png/.svg,
-    /// convergence.md, and a printed table.
-    Convergence(commands::convergence::Args),
-    /// Measure frames per second on the benchmark scenes (one core and all cores) and print
-    /// a markdown table (docs/performance.md).
-    Bench(commands::bench::Args),
-    /// The lecture's Figure 8 as pictures: demo.gif (the camera's view zoomed on the centre
-    /// pixel beside the curve, frame by frame) and figure8.png / figure8.svg (one slide) in
-    /// outputs/<name>/.
-    Demo(commands::demo::Args),
-    /// Run the same camera and trajectory with several sunlit surface models and write
-    /// outputs/<name>-compare/ (compare.csv, compare.png, compare.svg, compare.json).
-    Compare(commands::compare::Args),
-    /// Compute the curve and run every check without writing anything: exit 0 when every
-    /// check holds, 1 when one fails.
-    Check(commands::check::Args),
-    /// Run the built-in table of extreme cases against independent references, print the
-    /// summary and write stress.csv and stress.md to outputs/stress/: exit 1 if any fails.
-    Stress(commands::stress::Args),
-    /// Write a commented starting config from a shipped template (`--list` lists them).
-    Init(commands::init::Args),
-}
 
 /// The exit code of an error: bad input (the config or the output location) or any other.
 fn exit_code(error: &anyhow::Error) -> i32 {
@@ -61,7 +22,7 @@ fn main() {
     // inside the first parallel loop
     if let Err(e) = rayon::ThreadPoolBuilder::new().build_global() {
         lunacam::output::term::warn(&format!(
-            "Error: cannot start the worker threads: {e}; free some resources or set RAYON_NUM_THREADS=1"
+            "error: cannot start the worker threads: {e}; free some resources or set RAYON_NUM_THREADS=1"
         ));
         std::process::exit(exit::FAILURE);
     }
@@ -76,7 +37,7 @@ fn main() {
         Command::Init(a) => commands::init::execute(a),
     };
     let code = result.unwrap_or_else(|e| {
-        lunacam::output::term::warn(&format!("Error: {e:#}"));
+        lunacam::output::term::warn(&format!("error: {e:#}"));
         exit_code(&e)
     });
     std::process::exit(code);

@@ -59,7 +59,7 @@ fn every_bad_config_is_refused_with_its_snapshotted_message() {
             continue;
         }
         assert!(
-            stderr.starts_with("Error: ") && stderr.contains(&rel),
+            stderr.starts_with("error: ") && stderr.contains(&rel),
             "{name}: {stderr}"
         );
         assert!(!stderr.contains("panicked"), "{name}: {stderr}");

@@ -160,7 +160,7 @@ fn unknown_keys_wrong_types_and_missing_keys_are_refused() {
         let (cfg, _) = variant(dir.path(), edit);
         let err = run_bad(&cfg, dir.path());
         assert!(
-            err.starts_with("Error: ") && err.contains("bad.toml"),
+            err.starts_with("error: ") && err.contains("bad.toml"),
             "{err}"
         );
         assert!(err.contains(want), "{what}: {err}");

@@ -41,9 +41,9 @@ fn convergence_writes_its_csv_plot_and_table_for_every_regime_and_method() {
         "{stdout}"
     );
     let csv = std::fs::read_to_string(out.join("convergence.csv")).unwrap();
-    assert!(
-        csv.starts_with("regime,method,budget,samples,wall_s,abs_error,rel_error,error_estimate\n")
-    );
+    assert!(csv.starts_with(
+        "regime,method,tolerance,samples,evaluations,wall_s,abs_error,rel_error,error_estimate\n"
+    ));
     for regime in ["plateau", "transition", "falloff"] {
         for method in [
             "adaptive",

@@ -15,7 +15,11 @@ use common::{expect_exit, lunacam, root, shipped_configs};
 
 /// Whether a run.json / compare.json key depends on the machine, the clock or the checkout.
 fn volatile(key: &str) -> bool {
-    key.contains("wall") || key.contains("per_second") || key == "git_revision"
+    key.contains("wall")
+        || key.contains("per_second")
+        || key == "git_revision"
+        || key == "timestamp_utc"
+        || key == "machine"
 }
 
 fn strip_volatile(v: &mut serde_json::Value) {

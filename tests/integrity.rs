@@ -700,7 +700,7 @@ fn write_errors_on_stdout_and_a_failed_thread_pool_exit_3_without_a_panic() {
         let err = stderr(&r);
         assert_eq!(r.status.code(), Some(3), "{c}: {err}");
         assert!(!err.contains("panicked"), "{c}: {err}");
-        assert!(err.contains("Error: "), "{c}: {err}");
+        assert!(err.contains("error: "), "{c}: {err}");
     }
     // the results were committed whole before stdout failed
     assert!(dir.path().join("a/run.json").is_file());

@@ -79,12 +79,22 @@ fn compare_gives_every_model_the_same_full_moon_at_equal_geometric_albedo() {
             assert!(out.join(f).is_file(), "{f}");
         }
         let (h, rows) = read_csv(&out.join("compare.csv"));
+        for name in &h {
+            assert!(
+                !name.is_empty()
+                    && name
+                        .chars()
+                        .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_'),
+                "compare.csv column {name:?} is not an identifier [a-z0-9_]"
+            );
+        }
         (h, rows.last().unwrap().clone())
     };
     // Same geometric albedo: the same flux at phase 0 by definition, up to the O(R/d) terms
     // (0.75·R/d for Lambert, (2/3)·R/d for the others: 4e-4 apart).
     let (h, last) = run("geometric");
-    let lux: Vec<f64> = ["lambertian", "lommel-seeliger", "lunar-lambert"]
+    // column names are identifiers: `lommel-seeliger` → `lommel_seeliger_…`
+    let lux: Vec<f64> = ["lambertian", "lommel_seeliger", "lunar_lambert"]
         .iter()
         .map(|m| cell(&h, &last, &format!("{m}_body_illuminance_lux")))
         .collect();
@@ -94,7 +104,8 @@ fn compare_gives_every_model_the_same_full_moon_at_equal_geometric_albedo() {
     eprintln!("same geometric albedo 0.12: {lux:?} lx");
     // Same albedo parameter A = 0.12: p = 2A/3, A/8, A.
     let (h, last) = run("parameter");
-    let lux: Vec<f64> = ["lambertian", "lommel-seeliger", "lunar-lambert"]
+    // column names are identifiers: `lommel-seeliger` → `lommel_seeliger_…`
+    let lux: Vec<f64> = ["lambertian", "lommel_seeliger", "lunar_lambert"]
         .iter()
         .map(|m| cell(&h, &last, &format!("{m}_body_illuminance_lux")))
         .collect();

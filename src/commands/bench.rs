@@ -1,10 +1,14 @@
 //! `lunacam bench`: frames per second of the sequence driver on the benchmark scenes of
 //! docs/performance.md, on one core and on all cores. Timing is repeated until the total is
-//! long enough to be reliable; the median is reported. Benchmarks measure, tests never time.
+//! long enough to be reliable; the median is reported with the min and max of the repeats, and
+//! `--export-json` / `--export-markdown` write them to files (hyperfine's conventions).
+//! Benchmarks measure, tests never time.
 
 use crate::config::{parse_plan, Plan};
 use crate::pipeline::sequence::run_frames;
+use serde::Serialize;
 use std::path::Path;
+use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -70,12 +74,17 @@ pub fn cases() -> Vec<BenchCase> {
 }
 
 /// Measured speed of one case.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize)]
 pub struct BenchResult {
     pub name: String,
     pub threads: usize,
     pub frames: u64,
     pub median_s: f64,
+    /// The fastest and the slowest repeat: the spread of the measurement.
+    pub min_s: f64,
+    pub max_s: f64,
+    /// Every repeat's wall time, sorted.
+    pub times_s: Vec<f64>,
     pub repeats: usize,
     pub frames_per_second: f64,
     pub evaluations_per_frame: f64,
@@ -87,7 +96,7 @@ pub fn time_plan(name: &str, plan: &Plan, threads: usize, min_total_s: f64) -> B
         Ok(p) => p,
         Err(e) => {
             crate::output::term::warn(&format!(
-                "Error: cannot start {threads} worker threads: {e}"
+                "error: cannot start {threads} worker threads: {e}"
             ));
             std::process::exit(crate::error::exit::FAILURE);
         }
@@ -114,6 +123,9 @@ pub fn time_plan(name: &str, plan: &Plan, threads: usize, min_total_s: f64) -> B
         threads,
         frames: plan.frames.count,
         median_s: median,
+        min_s: times[0],
+        max_s: times[times.len() - 1],
+        times_s: times.clone(),
         repeats: times.len(),
         frames_per_second: plan.frames.count as f64 / median,
         evaluations_per_frame: evals as f64 / plan.frames.count as f64,
@@ -122,22 +134,49 @@ pub fn time_plan(name: &str, plan: &Plan, threads: usize, min_total_s: f64) -> B
 
 /// Run every case on one thread and on all available threads; returns a markdown table.
 pub fn run_all(min_total_s: f64) -> (Vec<BenchResult>, String) {
+    run_all_with_progress(min_total_s, &indicatif::ProgressBar::hidden())
+}
+
+/// [`run_all`], advancing `bar` by one per measurement.
+pub fn run_all_with_progress(
+    min_total_s: f64,
+    bar: &indicatif::ProgressBar,
+) -> (Vec<BenchResult>, String) {
     let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let thread_counts = if all > 1 { vec![1, all] } else { vec![1] };
+    let cases = cases();
+    bar.set_length((cases.len() * thread_counts.len()) as u64);
     let mut results = Vec::new();
-    for c in cases() {
+    for c in cases {
         let plan = parse_plan(&c.toml, Path::new("<bench>")).expect("benchmark config is valid");
-        for threads in if all > 1 { vec![1, all] } else { vec![1] } {
+        for &threads in &thread_counts {
+            bar.set_message(format!("{}, {threads} thread(s)", c.name));
             results.push(time_plan(c.name, &plan, threads, min_total_s));
+            bar.inc(1);
         }
     }
-    let mut md = String::from("| scene | threads | frames | median wall [s] | frames/s | radiance evaluations/frame |\n|---|---|---|---|---|---|\n");
-    for r in &results {
+    let md = markdown_sequence(&results);
+    (results, md)
+}
+
+/// The sequence benchmark as a markdown table: median with min and max (the spread).
+pub fn markdown_sequence(results: &[BenchResult]) -> String {
+    let mut md = String::from("| scene | threads | frames | repeats | median wall [s] | min [s] | max [s] | frames/s (median) | radiance evaluations/frame |\n|---|---|---|---|---|---|---|---|---|\n");
+    for r in results {
         md.push_str(&format!(
-            "| {} | {} | {} | {:.4} | {:.3e} | {:.0} |\n",
-            r.name, r.threads, r.frames, r.median_s, r.frames_per_second, r.evaluations_per_frame
+            "| {} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {:.3e} | {:.0} |\n",
+            r.name,
+            r.threads,
+            r.frames,
+            r.repeats,
+            r.median_s,
+            r.min_s,
+            r.max_s,
+            r.frames_per_second,
+            r.evaluations_per_frame
         ));
     }
-    (results, md)
+    md
 }
 
 /// One full-frame benchmark scene: the lecture camera (50 mm, 10 µm pixels) at n×n pixels,
@@ -205,7 +244,7 @@ pub fn frame_plan(case: &FrameCase, n: u32) -> (Plan, f64) {
 }
 
 /// Measured cost of one full frame.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize)]
 pub struct FrameBenchResult {
     pub name: String,
     pub resolution: u32,
@@ -213,6 +252,10 @@ pub struct FrameBenchResult {
     pub median_s: f64,
     /// The fastest repeat: the least disturbed by other processes on a shared machine.
     pub min_s: f64,
+    /// The slowest repeat.
+    pub max_s: f64,
+    /// Every repeat's wall time, sorted.
+    pub times_s: Vec<f64>,
     pub repeats: usize,
     pub stats: crate::pipeline::render::FrameStats,
 }
@@ -224,7 +267,7 @@ pub fn time_frame(case: &FrameCase, n: u32, threads: usize, min_total_s: f64) ->
         Ok(p) => p,
         Err(e) => {
             crate::output::term::warn(&format!(
-                "Error: cannot start {threads} worker threads: {e}"
+                "error: cannot start {threads} worker threads: {e}"
             ));
             std::process::exit(crate::error::exit::FAILURE);
         }
@@ -249,6 +292,8 @@ pub fn time_frame(case: &FrameCase, n: u32, threads: usize, min_total_s: f64) ->
         threads,
         median_s: times[times.len() / 2],
         min_s: times[0],
+        max_s: times[times.len() - 1],
+        times_s: times.clone(),
         repeats: times.len(),
         stats,
     }
@@ -257,27 +302,51 @@ pub fn time_frame(case: &FrameCase, n: u32, threads: usize, min_total_s: f64) ->
 /// The frame benchmark: every case at 101² … 2001² on one thread, and at 1001² on all
 /// threads; returns a markdown table.
 pub fn run_frame_bench(min_total_s: f64, sizes: &[u32]) -> (Vec<FrameBenchResult>, String) {
+    run_frame_bench_with_progress(min_total_s, sizes, &indicatif::ProgressBar::hidden())
+}
+
+/// [`run_frame_bench`], advancing `bar` by one per measurement.
+pub fn run_frame_bench_with_progress(
+    min_total_s: f64,
+    sizes: &[u32],
+    bar: &indicatif::ProgressBar,
+) -> (Vec<FrameBenchResult>, String) {
     let all = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let cases = frame_cases();
+    let per_case = sizes.len() + usize::from(sizes.contains(&1001) && all > 1);
+    bar.set_length((cases.len() * per_case) as u64);
     let mut results = Vec::new();
-    for c in frame_cases() {
+    for c in cases {
         for &n in sizes {
+            bar.set_message(format!("{}, {n}², 1 thread", c.name));
             results.push(time_frame(&c, n, 1, min_total_s));
+            bar.inc(1);
             if n == 1001 && all > 1 {
+                bar.set_message(format!("{}, {n}², {all} threads", c.name));
                 results.push(time_frame(&c, n, all, min_total_s));
+                bar.inc(1);
             }
         }
     }
-    let mut md = String::from("| scene | pixels | threads | median s/frame | fastest s/frame | ns/pixel (fastest) | quadrature pixels (share) | smooth-rule pixels | radiance evaluations/frame | quadrature evaluations/quadrature pixel |\n|---|---|---|---|---|---|---|---|---|---|\n");
-    for r in &results {
+    let md = markdown_frames(&results);
+    (results, md)
+}
+
+/// The frame benchmark as a markdown table: median with min and max (the spread).
+pub fn markdown_frames(results: &[FrameBenchResult]) -> String {
+    let mut md = String::from("| scene | pixels | threads | repeats | median s/frame | min s/frame | max s/frame | ns/pixel (min) | quadrature pixels (share) | smooth-rule pixels | radiance evaluations/frame | quadrature evaluations/quadrature pixel |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for r in results {
         let s = &r.stats;
         let px = s.pixels as f64;
         md.push_str(&format!(
-            "| {} | {}² | {} | {:.4} | {:.4} | {:.0} | {} ({:.2}%) | {} | {:.3e} | {:.0} |\n",
+            "| {} | {}² | {} | {} | {:.4} | {:.4} | {:.4} | {:.0} | {} ({:.2}%) | {} | {:.3e} | {:.0} |\n",
             r.name,
             r.resolution,
             r.threads,
+            r.repeats,
             r.median_s,
             r.min_s,
+            r.max_s,
             r.min_s / px * 1e9,
             s.quadrature,
             100.0 * s.quadrature as f64 / px,
@@ -286,7 +355,20 @@ pub fn run_frame_bench(min_total_s: f64, sizes: &[u32]) -> (Vec<FrameBenchResult
             s.quadrature_evaluations as f64 / (s.quadrature as f64).max(1.0),
         ));
     }
-    (results, md)
+    md
+}
+
+/// The results file of `--export-json` (hyperfine's convention: one object whose `results`
+/// list every measurement with its times), with when and where it was measured.
+#[derive(Debug, Serialize)]
+pub struct BenchExport<'a, R: Serialize> {
+    pub lunacam_version: &'static str,
+    pub timestamp_utc: String,
+    pub machine: super::Machine,
+    /// `sequence` (frames per second of the centre-pixel driver) or `frames` (full frames).
+    pub benchmark: &'static str,
+    pub min_time_s: f64,
+    pub results: &'a [R],
 }
 
 /// `lunacam bench`: measure frames per second on the benchmark scenes (one core and all
@@ -299,17 +381,92 @@ pub struct Args {
     /// Time full frames instead (101² … 2001², uniform and sunlit scenes)
     #[arg(long)]
     pub frames: bool,
+    /// Also write the results with every repeat's time, the machine and the time as JSON
+    #[arg(long, value_name = "FILE")]
+    pub export_json: Option<PathBuf>,
+    /// Also write the markdown table (median, min, max) to FILE
+    #[arg(long, value_name = "FILE")]
+    pub export_markdown: Option<PathBuf>,
+    /// Replace existing export files
+    #[arg(long)]
+    pub force: bool,
+    /// Print nothing but errors (the export files are still written)
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Refuse, before any timing, an export path that could not be written: a folder, a file
+/// that exists without `--force`, or a missing parent folder.
+fn check_export_path(path: &Path, force: bool) -> Result<(), crate::output::OutputLocationError> {
+    let fail = |why: String| Err(crate::output::OutputLocationError(why));
+    if path.is_dir() {
+        return fail(format!("{} is a directory; name a file", path.display()));
+    }
+    if path.exists() && !force {
+        return fail(format!(
+            "{} exists; lunacam never overwrites silently: pass --force to replace it, or name another file",
+            path.display()
+        ));
+    }
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() && !p.is_dir() => fail(format!(
+            "the folder {} of {} does not exist; create it or name another file",
+            p.display(),
+            path.display()
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// Run the command; the exit code on success (0).
 pub fn execute(args: Args) -> anyhow::Result<i32> {
+    use crate::output::file::write_whole;
+    // output paths are validated before any work starts
+    for p in [&args.export_json, &args.export_markdown]
+        .into_iter()
+        .flatten()
+    {
+        check_export_path(p, args.force)?;
+    }
     let _cancel = super::cancel_flag();
-    let md = if args.frames {
-        run_frame_bench(args.min_time, &[101, 201, 501, 1001, 2001]).1
+    let bar = crate::output::term::progress(0, "measurements", !args.quiet);
+    let (md, json) = if args.frames {
+        let (r, md) =
+            run_frame_bench_with_progress(args.min_time, &[101, 201, 501, 1001, 2001], &bar);
+        (md, export_json("frames", args.min_time, &r)?)
     } else {
-        run_all(args.min_time).1
+        let (r, md) = run_all_with_progress(args.min_time, &bar);
+        (md, export_json("sequence", args.min_time, &r)?)
     };
+    bar.finish_and_clear();
     super::check_interrupt("during the benchmark")?;
-    crate::output::term::print(&md)?;
+    if let Some(p) = &args.export_json {
+        write_whole(p, &json, args.force)?;
+    }
+    if let Some(p) = &args.export_markdown {
+        write_whole(p, md.as_bytes(), args.force)?;
+    }
+    if !args.quiet {
+        crate::output::term::print(&md)?;
+    }
     Ok(0)
+}
+
+/// The `--export-json` bytes of `results`.
+fn export_json<R: Serialize>(
+    benchmark: &'static str,
+    min_time_s: f64,
+    results: &[R],
+) -> anyhow::Result<Vec<u8>> {
+    let e = BenchExport {
+        lunacam_version: env!("CARGO_PKG_VERSION"),
+        timestamp_utc: super::timestamp_utc(std::time::SystemTime::now()),
+        machine: super::Machine::this(),
+        benchmark,
+        min_time_s,
+        results,
+    };
+    let mut bytes = serde_json::to_vec_pretty(&e)?;
+    bytes.push(b'\n');
+    Ok(bytes)
 }

@@ -17,6 +17,10 @@ pub struct Args {
 pub fn execute(args: Args) -> Result<i32> {
     let plan = crate::config::load_plan(&args.config)?;
     let cancel = super::cancel_flag();
+    if !args.quiet {
+        // what is about to be computed, before the work
+        crate::output::term::print(&super::run::header(&plan))?;
+    }
     let report = super::run::run(&plan, None, &cancel, !args.quiet)?;
     if report.interrupted {
         // not a failed check (exit 1): the checks did not run to the end

@@ -164,6 +164,20 @@ pub fn compare(
     out: Option<&OutputDir>,
     cancel: &AtomicBool,
 ) -> Result<CompareReport> {
+    let hidden = indicatif::ProgressBar::hidden();
+    compare_with_progress(plan, surfaces, semantics, out, cancel, &hidden)
+}
+
+/// [`compare`], advancing `bar` by one per frame of each model.
+pub fn compare_with_progress(
+    plan: &Plan,
+    surfaces: &[Surface],
+    semantics: AlbedoSemantics,
+    out: Option<&OutputDir>,
+    cancel: &AtomicBool,
+    bar: &indicatif::ProgressBar,
+) -> Result<CompareReport> {
+    bar.set_length(plan.frames.count * surfaces.len() as u64);
     let mut frames = Frames::default();
     let mut models = Vec::new();
     let mut interrupted = false;
@@ -184,7 +198,9 @@ pub fn compare(
             body_irradiance: Vec::new(),
         };
         let mut plateau = None;
+        bar.set_message(surface.name().to_string());
         let stats = run_frames::<anyhow::Error>(&p, cancel, |r| {
+            bar.inc(1);
             checker.observe(r);
             if k == 0 {
                 frames.time_s.push(r.time_s);
@@ -233,6 +249,18 @@ pub fn compare(
     Ok(report)
 }
 
+/// A model's name as a column-name prefix: an identifier of `[a-z0-9_]` (numpy and pandas
+/// mangle or reject hyphens).
+pub fn column_name(model: &str) -> String {
+    model
+        .chars()
+        .map(|c| match c.to_ascii_lowercase() {
+            c @ ('a'..='z' | '0'..='9') => c,
+            _ => '_',
+        })
+        .collect()
+}
+
 /// compare.csv: the frame columns of curve.csv, then per model `<model>_radiance_w_m2_sr`,
 /// `<model>_error_estimate_w_m2_sr`, `<model>_body_irradiance_w_m2` and, with photometry,
 /// `<model>_luminance_cd_m2`, `<model>_body_illuminance_lux`.
@@ -248,7 +276,8 @@ fn write_csv(r: &CompareReport, out: &OutputDir) -> Result<()> {
     .map(String::from)
     .to_vec();
     for m in &r.models {
-        let n = &m.model;
+        // column names are identifiers ([a-z0-9_]): `lommel-seeliger` → `lommel_seeliger`
+        let n = &column_name(&m.model);
         header.extend([
             format!("{n}_radiance_w_m2_sr"),
             format!("{n}_error_estimate_w_m2_sr"),
@@ -442,7 +471,9 @@ pub fn execute(args: Args) -> Result<i32> {
         .unwrap_or_else(|| std::path::Path::new("outputs").join(format!("{}-compare", plan.name)));
     let dir = OutputDir::prepare(&target, "compare", args.force, false, &FILES)?;
     let cancel = super::cancel_flag();
-    let report = compare(&plan, &surfaces, args.albedo, Some(&dir), &cancel)?;
+    let bar = crate::output::term::progress(0, "frames", !args.quiet);
+    let report = compare_with_progress(&plan, &surfaces, args.albedo, Some(&dir), &cancel, &bar)?;
+    bar.finish_and_clear();
     if report.interrupted {
         dir.abandon();
         return Err(super::interrupted(format!(

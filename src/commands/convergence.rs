@@ -22,10 +22,12 @@ use std::time::Instant;
 pub struct ConvergencePoint {
     pub regime: Regime,
     pub method: String,
-    /// The budget asked for: samples for sampling methods, a tolerance for `adaptive`.
-    pub budget: f64,
+    /// The tolerance asked for (`adaptive`; none for the other methods).
+    pub tolerance: Option<f64>,
+    /// The sample budget asked for (sampling methods; none for `adaptive` and `exact`).
+    pub samples: Option<u64>,
     /// Radiance evaluations actually spent (rays for sampling methods).
-    pub samples: u64,
+    pub evaluations: u64,
     pub wall_s: f64,
     pub abs_error: f64,
     pub rel_error: f64,
@@ -159,6 +161,17 @@ pub fn study(
     plan: &Plan,
     opt: Options,
 ) -> Result<(Vec<RegimeFrame>, Vec<ConvergencePoint>), crate::trajectory::TrajectoryError> {
+    study_with_progress(plan, opt, &indicatif::ProgressBar::hidden())
+}
+
+/// [`study`], advancing `bar` by one per measured point.
+pub fn study_with_progress(
+    plan: &Plan,
+    opt: Options,
+    bar: &indicatif::ProgressBar,
+) -> Result<(Vec<RegimeFrame>, Vec<ConvergencePoint>), crate::trajectory::TrajectoryError> {
+    let per_regime = 1 + 7 + Sampler::ALL.len() as u64 * (opt.max_log2_samples as u64 / 2 + 1);
+    bar.set_length(3 * per_regime);
     let eval = PixelEvaluator::new(plan);
     let mut frames = Vec::new();
     let mut points = Vec::new();
@@ -166,6 +179,7 @@ pub fn study(
         if crate::cancel::requested() {
             break; // a stop: the caller reports the interruption
         }
+        bar.set_message(regime.as_str().to_string());
         let view = eval.view(d);
         let fp = eval.footprint(view);
         let u = plan.camera.half_pitch();
@@ -194,12 +208,18 @@ pub fn study(
             reference_method,
             reference_confirmation: confirmation,
         });
-        let mut record = |method: &str, budget: f64, wall: f64, v: PixelValue| {
+        let mut record = |method: &str,
+                          tolerance: Option<f64>,
+                          samples: Option<u64>,
+                          wall: f64,
+                          v: PixelValue| {
+            bar.inc(1);
             points.push(ConvergencePoint {
                 regime,
                 method: method.to_string(),
-                budget,
-                samples: v.evaluations,
+                tolerance,
+                samples,
+                evaluations: v.evaluations,
                 wall_s: wall,
                 abs_error: (v.value - reference).abs(),
                 rel_error: rel(v.value, reference),
@@ -218,13 +238,13 @@ pub fn study(
             let it = at(IntegratorMethod::Exact, 0.0, 0, 1);
             let (w, v) =
                 time_per_call(|| it.pixel_value(&fp, || eval.exact(&view)), opt.min_time_s);
-            record(it.method.as_str(), 0.0, w, v);
+            record(it.method.as_str(), None, None, w, v);
         }
         for k in 1..=7 {
             let tol = 10f64.powi(-2 * k);
             let it = at(IntegratorMethod::Adaptive, tol, 0, 1);
             let (w, v) = time_per_call(|| it.pixel_value(&fp, || None), opt.min_time_s);
-            record(it.method.as_str(), tol, w, v);
+            record(it.method.as_str(), Some(tol), None, w, v);
         }
         for s in Sampler::ALL {
             for l in (0..=opt.max_log2_samples).step_by(2) {
@@ -239,7 +259,7 @@ pub fn study(
                 };
                 let it = at(IntegratorMethod::Sampled(s), 0.0, budget, replicas);
                 let (w, v) = time_per_call(|| it.pixel_value(&fp, || None), opt.min_time_s);
-                record(s.as_str(), budget as f64, w, v);
+                record(s.as_str(), None, Some(budget), w, v);
             }
         }
     }
@@ -271,7 +291,7 @@ pub fn guide_slope(method: &str) -> Option<f64> {
 pub fn fitted_slope(points: &[&ConvergencePoint]) -> Option<f64> {
     let pts: Vec<(f64, f64)> = points
         .iter()
-        .filter(|p| p.method == "adaptive" || p.samples >= 1024)
+        .filter(|p| p.method == "adaptive" || p.evaluations >= 1024)
         .filter(|p| p.rel_error > 1e-15 && p.wall_s > 0.0 && p.rel_error.is_finite())
         .map(|p| (p.wall_s.ln(), p.rel_error.ln()))
         .collect();
@@ -320,8 +340,9 @@ pub fn csv(points: &[ConvergencePoint]) -> std::io::Result<Vec<u8>> {
     let header = [
         "regime",
         "method",
-        "budget",
+        "tolerance",
         "samples",
+        "evaluations",
         "wall_s",
         "abs_error",
         "rel_error",
@@ -331,8 +352,9 @@ pub fn csv(points: &[ConvergencePoint]) -> std::io::Result<Vec<u8>> {
         vec![
             p.regime.as_str().into(),
             p.method.clone().into(),
-            p.budget.into(),
-            p.samples.into(),
+            p.tolerance.map_or(Cell::Empty, Cell::F64),
+            p.samples.map_or(Cell::Empty, Cell::U64),
+            p.evaluations.into(),
             p.wall_s.into(),
             p.abs_error.into(),
             p.rel_error.into(),
@@ -431,6 +453,9 @@ pub struct Args {
     /// Least time spent timing each point [s]
     #[arg(long, default_value_t = 0.05)]
     pub min_time: f64,
+    /// Print nothing but errors
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 /// Run the command; the exit code on success (0).
@@ -451,7 +476,9 @@ pub fn execute(args: Args) -> anyhow::Result<i32> {
         min_time_s: args.min_time.clamp(0.0, 60.0),
         ..Default::default()
     };
-    let (frames, points) = study(&plan, opt)?;
+    let bar = crate::output::term::progress(0, "points", !args.quiet);
+    let (frames, points) = study_with_progress(&plan, opt, &bar)?;
+    bar.finish_and_clear();
     super::check_interrupt("during the convergence study")?;
     let table = table(&frames, &points);
     let title = format!("{}: relative error against wall time per frame", plan.name);
@@ -467,10 +494,12 @@ pub fn execute(args: Args) -> anyhow::Result<i32> {
     )?;
     dir.write("convergence.md", format!("# {title}\n\n{table}").as_bytes())?;
     let written = dir.commit()?;
-    crate::output::term::print(&format!(
-        "{table}wrote {}/ ({})\n",
-        written.display(),
-        files.join(", ")
-    ))?;
+    if !args.quiet {
+        crate::output::term::print(&format!(
+            "{table}wrote {}/ ({})\n",
+            written.display(),
+            files.join(", ")
+        ))?;
+    }
     Ok(0)
 }

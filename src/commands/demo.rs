@@ -202,6 +202,15 @@ fn range_note(plan: &Plan, d_last: f64) -> Option<String> {
 
 /// Build the demo for `plan`: the curve over the plan's frames, the GIF and Figure 8.
 pub fn demo(plan: &Plan, cancel: &AtomicBool) -> Result<Demo> {
+    demo_with_progress(plan, cancel, &indicatif::ProgressBar::hidden())
+}
+
+/// [`demo`], advancing `bar` by one per animation frame drawn.
+pub fn demo_with_progress(
+    plan: &Plan,
+    cancel: &AtomicBool,
+    bar: &indicatif::ProgressBar,
+) -> Result<Demo> {
     let curve = curve_of(plan, cancel)?;
     let (d_first, d_last) = curve
         .d_over_r
@@ -223,7 +232,9 @@ pub fn demo(plan: &Plan, cancel: &AtomicBool) -> Result<Demo> {
 
     let distances = gif_distances(plan, d_first, d_last);
     let n = distances.len();
+    bar.set_length(n as u64);
     let frames = distances.iter().enumerate().map(|(k, &d)| {
+        bar.inc(1);
         if crate::cancel::requested() {
             anyhow::bail!("interrupted"); // the caller reports it
         }
@@ -285,6 +296,9 @@ pub struct Args {
     /// Replace the files lunacam writes in an existing output folder
     #[arg(long)]
     pub force: bool,
+    /// Print nothing but errors
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 /// Run the command; the exit code on success (0).
@@ -300,7 +314,9 @@ pub fn execute(args: Args) -> Result<i32> {
     let files = ["demo.gif", "figure8.png", "figure8.svg"];
     let dir = crate::output::OutputDir::prepare(&target, "demo", args.force, false, &files)?;
     let cancel = super::cancel_flag();
-    let demo = demo(&plan, &cancel);
+    let bar = crate::output::term::progress(0, "animation frames", !args.quiet);
+    let demo = demo_with_progress(&plan, &cancel, &bar);
+    bar.finish_and_clear();
     super::check_interrupt("while drawing the demo")?;
     let demo = demo?;
     dir.write("demo.gif", &demo.gif)?;
@@ -314,6 +330,8 @@ pub fn execute(args: Args) -> Result<i32> {
         demo.gif_frames,
         demo.gif.len() as f64 / 1e6
     ));
-    crate::output::term::print(&text)?;
+    if !args.quiet {
+        crate::output::term::print(&text)?;
+    }
     Ok(0)
 }

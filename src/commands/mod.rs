@@ -44,7 +44,7 @@ pub fn cancel_flag() -> Arc<AtomicBool> {
         // ctrlc runs this on its own thread: wait for the command to stop by itself
         std::thread::sleep(STOP_DEADLINE);
         crate::output::term::warn(
-            "Error: interrupted; stopped before finishing, nothing was committed",
+            "error: interrupted; stopped before finishing, nothing was committed",
         );
         std::process::exit(exit::FAILURE);
     });
@@ -69,4 +69,72 @@ pub fn check_interrupt(what: &str) -> anyhow::Result<()> {
 /// `outputs/<name>/`: where a run writes unless `--out` says otherwise.
 pub fn default_out(plan: &Plan) -> PathBuf {
     Path::new("outputs").join(&plan.name)
+}
+
+/// The machine a result was measured on (run.json, bench exports).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Machine {
+    /// Logical cores available to this process.
+    pub cores: usize,
+    /// The CPU model from /proc/cpuinfo (`model name`), where the system has one.
+    pub cpu_model: Option<String>,
+    pub os: &'static str,
+    pub arch: &'static str,
+}
+
+impl Machine {
+    pub fn this() -> Machine {
+        let cpu_model = std::fs::read_to_string("/proc/cpuinfo").ok().and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, v)| v.trim().to_string())
+        });
+        Machine {
+            cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            cpu_model,
+            os: std::env::consts::OS,
+            arch: std::env::consts::ARCH,
+        }
+    }
+}
+
+/// `t` as an RFC 3339 UTC timestamp to the second, e.g. `2026-12-15T18:12:54Z`.
+pub fn timestamp_utc(t: std::time::SystemTime) -> String {
+    let secs = t
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs()) as i64;
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // civil date from days since 1970-01-01 (Howard Hinnant's algorithm)
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    format!(
+        "{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::timestamp_utc;
+    use std::time::{Duration, UNIX_EPOCH};
+
+    #[test]
+    fn timestamps_are_rfc3339_utc() {
+        assert_eq!(timestamp_utc(UNIX_EPOCH), "1970-01-01T00:00:00Z");
+        // 2000-02-29 (a leap day of a century leap year) 12:34:56
+        let t = UNIX_EPOCH + Duration::from_secs(951_827_696);
+        assert_eq!(timestamp_utc(t), "2000-02-29T12:34:56Z");
+        let t = UNIX_EPOCH + Duration::from_secs(1_797_358_374);
+        assert_eq!(timestamp_utc(t), "2026-12-15T18:12:54Z");
+    }
 }

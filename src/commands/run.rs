@@ -22,6 +22,10 @@ const PLOT_POINTS: u64 = 4000;
 pub struct RunReport {
     pub lunacam_version: &'static str,
     pub git_revision: Option<String>,
+    /// When the run finished, UTC (RFC 3339, seconds).
+    pub timestamp_utc: String,
+    /// The machine that ran it: cores and CPU model.
+    pub machine: super::Machine,
     pub name: String,
     pub config_file: String,
     pub wall_time_s: f64,
@@ -36,7 +40,8 @@ pub struct RunReport {
     pub falloff_start_distance_m: f64,
     pub plateau_end_time_s: Option<f64>,
     pub falloff_start_time_s: Option<f64>,
-    pub regime_frames: [u64; 3],
+    /// Frames per regime, by name.
+    pub regime_frames: RegimeFrames,
     /// The frame a resumed run continued from (its wall time covers only the rest).
     pub resumed_from_frame: Option<u64>,
     /// Luminous efficacy and its source, when photometry is enabled.
@@ -53,6 +58,25 @@ pub struct RunReport {
     pub config_toml: String,
     /// The full frames written (`[outputs] frames`), if any.
     pub frame_files: Option<FramesReport>,
+}
+
+/// How many frames fell in each regime (run.json `regime_frames`; the names are stable).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct RegimeFrames {
+    pub plateau: u64,
+    pub transition: u64,
+    pub falloff: u64,
+}
+
+impl From<[u64; 3]> for RegimeFrames {
+    /// From counts indexed by `Regime as usize` (plateau, transition, falloff).
+    fn from(n: [u64; 3]) -> Self {
+        RegimeFrames {
+            plateau: n[Regime::Plateau as usize],
+            transition: n[Regime::Transition as usize],
+            falloff: n[Regime::Falloff as usize],
+        }
+    }
 }
 
 /// Photometry of a run, for run.json and the summary.
@@ -479,7 +503,8 @@ pub fn run_resumable(
             serde_json::to_string_pretty(&resume_info(plan, o.force()))?.as_bytes(),
         )?;
     }
-    let bar = progress_bar(plan.frames.count, progress);
+    let bar = crate::output::term::progress(plan.frames.count, "frames", progress);
+    bar.set_position(first);
     let mut stats: SequenceStats = run_frames_from::<anyhow::Error>(plan, first, cancel, |r| {
         if let Some(w) = writer.as_mut() {
             w.write(r).context("writing curve.csv")?;
@@ -492,17 +517,13 @@ pub fn run_resumable(
                 fs.observe(r, o)?;
             }
         }
-        if let Some(b) = &bar {
-            if r.frame % 1024 == 0 {
-                b.set_position(r.frame);
-            }
+        if r.frame % 64 == 0 || frame_sink.is_some() {
+            bar.set_position(r.frame + 1);
         }
         Ok(())
     })?;
     stats.frames += first;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    bar.finish_and_clear();
     if let Some(w) = writer {
         w.finish().context("writing curve.csv")?;
     }
@@ -526,6 +547,8 @@ pub fn run_resumable(
     let report = RunReport {
         lunacam_version: env!("CARGO_PKG_VERSION"),
         git_revision: git_revision(),
+        timestamp_utc: super::timestamp_utc(std::time::SystemTime::now()),
+        machine: super::Machine::this(),
         name: plan.name.clone(),
         config_file: plan.source.display().to_string(),
         wall_time_s: wall,
@@ -542,7 +565,7 @@ pub fn run_resumable(
         falloff_start_distance_m: checker.falloff_start_distance_m(),
         plateau_end_time_s: obs.t_plateau_end,
         falloff_start_time_s: obs.t_falloff_start,
-        regime_frames: obs.regime_frames,
+        regime_frames: obs.regime_frames.into(),
         resumed_from_frame: (first > 0).then_some(first),
         photometry: PhotometryReport::new(plan),
         first_frame: obs.first.map(|r| FrameSummary::new(&r, efficacy)),
@@ -619,33 +642,16 @@ fn write_plots(plan: &Plan, report: &RunReport, s: &PlotSample, out: &OutputDir)
     Ok(())
 }
 
-fn progress_bar(n: u64, enabled: bool) -> Option<indicatif::ProgressBar> {
-    use std::io::IsTerminal;
-    if !enabled || !std::io::stderr().is_terminal() || n < 100_000 {
-        return None;
-    }
-    let b = indicatif::ProgressBar::new(n);
-    b.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{bar:40} {pos}/{len} frames ({per_sec}, {eta} left)",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    Some(b)
-}
-
-/// The terminal summary of a run.
-pub fn summary(report: &RunReport, written: Option<&std::path::Path>) -> String {
-    let p = &report.plan;
-    let mut s = String::new();
+/// The run header, printed before the work: the scene, the camera, the regimes' distances
+/// (known from the plan alone) and the cost the run is about to spend.
+pub fn header(plan: &Plan) -> String {
+    let p = plan;
+    let checker = Checker::new(plan);
     let surface = match p.sun {
         Some(sun) => format!("{}, phase {}°", p.surface.describe(), sun.phase_angle_deg),
         None => p.surface.describe(),
     };
-    s.push_str(&format!(
-        "lunacam {} — {}\n",
-        report.lunacam_version, report.name
-    ));
+    let mut s = format!("lunacam {} — {}\n", env!("CARGO_PKG_VERSION"), p.name);
     s.push_str(&format!(
         "  scene     sphere R = {} m; {surface}\n  camera    f = {} m, pitch = {} m (a/f = {:.3e}), {} weighting\n",
         p.radius_m,
@@ -654,25 +660,51 @@ pub fn summary(report: &RunReport, written: Option<&std::path::Path>) -> String 
         p.camera.half_pitch(),
         p.camera.weighting.as_str()
     ));
-    let t = |x: Option<f64>| {
-        x.map_or("not reached by the frames".to_string(), |t| {
-            format!("t = {t:.6e} s")
-        })
+    let (d1, d2) = (
+        checker.plateau_end_distance_m(),
+        checker.falloff_start_distance_m(),
+    );
+    s.push_str(&format!(
+        "  regimes   plateau    d ≤ {d1:.6e} m (d/R ≤ {:.6e})\n            transition between\n            falloff    d ≥ {d2:.6e} m (d/R ≥ {:.6e})\n",
+        d1 / p.radius_m,
+        d2 / p.radius_m
+    ));
+    let full = p.outputs.kept_frames(p.frames.count);
+    let full_frames = if full > 0 {
+        let [w, h] = p.camera.resolution;
+        format!(
+            " and {full} full frames of {w}×{h} pixels ({:.2e} pixels)",
+            full as f64 * w as f64 * h as f64
+        )
+    } else {
+        String::new()
     };
     s.push_str(&format!(
-        "  regimes   plateau    d ≤ {:.6e} m (d/R ≤ {:.6e}), {} frames; ends at {}\n",
-        report.plateau_end_distance_m,
-        report.plateau_end_distance_m / p.radius_m,
-        report.regime_frames[0],
-        t(report.plateau_end_time_s)
+        "  cost      {} centre-pixel frames{full_frames}, integrator {}\n",
+        p.frames.count,
+        p.integrator.label(p.surface.uniform_radiance().is_some())
+    ));
+    s
+}
+
+/// The terminal summary of a run, printed after the work (below [`header`]).
+pub fn summary(report: &RunReport, written: Option<&std::path::Path>) -> String {
+    let mut s = String::new();
+    // a crossing the frames never reach is said so, not "ends at not reached"
+    let at = |x: Option<f64>, verb: &str| match x {
+        Some(t) => format!("; {verb} at t = {t:.6e} s"),
+        None => "; not reached by the frames".to_string(),
+    };
+    s.push_str(&format!(
+        "  frames    plateau    {}{}\n",
+        report.regime_frames.plateau,
+        at(report.plateau_end_time_s, "ends")
     ));
     s.push_str(&format!(
-        "            transition {} frames\n            falloff    d ≥ {:.6e} m (d/R ≥ {:.6e}), {} frames; starts at {}\n",
-        report.regime_frames[1],
-        report.falloff_start_distance_m,
-        report.falloff_start_distance_m / p.radius_m,
-        report.regime_frames[2],
-        t(report.falloff_start_time_s)
+        "            transition {}\n            falloff    {}{}\n",
+        report.regime_frames.transition,
+        report.regime_frames.falloff,
+        at(report.falloff_start_time_s, "starts")
     ));
     s.push_str(&format!(
         "  integrator {}: largest error estimate {:.3e} W m⁻² sr⁻¹ (relative {:.1e}), median {:.3e}\n",
@@ -815,6 +847,10 @@ pub fn execute(args: Args) -> Result<i32> {
     };
     let resume_cmd = format!("lunacam run {} --resume{out_flag}", args.config.display());
     let cancel = super::cancel_flag();
+    if !args.quiet {
+        // what is about to be computed, before the work
+        crate::output::term::print(&header(&plan))?;
+    }
     let report = match run_resumable(&plan, Some(&dir), &cancel, !args.quiet, args.resume) {
         Ok(r) => r,
         // a refusal says itself what is kept; any other failure keeps the staged frames

@@ -231,13 +231,16 @@ impl<'a> Checker<'a> {
     }
 
     /// Observations that are not pass/fail: the sunlit plateau's droop.
+    ///
+    /// A ratio near 1 keeps four decimals (0.8123), a far one significant digits (3.53e6),
+    /// never "3531793.8201".
     pub fn notes(&self) -> Vec<String> {
         let mut notes = Vec::new();
         if self.plan.surface.uniform_radiance().is_none() {
             if let Some((first, last)) = self.plateau_first_last {
                 notes.push(format!(
-                    "plateau of a sunlit surface: first frame {first:.6e}, last frame {last:.6e} W m⁻² sr⁻¹ (ratio {:.4}): the pixel averages the surface radiance under a footprint that grows with distance",
-                    if first > 0.0 { last / first } else { f64::NAN }
+                    "plateau of a sunlit surface: first frame {first:.6e}, last frame {last:.6e} W m⁻² sr⁻¹ (last/first {}): the pixel averages the surface radiance under a footprint that grows with distance",
+                    ratio_text(if first > 0.0 { last / first } else { f64::NAN })
                 ));
             }
         }
@@ -470,5 +473,25 @@ impl<'a> Checker<'a> {
                 )
             },
         }
+    }
+}
+
+/// A ratio for a note: four decimals between 0.01 and 100 (0.8123), three significant
+/// digits in scientific notation beyond (3.53e6, 2.10e-5).
+fn ratio_text(r: f64) -> String {
+    if r.is_finite() && r != 0.0 && !(0.01..100.0).contains(&r.abs()) {
+        format!("{r:.2e}")
+    } else {
+        format!("{r:.4}")
+    }
+}
+
+#[cfg(test)]
+mod ratio_text_tests {
+    #[test]
+    fn far_ratios_keep_significant_digits_not_decimals() {
+        assert_eq!(super::ratio_text(3531793.8201), "3.53e6");
+        assert_eq!(super::ratio_text(0.81234), "0.8123");
+        assert_eq!(super::ratio_text(2.1e-5), "2.10e-5");
     }
 }

@@ -365,18 +365,26 @@ pub struct StressReport {
 
 /// Run every case of [`cases`].
 pub fn run() -> StressReport {
+    run_with_progress(&indicatif::ProgressBar::hidden())
+}
+
+/// [`run`], advancing `bar` by one per scene of cases.
+pub fn run_with_progress(bar: &indicatif::ProgressBar) -> StressReport {
     let start = std::time::Instant::now();
     let table = cases();
     let scenes: Vec<&[Case]> = table.chunk_by(same_scene).collect();
+    bar.set_length(scenes.len() as u64);
     // after a stop (Ctrl-C) no further scene starts; the caller discards the table
     let rows: Vec<Row> = scenes
         .par_iter()
         .flat_map_iter(|c| {
-            if crate::cancel::requested() {
+            let rows = if crate::cancel::requested() {
                 Vec::new()
             } else {
                 run_scene(c)
-            }
+            };
+            bar.inc(1);
+            rows
         })
         .collect();
     let all_passed = rows.iter().all(|r| r.passed);
@@ -917,6 +925,9 @@ pub struct Args {
     /// Replace the files lunacam writes in an existing output folder
     #[arg(long)]
     pub force: bool,
+    /// Print nothing but errors
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 /// Run the command; the exit code on success (0, or 1 when a row failed).
@@ -932,15 +943,19 @@ pub fn execute(args: Args) -> anyhow::Result<i32> {
         &["stress.csv", "stress.md"],
     )?;
     let _cancel = super::cancel_flag();
-    let report = run();
+    let bar = crate::output::term::progress(0, "scenes", !args.quiet);
+    let report = run_with_progress(&bar);
+    bar.finish_and_clear();
     super::check_interrupt("during the stress table")?;
     dir.write("stress.csv", &csv(&report)?)?;
     dir.write("stress.md", markdown(&report).as_bytes())?;
     let written = dir.commit()?;
-    crate::output::term::print(&format!(
-        "{}  wrote     {}/ (stress.csv, stress.md)\n",
-        summary(&report),
-        written.display()
-    ))?;
+    if !args.quiet {
+        crate::output::term::print(&format!(
+            "{}  wrote     {}/ (stress.csv, stress.md)\n",
+            summary(&report),
+            written.display()
+        ))?;
+    }
     Ok(super::verdict(report.all_passed))
 }
