@@ -64,7 +64,10 @@ fn the_readme_command_table_lists_every_option_of_every_command() {
         };
         for a in user_args(sub) {
             let s = spelling(a);
-            if !row.contains(&format!("`{s}")) && !row.contains(&format!(" {s}")) {
+            if !["`", " ", "["]
+                .iter()
+                .any(|p| row.contains(&format!("{p}{s}")))
+            {
                 missing.push(format!("{name} {s}"));
             }
             if let Some(short) = a.get_short() {
@@ -112,4 +115,33 @@ fn quiet_is_accepted_by_every_command() {
         .map(|s| s.get_name())
         .collect();
     assert!(without.is_empty(), "no -q/--quiet: {without:?}");
+}
+
+#[test]
+fn bench_refuses_an_export_path_it_cannot_write_before_timing_anything() {
+    // hyperfine's convention: output paths are validated before any work starts
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("no-such-folder/bench.json");
+    let t0 = std::time::Instant::now();
+    let out = lunacam()
+        .args(["bench", "--export-json", missing.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.starts_with("error: ") && err.contains("does not exist"),
+        "{err}"
+    );
+    let existing = dir.path().join("bench.md");
+    std::fs::write(&existing, "mine").unwrap();
+    let out = lunacam()
+        .args(["bench", "--export-markdown", existing.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--force"));
+    assert_eq!(std::fs::read_to_string(&existing).unwrap(), "mine");
+    // refused at once: the benchmark scenes take seconds
+    assert!(t0.elapsed().as_secs_f64() < 5.0);
 }
