@@ -56,9 +56,10 @@ fn the_readme_command_table_lists_every_option_of_every_command() {
     for sub in cli.get_subcommands() {
         let name = sub.get_name();
         let prefix = format!("| `lunacam {name}");
-        let Some(row) = readme.lines().find(|l| {
-            l.starts_with(&prefix) && l[prefix.len()..].starts_with(|c: char| c == '`' || c == ' ')
-        }) else {
+        let Some(row) = readme
+            .lines()
+            .find(|l| l.starts_with(&prefix) && l[prefix.len()..].starts_with(['`', ' ']))
+        else {
             missing.push(format!("{name}: no row starting with {prefix}"));
             continue;
         };
@@ -144,4 +145,33 @@ fn bench_refuses_an_export_path_it_cannot_write_before_timing_anything() {
     assert_eq!(std::fs::read_to_string(&existing).unwrap(), "mine");
     // refused at once: the benchmark scenes take seconds
     assert!(t0.elapsed().as_secs_f64() < 5.0);
+}
+
+#[test]
+fn the_summary_says_in_words_when_a_boundary_is_not_crossed_and_keeps_ratios_readable() {
+    // Regression: full-moon-from-earth stays on the plateau, and the summary read "ends at not
+    // reached by the frames"; half-moon's plateau rises 10⁶× and its note read "ratio
+    // 3531793.8201".
+    for name in ["full-moon-from-earth", "half-moon"] {
+        let out = lunacam()
+            .args(["check", common::config(name).to_str().unwrap()])
+            .output()
+            .unwrap();
+        let s = String::from_utf8_lossy(&out.stdout);
+        assert!(!s.contains("at not reached"), "{name}: {s}");
+        for line in s.lines().filter(|l| l.contains("last/first")) {
+            let ratio = line.split("last/first ").nth(1).unwrap();
+            let number = ratio.split(')').next().unwrap();
+            let integer_digits = number.split(['.', 'e']).next().unwrap().len();
+            assert!(integer_digits <= 2, "{name}: {line}");
+        }
+    }
+    let out = lunacam()
+        .args([
+            "check",
+            common::config("full-moon-from-earth").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout).contains("it lasts past the last frame"));
 }

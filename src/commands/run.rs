@@ -690,21 +690,25 @@ pub fn header(plan: &Plan) -> String {
 /// The terminal summary of a run, printed after the work (below [`header`]).
 pub fn summary(report: &RunReport, written: Option<&std::path::Path>) -> String {
     let mut s = String::new();
-    // a crossing the frames never reach is said so, not "ends at not reached"
-    let at = |x: Option<f64>, verb: &str| match x {
-        Some(t) => format!("; {verb} at t = {t:.6e} s"),
-        None => "; not reached by the frames".to_string(),
+    // a boundary the frames do not cross is said in words, not "ends at not reached"
+    let rf = report.regime_frames;
+    let at = |x: Option<f64>, verb: &str, within: bool| match (x, within) {
+        (Some(t), _) => format!("; {verb} at t = {t:.6e} s"),
+        (None, true) if verb == "ends" => "; it lasts past the last frame".to_string(),
+        (None, false) if verb == "ends" => "; the frames start beyond it".to_string(),
+        (None, true) => "; it holds from the first frame".to_string(),
+        (None, false) => "; the frames end before it".to_string(),
     };
     s.push_str(&format!(
         "  frames    plateau    {}{}\n",
         report.regime_frames.plateau,
-        at(report.plateau_end_time_s, "ends")
+        at(report.plateau_end_time_s, "ends", rf.plateau > 0)
     ));
     s.push_str(&format!(
         "            transition {}\n            falloff    {}{}\n",
         report.regime_frames.transition,
         report.regime_frames.falloff,
-        at(report.falloff_start_time_s, "starts")
+        at(report.falloff_start_time_s, "starts", rf.falloff > 0)
     ));
     s.push_str(&format!(
         "  integrator {}: largest error estimate {:.3e} W m⁻² sr⁻¹ (relative {:.1e}), median {:.3e}\n",
