@@ -851,10 +851,13 @@ pub fn execute(args: Args) -> Result<i32> {
     };
     let resume_cmd = format!("lunacam run {} --resume{out_flag}", args.config.display());
     let cancel = super::cancel_flag();
-    if !args.quiet {
-        // what is about to be computed, before the work
-        crate::output::term::print(&header(&plan))?;
-    }
+    // what is about to be computed, before the work; a stdout that cannot be written fails
+    // the command only after the results are committed (as the summary's failure does)
+    let header_printed = if args.quiet {
+        Ok(())
+    } else {
+        crate::output::term::print(&header(&plan))
+    };
     let report = match run_resumable(&plan, Some(&dir), &cancel, !args.quiet, args.resume) {
         Ok(r) => r,
         // a refusal says itself what is kept; any other failure keeps the staged frames
@@ -889,6 +892,7 @@ pub fn execute(args: Args) -> Result<i32> {
             )))
         }
     };
+    header_printed?;
     if !args.quiet {
         crate::output::term::print(&summary(&report, Some(&written)))?;
     }
