@@ -21,6 +21,10 @@ pub struct Args {
 pub fn execute(args: Args) -> Result<i32> {
     let plan = crate::config::load_plan(&args.config)?;
     let cancel = super::cancel_flag();
+    if !args.quiet {
+        // what is about to be computed, before the work
+        crate::output::term::print(&super::run::header(&plan))?;
+    }
     let verify = if args.verify == "all" {
         crate::pipeline::check::Verify::All
     } else {
