@@ -22,6 +22,7 @@ use crate::output::plot::figure8::{
     FRAME_W, THUMB_SUB, ZOOM_PIXELS,
 };
 use crate::pipeline::render::{FrameRenderer, Grid};
+use crate::pipeline::describe::{band_words, BandWords, Scene};
 use crate::pipeline::sequence::{run_frames, PixelEvaluator};
 use crate::trajectory::{Trajectory, TrajectoryError};
 use anyhow::Result;
@@ -38,6 +39,67 @@ pub struct Demo {
     pub gif_frames: usize,
     /// What the lecturer should know (e.g. frames that never leave the plateau).
     pub notes: Vec<String>,
+    /// Every caption the pictures show, with the data it describes.
+    pub captions: Vec<Caption>,
+}
+
+/// A caption shown in a picture and what it claims.
+pub struct Caption {
+    /// Where it is shown, e.g. "demo.gif frame 12" or "figure8.png band plateau".
+    pub place: String,
+    /// The words shown.
+    pub text: String,
+    pub claim: Claim,
+}
+
+/// What a caption claims, with the data to check it against.
+pub enum Claim {
+    /// What the curve does over a regime's frames `(d/R, value)`.
+    Band {
+        words: BandWords,
+        d_over_r: Vec<f64>,
+        value: Vec<f64>,
+    },
+    /// What a zoomed view shows: its distance, its sub-pixel values, its centre pixel.
+    View {
+        scene: Scene,
+        radius_m: f64,
+        distance_m: f64,
+        half_pitch: f64,
+        zoom: Vec<f64>,
+        centre: f64,
+        white: f64,
+    },
+}
+
+impl Caption {
+    /// Is the claim true of its data?
+    pub fn holds(&self) -> bool {
+        match &self.claim {
+            Claim::Band {
+                words,
+                d_over_r,
+                value,
+            } => words.trend.holds(d_over_r, value),
+            Claim::View {
+                scene,
+                radius_m,
+                distance_m,
+                half_pitch,
+                zoom,
+                centre,
+                white,
+            } => scene.holds(
+                *radius_m,
+                *distance_m,
+                *half_pitch,
+                ZOOM_PIXELS,
+                zoom,
+                *centre,
+                *white,
+            ),
+        }
+    }
 }
 
 /// Distance at which the disk's radius is `k` camera pixels (pitch 2u).
@@ -65,6 +127,8 @@ struct Demonstrator<'a> {
     eval: PixelEvaluator<'a>,
     nine: Camera,
     traj: Option<Trajectory>,
+    /// The radiance drawn white.
+    white: f64,
 }
 
 impl<'a> Demonstrator<'a> {
@@ -76,14 +140,17 @@ impl<'a> Demonstrator<'a> {
         );
         let recorded = self.renderer.grid(distance_m, &Grid::camera(&self.nine));
         let v = self.eval.view(distance_m);
+        let centre = self.eval.pixel(&v).value;
+        let white = self.white;
         ZoomView {
+            scene: Scene::of(v.tan_alpha, u, ZOOM_PIXELS, &zoom.radiance, centre, white),
             distance_m,
             d_over_r: distance_m / self.plan.radius_m,
             time_s: self
                 .traj
                 .as_ref()
                 .and_then(|t| t.time_at_distance(distance_m)),
-            centre: self.eval.pixel(&v).value,
+            centre,
             regime: Regime::classify(v.tan_alpha, u),
             zoom,
             recorded,
@@ -96,10 +163,12 @@ fn curve_of(plan: &Plan, cancel: &AtomicBool) -> Result<DemoCurve> {
     let stride = plan.frames.count.div_ceil(4000).max(1);
     let mut d_over_r = Vec::new();
     let mut value = Vec::new();
+    let mut regime = Vec::new();
     let stats = run_frames::<TrajectoryError>(plan, cancel, |r| {
         if r.frame % stride == 0 || r.frame + 1 == plan.frames.count {
             d_over_r.push(r.distance_m / plan.radius_m);
             value.push(r.pixel.value);
+            regime.push(r.regime);
         }
         Ok(())
     })?;
@@ -112,6 +181,7 @@ fn curve_of(plan: &Plan, cancel: &AtomicBool) -> Result<DemoCurve> {
         plateau_end: plateau_end_distance(plan.radius_m, u) / plan.radius_m,
         falloff_start: falloff_start_distance(plan.radius_m, u) / plan.radius_m,
         first: value.first().copied().unwrap_or(white),
+        bands: band_words(&d_over_r, &value, &regime),
         d_over_r,
         value,
         white,
@@ -140,47 +210,28 @@ fn gif_distances(plan: &Plan, d_first: f64, d_last: f64) -> Vec<f64> {
     distances
 }
 
-/// Figure 8's six distances along the story, kept inside `[d_first, d_last]`.
-fn figure8_picks(plan: &Plan, d_first: f64, d_last: f64) -> Vec<(f64, &'static str)> {
+/// Figure 8's six distances along the story (deep plateau, plateau with the limb in view, end
+/// of the plateau, transition, start of the falloff, falloff), kept inside `[d_first, d_last]`;
+/// spread over the range when most of them fall outside it. Their captions come from what
+/// each view shows (pipeline/describe.rs), not from this order.
+fn figure8_picks(plan: &Plan, d_first: f64, d_last: f64) -> Vec<f64> {
     let u = plan.camera.half_pitch();
     let picks = [
-        (
-            distance_for_radius_px(plan, 40.0),
-            "the Moon fills the view",
-        ),
-        (
-            distance_for_radius_px(plan, 3.0),
-            "smaller, still covers the pixel",
-        ),
-        (
-            plateau_end_distance(plan.radius_m, u),
-            "limb at the pixel's corners",
-        ),
-        (distance_for_radius_px(plan, 0.6), "limb crosses the pixel"),
-        (
-            falloff_start_distance(plan.radius_m, u),
-            "Moon just inside the pixel",
-        ),
-        (
-            distance_for_radius_px(plan, 0.2),
-            "inside the pixel: ∝ 1/d²",
-        ),
+        distance_for_radius_px(plan, 40.0),
+        distance_for_radius_px(plan, 3.0),
+        plateau_end_distance(plan.radius_m, u),
+        distance_for_radius_px(plan, 0.6),
+        falloff_start_distance(plan.radius_m, u),
+        distance_for_radius_px(plan, 0.2),
     ];
-    // picks outside the configured range are replaced by distances spread over it
     let inside = picks
         .iter()
-        .filter(|(d, _)| (d_first..=d_last).contains(d))
+        .filter(|d| (d_first..=d_last).contains(*d))
         .count();
     if inside >= 4 {
-        picks
-            .into_iter()
-            .map(|(d, s)| (d.clamp(d_first, d_last), s))
-            .collect()
+        picks.into_iter().map(|d| d.clamp(d_first, d_last)).collect()
     } else {
         log_space(d_first, d_last, 6)
-            .into_iter()
-            .map(|d| (d, ""))
-            .collect()
     }
 }
 
@@ -218,33 +269,87 @@ pub fn demo(plan: &Plan, cancel: &AtomicBool) -> Result<Demo> {
         eval: PixelEvaluator::new(plan),
         nine,
         traj: Trajectory::new(&plan.trajectory, plan.radius_m).ok(),
+        white: curve.white,
     };
     let title = figure_title(plan);
+    let mut captions = band_captions(&curve);
 
     let distances = gif_distances(plan, d_first, d_last);
     let n = distances.len();
+    let mut gif_captions = Vec::new();
     let frames = distances.iter().enumerate().map(|(k, &d)| {
         if crate::cancel::requested() {
             anyhow::bail!("interrupted"); // the caller reports it
         }
-        let rgb = animation_frame(&title, &curve, &demo.view(d, FRAME_SUB))?;
+        let view = demo.view(d, FRAME_SUB);
+        let rgb = animation_frame(&title, &curve, &view)?;
+        gif_captions.push(view_caption(plan, &view, format!("demo.gif frame {}", k + 1)));
         // 1/100 s units: a pause on the first and the last frame
         let delay_cs = if k == 0 || k + 1 == n { 150 } else { 12 };
         Ok(GifFrame { rgb, delay_cs })
     });
     let gif = gif::encode(FRAME_W as u16, FRAME_H as u16, &animation_palette(), frames)?;
+    captions.extend(gif_captions);
 
-    let views: Vec<(ZoomView, &str)> = figure8_picks(plan, d_first, d_last)
+    let views: Vec<ZoomView> = figure8_picks(plan, d_first, d_last)
         .into_iter()
-        .map(|(d, s)| (demo.view(d, THUMB_SUB), s))
+        .map(|d| demo.view(d, THUMB_SUB))
         .collect();
+    for (k, v) in views.iter().enumerate() {
+        captions.push(view_caption(plan, v, format!("figure8 view {}", k + 1)));
+    }
     Ok(Demo {
         gif,
         figure8_png: figure8::figure8_png(&title, &curve, &views)?,
         figure8_svg: figure8::figure8_svg(&title, &curve, &views)?,
         gif_frames: n,
         notes: range_note(plan, d_last).into_iter().collect(),
+        captions,
     })
+}
+
+/// The bands' words (shown over the curve in every figure and under every view) with the
+/// curve points of each band.
+fn band_captions(curve: &DemoCurve) -> Vec<Caption> {
+    curve
+        .bands
+        .iter()
+        .map(|b| {
+            let (d_over_r, value): (Vec<f64>, Vec<f64>) = curve
+                .d_over_r
+                .iter()
+                .zip(&curve.value)
+                .filter(|(d, _)| (b.d_range.0..=b.d_range.1).contains(*d))
+                .map(|(d, v)| (*d, *v))
+                .unzip();
+            Caption {
+                place: format!("band {}", b.regime.as_str()),
+                text: b.label().join(": "),
+                claim: Claim::Band {
+                    words: b.clone(),
+                    d_over_r,
+                    value,
+                },
+            }
+        })
+        .collect()
+}
+
+/// A view's caption (what its picture shows) with the view's data.
+fn view_caption(plan: &Plan, v: &ZoomView, place: String) -> Caption {
+    Caption {
+        place,
+        text: v.scene.words(),
+        claim: Claim::View {
+            scene: v.scene,
+            radius_m: plan.radius_m,
+            distance_m: v.distance_m,
+            half_pitch: plan.camera.half_pitch(),
+            zoom: v.zoom.radiance.clone(),
+            centre: v.centre,
+            white: plan.surface.max_radiance(),
+        },
+    }
 }
 
 fn figure_title(plan: &Plan) -> Titles {

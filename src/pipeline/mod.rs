@@ -2,5 +2,6 @@
 //! value), [`check`] verifies the curve as it streams, [`render`] computes full frames.
 
 pub mod check;
+pub mod describe;
 pub mod render;
 pub mod sequence;

@@ -14,9 +14,10 @@ use super::axes::{lg, LogChart, GRID_BOLD, GRID_LIGHT};
 use super::geom::polylines;
 use super::panel::{draw_panel, regime_bands_x, PanelFrame};
 use super::style::{regime_colour, regime_label, Sty, DATA, GREY, INK, NOW};
-use super::text::{draw_titles, short_number};
+use super::text::{draw_titles, short_number, text_size};
 use super::{render_png, render_rgb, render_svg};
 use crate::camera::Regime;
+use crate::pipeline::describe::{sig, BandWords, Scene};
 use crate::output::gif::Palette;
 use crate::output::png::{srgb8, OUTLINE};
 use crate::pipeline::render::FrameImage;
@@ -28,9 +29,9 @@ pub const FRAME_SUB: u32 = 40;
 /// Screen pixels per camera pixel in the slide's thumbnails.
 pub const THUMB_SUB: u32 = 24;
 /// Animation frame size.
-pub const FRAME_W: u32 = 1160;
+pub const FRAME_W: u32 = 1280;
 /// Animation frame size.
-pub const FRAME_H: u32 = 520;
+pub const FRAME_H: u32 = 720;
 /// Slide size.
 const SLIDE: (u32, u32) = (1600, 1000);
 /// The camera's pixel grid over a zoomed view.
@@ -52,6 +53,15 @@ pub struct DemoCurve {
     pub white: f64,
     /// The centre pixel's value in the first frame.
     pub first: f64,
+    /// What the curve does over each regime's stretch (the bands' words).
+    pub bands: Vec<BandWords>,
+}
+
+impl DemoCurve {
+    /// The words for `r`'s stretch of the curve, when the frames reach it.
+    pub fn band(&self, r: Regime) -> Option<&BandWords> {
+        self.bands.iter().find(|b| b.regime == r)
+    }
 }
 
 /// One zoomed view: its distance, its sub-pixel image and what the 9×9 pixels record.
@@ -70,32 +80,53 @@ pub struct ZoomView {
     pub centre: f64,
     /// The centre pixel's regime.
     pub regime: Regime,
+    /// What the picture shows.
+    pub scene: Scene,
+}
+
+impl ZoomView {
+    /// The caption under a view: what the picture shows, and what the curve does in its regime.
+    pub fn caption(&self, c: &DemoCurve) -> (String, String) {
+        let curve = c
+            .band(self.regime)
+            .map_or_else(|| regime_label(self.regime).to_string(), |b| b.label().join(": "));
+        (self.scene.words(), curve)
+    }
 }
 
 /// The slide's and the frames' title and subtitle.
 pub type Titles = (String, String);
 
-/// What each regime means, in a sentence.
-fn regime_story(r: Regime) -> &'static str {
-    match r {
-        Regime::Plateau => "the Moon covers the whole pixel: its brightness stays constant",
-        Regime::Transition => "the limb crosses the pixel: it starts to dim",
-        Regime::Falloff => "the whole Moon is inside the pixel: brightness ∝ 1/d²",
-    }
-}
 
-/// The slide as PNG bytes; `views` carry a short story line each.
-pub fn figure8_png(titles: &Titles, c: &DemoCurve, views: &[(ZoomView, &str)]) -> Result<Vec<u8>> {
+/// The slide as PNG bytes.
+pub fn figure8_png(titles: &Titles, c: &DemoCurve, views: &[ZoomView]) -> Result<Vec<u8>> {
     render_png(SLIDE.0, SLIDE.1, |root, st| {
-        draw_figure8(root, titles, c, views, st)
+        draw_figure8(root, titles, c, views, st, true).map(|_| ())
     })
 }
 
-/// The slide as an SVG document.
-pub fn figure8_svg(titles: &Titles, c: &DemoCurve, views: &[(ZoomView, &str)]) -> Result<String> {
-    render_svg(SLIDE.0, SLIDE.1, |root, st| {
-        draw_figure8(root, titles, c, views, st)
-    })
+/// The slide as an SVG document; the zoomed views are embedded as PNG pictures (one element
+/// each, not one rectangle per run of pixels), so the document stays small.
+pub fn figure8_svg(titles: &Titles, c: &DemoCurve, views: &[ZoomView]) -> Result<String> {
+    let mut at = Vec::new();
+    let svg = render_svg(SLIDE.0, SLIDE.1, |root, st| {
+        at = draw_figure8(root, titles, c, views, st, false)?;
+        Ok(())
+    })?;
+    let mut pictures = String::new();
+    for ((x, y), v) in at.iter().zip(views) {
+        let img = zoom_rgb(v, THUMB_SUB, c.white);
+        let mut png = std::io::Cursor::new(Vec::new());
+        img.write_to(&mut png, image::ImageFormat::Png)?;
+        pictures.push_str(&format!(
+            "<image x=\"{x}\" y=\"{y}\" width=\"{w}\" height=\"{h}\" style=\"image-rendering:pixelated\" href=\"data:image/png;base64,{}\"/>\n",
+            super::base64(&png.into_inner()),
+            w = img.width(),
+            h = img.height(),
+        ));
+    }
+    let end = svg.rfind("</svg>").ok_or_else(|| anyhow!("SVG without an end tag"))?;
+    Ok(format!("{}{pictures}{}", &svg[..end], &svg[end..]))
 }
 
 /// One animation frame as `FRAME_W × FRAME_H` RGB bytes.
@@ -311,14 +342,27 @@ fn draw_demo_curve_body<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    // regime names along the top of their bands
+    // along the top of each band: its geometry, and what the curve does there (two lines,
+    // drawn only where the band is wide enough for them)
     let name_style = st
         .font_c(st.tick, GREY)
         .pos(Pos::new(HPos::Center, VPos::Top));
     for (a, b, r) in &frame.bands {
-        if b - a > 0.6 {
-            let at = chart.backend_coord(&(0.5 * (a + b), rect.3));
-            root.draw_text(regime_label(*r), &name_style, (at.0, at.1 + st.pad / 2))?;
+        let lines = c
+            .band(*r)
+            .map_or_else(|| [regime_label(*r).to_string(), String::new()], |w| w.label());
+        let left = chart.backend_coord(&(*a, rect.3));
+        let right = chart.backend_coord(&(*b, rect.3));
+        let room = (right.0 - left.0) as f64 - f64::from(st.pad);
+        let fits = lines
+            .iter()
+            .all(|l| text_size(root, l, &st.font(st.tick)).is_ok_and(|(w, _)| f64::from(w) <= room));
+        if fits {
+            let x = (left.0 + right.0) / 2;
+            for (k, l) in lines.iter().enumerate() {
+                let y = left.1 + st.pad / 2 + k as i32 * (st.tick * 1.2) as i32;
+                root.draw_text(l, &name_style, (x, y))?;
+            }
         }
     }
     let pts = c
@@ -359,13 +403,16 @@ where
     Ok(())
 }
 
+/// Draws the slide; the zoomed views only when `pictures` (the SVG embeds them itself).
+/// Returns the top-left corners of the views.
 fn draw_figure8<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     (title, subtitle): &Titles,
     c: &DemoCurve,
-    views: &[(ZoomView, &str)],
+    views: &[ZoomView],
     st: &Sty,
-) -> Result<()>
+    pictures: bool,
+) -> Result<Vec<(i32, i32)>>
 where
     DB::ErrorType: 'static,
 {
@@ -374,47 +421,49 @@ where
     let margin = 40;
     let gap = (SLIDE.0 as i32 - 2 * margin - 6 * side) / 5;
     let y = top + 36;
-    for (k, (v, story)) in views.iter().enumerate() {
+    let mut at = Vec::new();
+    for (k, v) in views.iter().enumerate() {
         let x = margin + k as i32 * (side + gap);
-        blit(root, &zoom_rgb(v, THUMB_SUB, c.white), x, y)?;
+        if pictures {
+            blit(root, &zoom_rgb(v, THUMB_SUB, c.white), x, y)?;
+        }
+        at.push((x, y));
         text(root, &format!("{}", k + 1), (x, y - 34), 28.0, INK, st)?;
-        text(
-            root,
-            regime_label(v.regime),
-            (x + 30, y - 30),
-            22.0,
-            GREY,
-            st,
-        )?;
-        let lines = [
+        let head = c
+            .band(v.regime)
+            .map_or_else(|| regime_label(v.regime).to_string(), |b| b.label()[0].clone());
+        text(root, &head, (x + 30, y - 28), 20.0, GREY, st)?;
+        let words = v.scene.words();
+        let mut lines = vec![
             (format!("d/R = {}", short_number(v.d_over_r)), 20.0, INK),
             (
-                format!("pixel: {} W m⁻² sr⁻¹", short_number(v.centre)),
+                format!("pixel: {} W m⁻² sr⁻¹", sig(v.centre, 4)),
                 20.0,
                 INK,
             ),
-            (story.to_string(), 17.0, GREY),
         ];
+        lines.extend(words.split("; ").map(|w| (w.to_string(), 18.0, GREY)));
         for (l, (s, size, colour)) in lines.iter().enumerate() {
             text(
                 root,
                 s,
-                (x, y + side + 10 + 26 * l as i32),
+                (x, y + side + 10 + 25 * l as i32),
                 *size,
                 *colour,
                 st,
             )?;
         }
     }
-    let curve_top = y + side + 10 + 26 * 3 + 10;
+    let curve_top = y + side + 10 + 25 * 4 + 8;
     let area = root.margin(curve_top, 10, 20, 20);
-    let markers: Vec<(f64, f64)> = views.iter().map(|(v, _)| (v.d_over_r, v.centre)).collect();
+    let markers: Vec<(f64, f64)> = views.iter().map(|v| (v.d_over_r, v.centre)).collect();
     let marks = Marks {
         upto: None,
         markers: &markers,
         current: None,
     };
-    draw_demo_curve(root, &area, c, marks, st)
+    draw_demo_curve(root, &area, c, marks, st)?;
+    Ok(at)
 }
 
 fn draw_animation_frame<DB: DrawingBackend>(
@@ -429,46 +478,39 @@ where
 {
     let top = draw_titles(root, title, subtitle, st)?;
     let side = (ZOOM_PIXELS * FRAME_SUB) as i32;
-    let (caption_y, y0) = (top + 8, top + 34);
-    let camera_view = "camera view, 9×9 pixels around the centre pixel";
-    text(root, camera_view, (20, caption_y), 16.0, INK, st)?;
+    let (caption_y, y0) = (top + 6, top + 38);
+    let size = 22.0;
+    text(root, "camera view, 9×9 pixels", (20, caption_y), size, INK, st)?;
     blit(root, &zoom_rgb(v, FRAME_SUB, c.white), 20, y0)?;
     let block = 18u32;
     let rx = 20 + side + 24;
-    text(
-        root,
-        "what the pixels record",
-        (rx, caption_y),
-        16.0,
-        INK,
-        st,
-    )?;
+    text(root, "what they record", (rx, caption_y), size, INK, st)?;
     blit(root, &recorded_rgb(v, block, c.white), rx, y0)?;
-    let mut y = y0 + (ZOOM_PIXELS * block) as i32 + 18;
+    let mut y = y0 + (ZOOM_PIXELS * block) as i32 + 14;
     let lines = [
         format!("d = {} m", short_number(v.distance_m)),
         format!("d/R = {}", short_number(v.d_over_r)),
         v.time_s
             .map_or(String::new(), |t| format!("t = {} s", short_number(t))),
         "centre pixel:".to_string(),
-        format!("{} W m⁻² sr⁻¹", short_number(v.centre)),
-        format!("{:.3} × the first frame's", v.centre / c.first),
+        format!("{} W m⁻² sr⁻¹", sig(v.centre, 4)),
+        format!("{} × frame 1", sig(v.centre / c.first, 3)),
     ];
     for s in lines {
-        text(root, &s, (rx, y), 17.0, INK, st)?;
-        y += 26;
+        text(root, &s, (rx, y), size, INK, st)?;
+        y += 29;
     }
-    // the regime, in its band colour
-    y += 6;
+    // under the views: what the picture shows, and what the curve does in this regime
+    let (seen, curve) = v.caption(c);
+    let mut cy = y0 + side + 16;
     root.draw(&Rectangle::new(
-        [(rx - 6, y - 4), (rx + 170, y + 26)],
+        [(14, cy - 4), (rx + 230, cy + 30)],
         regime_colour(v.regime).filled(),
     ))?;
-    let name = regime_label(v.regime);
-    text(root, name, (rx, y), 20.0, INK, st)?;
-    let cx = rx + 190;
-    let story = format!("{name}: {}", regime_story(v.regime));
-    text(root, &story, (cx, caption_y), 16.0, INK, st)?;
+    text(root, &curve, (20, cy), size, INK, st)?;
+    cy += 40;
+    text(root, &seen, (20, cy), size, INK, st)?;
+    let cx = rx + 250;
     let area = root.margin(y0 - 8, 10, cx, 10);
     let marks = Marks {
         upto: Some(v.d_over_r),

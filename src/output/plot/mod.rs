@@ -125,5 +125,32 @@ where
         draw(&root, &st)?;
         root.present()?;
     }
-    Ok(out)
+    Ok(svg_font_fallbacks(out))
+}
+
+/// Name fallbacks after the embedded font, so a viewer without DejaVu Sans keeps the layout
+/// close (the PNGs use the embedded font itself).
+fn svg_font_fallbacks(svg: String) -> String {
+    svg.replace(
+        &format!("font-family=\"{}\"", text::FONT),
+        &format!("font-family=\"{}\"", text::SVG_FONT_FAMILY),
+    )
+}
+
+/// Standard base64 (with padding), for pictures embedded in an SVG.
+pub(crate) fn base64(data: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::with_capacity(data.len().div_ceil(3) * 4);
+    for c in data.chunks(3) {
+        let b = [c[0], *c.get(1).unwrap_or(&0), *c.get(2).unwrap_or(&0)];
+        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
+        for k in 0..4 {
+            if k <= c.len() {
+                out.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
 }

@@ -13,6 +13,8 @@ use std::sync::Once;
 
 /// Font family name under which DejaVu Sans is registered.
 pub(super) const FONT: &str = "DejaVu Sans";
+/// The font-family SVGs name: the embedded font, then close fallbacks.
+pub(crate) const SVG_FONT_FAMILY: &str = "DejaVu Sans, Verdana, sans-serif";
 
 pub(super) static FONT_ONCE: Once = Once::new();
 pub(super) static FONT_OK: AtomicBool = AtomicBool::new(false);
