@@ -459,11 +459,11 @@ pub fn execute(args: Args) -> anyhow::Result<i32> {
     dir.write("convergence.csv", &csv(&points)?)?;
     dir.write(
         "convergence.png",
-        &plot::convergence_png(&title, &panels, 2100, 800)?,
+        &plot::convergence_png(&title, &panels, 1920, 1080)?,
     )?;
     dir.write(
         "convergence.svg",
-        plot::convergence_svg(&title, &panels, 2100, 800)?.as_bytes(),
+        plot::convergence_svg(&title, &panels, 1920, 1080)?.as_bytes(),
     )?;
     dir.write("convergence.md", format!("# {title}\n\n{table}").as_bytes())?;
     let written = dir.commit()?;

@@ -58,7 +58,37 @@ pub fn png_bytes(img: &FrameImage, white_w_m2_sr: f64) -> Result<Vec<u8>> {
     }
     let mut out = Cursor::new(Vec::new());
     buf.write_to(&mut out, image::ImageFormat::Png)?;
-    Ok(out.into_inner())
+    Ok(with_srgb_chunk(out.into_inner()))
+}
+
+/// CRC-32 (ISO 3309, as PNG chunks use it).
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut c = 0xFFFF_FFFFu32;
+    for &b in bytes {
+        c ^= u32::from(b);
+        for _ in 0..8 {
+            c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
+        }
+    }
+    !c
+}
+
+/// Inserts an `sRGB` chunk (rendering intent perceptual) after IHDR, so viewers know the
+/// grey levels are sRGB-encoded. Bytes that are not a PNG with IHDR first pass unchanged.
+pub fn with_srgb_chunk(png: Vec<u8>) -> Vec<u8> {
+    const IHDR_END: usize = 8 + 4 + 4 + 13 + 4;
+    if png.len() < IHDR_END || &png[12..16] != b"IHDR" {
+        return png;
+    }
+    let mut chunk = Vec::with_capacity(13);
+    chunk.extend_from_slice(&1u32.to_be_bytes());
+    chunk.extend_from_slice(b"sRGB\0");
+    chunk.extend_from_slice(&crc32(b"sRGB\0").to_be_bytes());
+    let mut out = Vec::with_capacity(png.len() + chunk.len());
+    out.extend_from_slice(&png[..IHDR_END]);
+    out.extend_from_slice(&chunk);
+    out.extend_from_slice(&png[IHDR_END..]);
+    out
 }
 
 #[cfg(test)]
@@ -81,5 +111,8 @@ mod tests {
         assert_eq!(srgb8(0.0), 0);
         assert_eq!(srgb8(1.0), 255);
         assert_eq!(srgb8(7.0), 255);
+        // the sRGB chunk right after IHDR, with a valid CRC (the decoder above checked it)
+        assert_eq!(&bytes[37..41], b"sRGB");
+        assert_eq!(crc32(b"IEND"), 0xAE42_6082);
     }
 }

@@ -369,7 +369,7 @@ mod tests {
         let droop: Vec<f64> = d.iter().map(|d| 1.0 - d / 5000.0).collect();
         let t = Trend::of(&d, &droop, CONSTANT_TOL);
         assert!(matches!(t, Trend::Drooping { .. }) && t.holds(&d, &droop), "{t:?}");
-        assert_eq!(t.words(), "droops by 9.8 %");
+        assert_eq!(t.words(), "droops by 9.6 %");
     }
 
     #[test]

@@ -1,11 +1,11 @@
 //! The convergence figure: relative error against wall time, one panel per regime.
 
-use super::axes::{build_log_chart, configure_log_mesh, lg, log_range, log_ticks, rect_of};
+use super::axes::{build_log_chart, configure_log_mesh, lg, log_range, rect_of};
 use super::geom::{clip_segment, polylines, visible_points};
 use super::legend::{draw_header, LegendItem, Swatch};
 use super::panel::body_below;
-use super::style::{draw_marker, Sty, GREY, PALETTE};
-use super::text::{boxed_text, log_tick_label, slope_label, text_size};
+use super::style::{draw_marker, method_style, Sty, GREY};
+use super::text::slope_label;
 use super::{render_png, render_svg};
 use anyhow::Result;
 use plotters::coord::Shift;
@@ -118,17 +118,28 @@ where
         .enumerate()
         .map(|(i, (m, exact))| LegendItem {
             swatch: Swatch::Line {
-                colour: PALETTE[i % PALETTE.len()],
+                colour: method_style(m, i).0,
                 width: st.line,
                 dashed: false,
-                marker: Some(i),
+                marker: Some(method_style(m, i).1),
             },
             // Exact zeros are drawn at EXACT_FLOOR on the dashed "error = 0"
             // line, which says so; the legend keeps the method's own name (a zero
             // error can mean agreement with a reference of the same method).
+            // the guide's slope goes in the legend, not over the data
             label: {
                 let _ = exact;
-                m.clone()
+                let mut slopes: Vec<f64> = panels
+                    .iter()
+                    .flat_map(|p| &p.series)
+                    .filter(|s| &s.method == m)
+                    .filter_map(|s| s.guide_slope.filter(|g| g.is_finite()))
+                    .collect();
+                slopes.dedup();
+                match slopes.as_slice() {
+                    [g] => format!("{m} (guide {})", slope_label(*g)),
+                    _ => m.clone(),
+                }
             },
         })
         .collect();
@@ -142,29 +153,10 @@ where
         return Ok(());
     }
 
-    // Shared ranges; extra room on the right for the slope labels.
-    let (x0, x1) = log_range(xs.iter().copied(), 0.05, 1.0);
+    // Shared ranges (the slopes are named in the legend, so no room is kept for labels).
+    let xr = log_range(xs.iter().copied(), 0.05, 1.0);
     let yr = log_range(ys.iter().copied(), 0.06, 1.0);
-    let xr = if any_guide {
-        let note = st.font(st.note);
-        let mut lw = 0;
-        for s in panels.iter().flat_map(|p| &p.series) {
-            if let Some(g) = s.guide_slope.filter(|g| g.is_finite()) {
-                lw = lw.max(text_size(root, &slope_label(g), &note)?.0);
-            }
-        }
-        let yt = log_ticks(yr.0, yr.1, 10);
-        let mut yw = 0;
-        for l in &yt.major {
-            yw = yw.max(text_size(root, &log_tick_label(*l, yt.decades), &st.font(st.tick))?.0);
-        }
-        let panel_w = (w - 2 * st.pad) / panels.len().max(1) as i32;
-        let plot_w = (panel_w - yw - (st.axis * 1.6) as i32 - 2 * st.pad).max(1);
-        let frac = (f64::from(lw + st.pad) / f64::from(plot_w)).clamp(0.05, 0.6);
-        (x0, x1 + frac * (x1 - x0) / (1.0 - frac))
-    } else {
-        (x0, x1)
-    };
+    let _ = any_guide;
 
     let body = body_below(root, y, st);
     let areas = body.split_evenly((1, panels.len()));
@@ -198,8 +190,6 @@ where
     configure_log_mesh(root, &mut chart, "wall time per frame [s]", y_label, st)?;
     let rect = rect_of(&chart);
     let (px, py) = chart.plotting_area().get_pixel_range();
-    let note_px = st.note;
-    let mut labels: Vec<(i32, i32, String, RGBColor)> = Vec::new();
 
     // Where exact zeros are drawn.
     let floor = EXACT_FLOOR.log10();
@@ -220,8 +210,7 @@ where
     }
 
     for s in &panel.series {
-        let mi = method_index(&s.method);
-        let colour = PALETTE[mi % PALETTE.len()];
+        let (colour, mi) = method_style(&s.method, method_index(&s.method));
         let (pts, _) = conv_points(s);
         // Guide first, under the data.
         if let (Some(slope), Some(first)) = (
@@ -243,8 +232,6 @@ where
                     (st.tick * 0.35) as i32,
                     colour.mix(0.85).stroke_width(st.thin),
                 ))?;
-                let pc = chart.backend_coord(&cb);
-                labels.push((pc.0, pc.1, slope_label(slope), colour));
             }
         }
         for line in polylines(pts.iter().copied(), rect) {
@@ -263,39 +250,6 @@ where
         }
     }
 
-    // Slope labels: right of the guide's end, pushed apart vertically.
-    let font = st.font(note_px);
-    let mut placed: Vec<(i32, i32, i32, String, RGBColor)> = Vec::new();
-    for (x, y, text, colour) in labels {
-        let (tw, th) = text_size(root, &text, &font)?;
-        let mut lx = x + st.pad;
-        let mut ly = y - th / 2;
-        if lx + tw > px.end - 4 {
-            lx = px.end - 4 - tw;
-            ly = y + st.pad / 2;
-        }
-        ly = ly.clamp(py.start + 2, (py.end - th - 2).max(py.start + 2));
-        placed.push((lx, ly, tw, text, colour));
-    }
-    placed.sort_by_key(|p| p.1);
-    let th = (note_px * 1.15) as i32;
-    for i in 1..placed.len() {
-        let (prev_x, prev_y, prev_w) = (placed[i - 1].0, placed[i - 1].1, placed[i - 1].2);
-        let cur = &mut placed[i];
-        let overlap_x = cur.0 < prev_x + prev_w && prev_x < cur.0 + cur.2;
-        if overlap_x && cur.1 < prev_y + th {
-            cur.1 = prev_y + th;
-        }
-    }
-    for (lx, ly, _, text, colour) in &placed {
-        boxed_text(
-            root,
-            text,
-            &st.font_c(note_px, *colour),
-            (*lx, *ly),
-            (HPos::Left, VPos::Top),
-        )?;
-    }
     if panel.series.iter().all(|s| s.wall_s.is_empty()) {
         let f = st
             .font_c(st.axis, GREY)

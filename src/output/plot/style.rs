@@ -79,6 +79,33 @@ pub(super) const PALETTE: [RGBColor; 10] = [
     RGBColor(0xBC, 0xBD, 0x22),
 ];
 
+/// Each integrator method's colour and marker, the same in every figure (by the method's
+/// config name; a legend name may add a suffix such as " (reference)"). Methods not in the
+/// table take the remaining palette colours in order of `fallback`.
+pub(super) const METHOD_STYLE: [(&str, RGBColor, usize); 8] = [
+    ("exact", PALETTE[0], 0),
+    ("adaptive", PALETTE[1], 1),
+    ("gauss-legendre", PALETTE[2], 2),
+    ("grid", PALETTE[3], 3),
+    ("random", PALETTE[4], 4),
+    ("stratified", PALETTE[5], 5),
+    ("sobol", PALETTE[6], 0),
+    ("auto", PALETTE[7], 1),
+];
+
+/// A method's colour and marker kind from [`METHOD_STYLE`] (by the longest table name the
+/// legend name starts with); otherwise palette entry `fallback` beyond the table's.
+pub(super) fn method_style(name: &str, fallback: usize) -> (RGBColor, usize) {
+    METHOD_STYLE
+        .iter()
+        .filter(|(m, _, _)| name.starts_with(m))
+        .max_by_key(|(m, _, _)| m.len())
+        .map_or(
+            (PALETTE[(8 + fallback) % PALETTE.len()], fallback),
+            |(_, c, k)| (*c, *k),
+        )
+}
+
 pub(super) fn draw_marker<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     kind: usize,
