@@ -21,8 +21,8 @@ use crate::output::plot::figure8::{
     self, animation_frame, animation_palette, DemoCurve, Titles, ZoomView, FRAME_H, FRAME_SUB,
     FRAME_W, THUMB_SUB, ZOOM_PIXELS,
 };
-use crate::pipeline::render::{FrameRenderer, Grid};
 use crate::pipeline::describe::{band_words, BandWords, Scene};
+use crate::pipeline::render::{FrameRenderer, Grid};
 use crate::pipeline::sequence::{run_frames, PixelEvaluator};
 use crate::trajectory::{Trajectory, TrajectoryError};
 use anyhow::Result;
@@ -229,7 +229,10 @@ fn figure8_picks(plan: &Plan, d_first: f64, d_last: f64) -> Vec<f64> {
         .filter(|d| (d_first..=d_last).contains(*d))
         .count();
     if inside >= 4 {
-        picks.into_iter().map(|d| d.clamp(d_first, d_last)).collect()
+        picks
+            .into_iter()
+            .map(|d| d.clamp(d_first, d_last))
+            .collect()
     } else {
         log_space(d_first, d_last, 6)
     }
@@ -283,7 +286,11 @@ pub fn demo(plan: &Plan, cancel: &AtomicBool) -> Result<Demo> {
         }
         let view = demo.view(d, FRAME_SUB);
         let rgb = animation_frame(&title, &curve, &view)?;
-        gif_captions.push(view_caption(plan, &view, format!("demo.gif frame {}", k + 1)));
+        gif_captions.push(view_caption(
+            plan,
+            &view,
+            format!("demo.gif frame {}", k + 1),
+        ));
         // 1/100 s units: a pause on the first and the last frame
         let delay_cs = if k == 0 || k + 1 == n { 150 } else { 12 };
         Ok(GifFrame { rgb, delay_cs })

@@ -111,6 +111,10 @@ pub struct OutputsPlan {
     pub every: u64,
     /// Radiance drawn as white in the PNG frames [W m⁻² sr⁻¹].
     pub exposure_w_m2_sr: f64,
+    /// A caption strip under each PNG frame: t, d/R, regime and the exposure (in run.json
+    /// only when on, so runs without it keep their run.json).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub caption: bool,
 }
 
 impl OutputsPlan {

@@ -95,4 +95,5 @@ pub struct RawOutputs {
     pub frames: Option<Vec<String>>,
     pub every: Option<i64>,
     pub exposure_w_m2_sr: Option<f64>,
+    pub caption: Option<bool>,
 }

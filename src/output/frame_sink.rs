@@ -66,6 +66,18 @@ impl<'a> FrameSink<'a> {
         })
     }
 
+    /// The PNG caption strip: time, d/R, regime and the exposure.
+    fn caption(&self, r: &FrameRecord) -> String {
+        use crate::pipeline::describe::sig;
+        format!(
+            "t = {} s   d/R = {}   {}   white = {} W m⁻² sr⁻¹",
+            sig(r.time_s, 4),
+            sig(r.distance_m / self.plan.radius_m, 5),
+            r.regime.as_str(),
+            sig(self.report.exposure_w_m2_sr, 3)
+        )
+    }
+
     fn meta(&self, r: &FrameRecord) -> FrameMeta {
         let p = self.plan;
         let json = |v: serde_json::Result<String>| v.unwrap_or_default();
@@ -121,7 +133,15 @@ impl<'a> FrameSink<'a> {
         for (f, name) in self.report.formats.iter().zip(&names) {
             let bytes = match f {
                 FrameFormat::Exr => exr_bytes(&img, &self.meta(r))?,
-                FrameFormat::Png => png_bytes(&img, self.report.exposure_w_m2_sr)?,
+                FrameFormat::Png => png_bytes(
+                    &img,
+                    self.report.exposure_w_m2_sr,
+                    self.plan
+                        .outputs
+                        .caption
+                        .then(|| self.caption(r))
+                        .as_deref(),
+                )?,
             };
             // written under a temporary name and renamed: a frame file is whole or absent
             out.write_atomic(name, &bytes)?;

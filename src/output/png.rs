@@ -26,8 +26,9 @@ pub fn png_scale(width: u32, height: u32) -> u32 {
 /// Colour of the centre pixel's outline.
 pub const OUTLINE: [u8; 3] = [255, 140, 0];
 
-/// The PNG view of a frame: radiance `white_w_m2_sr` is drawn white.
-pub fn png_bytes(img: &FrameImage, white_w_m2_sr: f64) -> Result<Vec<u8>> {
+/// The PNG view of a frame: radiance `white_w_m2_sr` is drawn white; with `caption`, a strip
+/// of text under the picture.
+pub fn png_bytes(img: &FrameImage, white_w_m2_sr: f64, caption: Option<&str>) -> Result<Vec<u8>> {
     let s = png_scale(img.width, img.height);
     let (w, h) = (img.width * s, img.height * s);
     let mut buf = image::RgbImage::new(w, h);
@@ -56,6 +57,16 @@ pub fn png_bytes(img: &FrameImage, white_w_m2_sr: f64) -> Result<Vec<u8>> {
             }
         }
     }
+    if let Some(text) = caption {
+        let strip = crate::output::plot::caption_strip(w, text)?;
+        let sh = strip.len() as u32 / (3 * w);
+        let mut full = image::RgbImage::new(w, h + sh);
+        image::imageops::replace(&mut full, &buf, 0, 0);
+        let strip = image::RgbImage::from_raw(w, sh, strip)
+            .ok_or_else(|| anyhow::anyhow!("caption strip has the wrong size"))?;
+        image::imageops::replace(&mut full, &strip, 0, i64::from(h));
+        buf = full;
+    }
     let mut out = Cursor::new(Vec::new());
     buf.write_to(&mut out, image::ImageFormat::Png)?;
     Ok(with_srgb_chunk(out.into_inner()))
@@ -67,7 +78,11 @@ fn crc32(bytes: &[u8]) -> u32 {
     for &b in bytes {
         c ^= u32::from(b);
         for _ in 0..8 {
-            c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
+            c = if c & 1 != 0 {
+                0xEDB8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
         }
     }
     !c
@@ -99,7 +114,10 @@ mod tests {
     #[test]
     fn png_outlines_the_centre_pixel_and_keeps_one_exposure() {
         let img = image();
-        let bytes = png_bytes(&img, 1000.0).unwrap();
+        let bytes = png_bytes(&img, 1000.0, None).unwrap();
+        let captioned = png_bytes(&img, 1000.0, Some("t = 1 s")).unwrap();
+        let c = image::load_from_memory(&captioned).unwrap().to_rgb8();
+        assert!(c.height() > 5 * png_scale(7, 5) && c.width() == 7 * png_scale(7, 5));
         let png = image::load_from_memory(&bytes).unwrap().to_rgb8();
         let s = png_scale(7, 5);
         assert_eq!(png.dimensions(), (7 * s, 5 * s));

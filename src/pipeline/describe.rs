@@ -23,7 +23,11 @@ pub enum Trend {
     Rising { factor: f64 },
     /// Ends below half its start: `factor` = first/last; `k` the fitted log-log slope,
     /// `power_law` when the points follow d^k to 2 %.
-    Falling { factor: f64, k: f64, power_law: bool },
+    Falling {
+        factor: f64,
+        k: f64,
+        power_law: bool,
+    },
 }
 
 fn usable(d: &[f64], v: &[f64]) -> Vec<(f64, f64)> {
@@ -147,15 +151,13 @@ impl Trend {
     pub fn words(&self) -> String {
         match *self {
             Trend::Single => "one frame".into(),
-            Trend::Constant { spread } if spread == 0.0 => "constant to the last digit".into(),
+            Trend::Constant { spread } if spread <= 0.0 => "constant to the last digit".into(),
             Trend::Constant { spread } => format!("constant to {}", sig(spread, 1)),
             Trend::Drooping { percent } => format!("droops by {} %", sig(percent, 2)),
             Trend::Rising { factor } => format!("rises by a factor {}", sig(factor, 2)),
             Trend::Falling { .. } if self.is_inverse_square() => "falls as 1/d²".into(),
             Trend::Falling {
-                k,
-                power_law: true,
-                ..
+                k, power_law: true, ..
             } => format!("falls as d^{}", sig(k, 3)),
             Trend::Falling { factor, .. } => format!("falls by a factor {}", sig(factor, 2)),
         }
@@ -174,7 +176,10 @@ pub fn sig(v: f64, n: usize) -> String {
     } else {
         let m = v / 10f64.powi(e);
         let dec = n.saturating_sub(1);
-        format!("{m:.dec$}×10{}", crate::output::plot::text::superscript(i64::from(e)))
+        format!(
+            "{m:.dec$}×10{}",
+            crate::output::plot::text::superscript(i64::from(e))
+        )
     }
 }
 
@@ -245,6 +250,7 @@ impl Scene {
     }
 
     /// Is it true of this view? (Distance and radius give the outline independently.)
+    #[allow(clippy::too_many_arguments)]
     pub fn holds(
         &self,
         radius_m: f64,
@@ -255,13 +261,16 @@ impl Scene {
         centre: f64,
         white: f64,
     ) -> bool {
-        let rho = radius_m / ((distance_m - radius_m) * (distance_m + radius_m)).sqrt()
+        let rho = radius_m
+            / ((distance_m - radius_m) * (distance_m + radius_m)).sqrt()
             / (2.0 * half_pitch);
         let h = f64::from(view_px) / 2.0;
         let cover_ok = match self.cover {
             Cover::FillsView => rho >= h * 2f64.sqrt() * (1.0 - 1e-9),
             Cover::LimbInView => rho < h * 2f64.sqrt() && rho >= 0.5 * 2f64.sqrt() * (1.0 - 1e-9),
-            Cover::LimbOnPixel => rho > 0.5 * (1.0 - 1e-9) && rho <= 0.5 * 2f64.sqrt() * (1.0 + 1e-9),
+            Cover::LimbOnPixel => {
+                rho > 0.5 * (1.0 - 1e-9) && rho <= 0.5 * 2f64.sqrt() * (1.0 + 1e-9)
+            }
             Cover::InsidePixel => rho <= 0.5 * (1.0 + 1e-9),
         };
         let lit = zoom.iter().filter(|v| **v > DARK * white).count() as f64;
@@ -368,7 +377,10 @@ mod tests {
         assert!(!t.holds(&d, &inv));
         let droop: Vec<f64> = d.iter().map(|d| 1.0 - d / 5000.0).collect();
         let t = Trend::of(&d, &droop, CONSTANT_TOL);
-        assert!(matches!(t, Trend::Drooping { .. }) && t.holds(&d, &droop), "{t:?}");
+        assert!(
+            matches!(t, Trend::Drooping { .. }) && t.holds(&d, &droop),
+            "{t:?}"
+        );
         assert_eq!(t.words(), "droops by 9.6 %");
     }
 

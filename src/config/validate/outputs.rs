@@ -23,6 +23,7 @@ pub(super) fn outputs(
             frames: Vec::new(),
             every: 1,
             exposure_w_m2_sr: default_exposure,
+            caption: false,
         });
     };
     let mut formats = Vec::new();
@@ -63,6 +64,11 @@ pub(super) fn outputs(
             raw.exposure_w_m2_sr.is_some(),
             "EXR frames (they hold radiance; the exposure is for \"png\")",
         )?;
+        ctx.unused(
+            "outputs.caption",
+            raw.caption.is_some(),
+            "frames without \"png\" (the caption strip is drawn under PNG frames)",
+        )?;
     }
     let every = raw.every.unwrap_or(1);
     if every < 1 {
@@ -79,6 +85,7 @@ pub(super) fn outputs(
         frames: formats,
         every: every as u64,
         exposure_w_m2_sr: exposure,
+        caption: raw.caption.unwrap_or(false),
     };
     if !plan.renders_frames() {
         return Ok(plan);

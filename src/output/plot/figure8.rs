@@ -17,9 +17,9 @@ use super::style::{regime_colour, regime_label, Sty, DATA, GREY, INK, NOW};
 use super::text::{draw_titles, short_number, text_size};
 use super::{render_png, render_rgb, render_svg};
 use crate::camera::Regime;
-use crate::pipeline::describe::{sig, BandWords, Scene};
 use crate::output::gif::Palette;
 use crate::output::png::{srgb8, OUTLINE};
+use crate::pipeline::describe::{sig, BandWords, Scene};
 use crate::pipeline::render::FrameImage;
 
 /// Camera pixels across a zoomed view (odd: the centre pixel in the middle).
@@ -87,16 +87,16 @@ pub struct ZoomView {
 impl ZoomView {
     /// The caption under a view: what the picture shows, and what the curve does in its regime.
     pub fn caption(&self, c: &DemoCurve) -> (String, String) {
-        let curve = c
-            .band(self.regime)
-            .map_or_else(|| regime_label(self.regime).to_string(), |b| b.label().join(": "));
+        let curve = c.band(self.regime).map_or_else(
+            || regime_label(self.regime).to_string(),
+            |b| b.label().join(": "),
+        );
         (self.scene.words(), curve)
     }
 }
 
 /// The slide's and the frames' title and subtitle.
 pub type Titles = (String, String);
-
 
 /// The slide as PNG bytes.
 pub fn figure8_png(titles: &Titles, c: &DemoCurve, views: &[ZoomView]) -> Result<Vec<u8>> {
@@ -125,7 +125,9 @@ pub fn figure8_svg(titles: &Titles, c: &DemoCurve, views: &[ZoomView]) -> Result
             h = img.height(),
         ));
     }
-    let end = svg.rfind("</svg>").ok_or_else(|| anyhow!("SVG without an end tag"))?;
+    let end = svg
+        .rfind("</svg>")
+        .ok_or_else(|| anyhow!("SVG without an end tag"))?;
     Ok(format!("{}{pictures}{}", &svg[..end], &svg[end..]))
 }
 
@@ -348,15 +350,16 @@ where
         .font_c(st.tick, GREY)
         .pos(Pos::new(HPos::Center, VPos::Top));
     for (a, b, r) in &frame.bands {
-        let lines = c
-            .band(*r)
-            .map_or_else(|| [regime_label(*r).to_string(), String::new()], |w| w.label());
+        let lines = c.band(*r).map_or_else(
+            || [regime_label(*r).to_string(), String::new()],
+            |w| w.label(),
+        );
         let left = chart.backend_coord(&(*a, rect.3));
         let right = chart.backend_coord(&(*b, rect.3));
         let room = (right.0 - left.0) as f64 - f64::from(st.pad);
-        let fits = lines
-            .iter()
-            .all(|l| text_size(root, l, &st.font(st.tick)).is_ok_and(|(w, _)| f64::from(w) <= room));
+        let fits = lines.iter().all(|l| {
+            text_size(root, l, &st.font(st.tick)).is_ok_and(|(w, _)| f64::from(w) <= room)
+        });
         if fits {
             let x = (left.0 + right.0) / 2;
             for (k, l) in lines.iter().enumerate() {
@@ -429,18 +432,15 @@ where
         }
         at.push((x, y));
         text(root, &format!("{}", k + 1), (x, y - 34), 28.0, INK, st)?;
-        let head = c
-            .band(v.regime)
-            .map_or_else(|| regime_label(v.regime).to_string(), |b| b.label()[0].clone());
+        let head = c.band(v.regime).map_or_else(
+            || regime_label(v.regime).to_string(),
+            |b| b.label()[0].clone(),
+        );
         text(root, &head, (x + 30, y - 28), 20.0, GREY, st)?;
         let words = v.scene.words();
         let mut lines = vec![
             (format!("d/R = {}", short_number(v.d_over_r)), 20.0, INK),
-            (
-                format!("pixel: {} W m⁻² sr⁻¹", sig(v.centre, 4)),
-                20.0,
-                INK,
-            ),
+            (format!("pixel: {} W m⁻² sr⁻¹", sig(v.centre, 4)), 20.0, INK),
         ];
         lines.extend(words.split("; ").map(|w| (w.to_string(), 18.0, GREY)));
         for (l, (s, size, colour)) in lines.iter().enumerate() {
@@ -480,7 +480,14 @@ where
     let side = (ZOOM_PIXELS * FRAME_SUB) as i32;
     let (caption_y, y0) = (top + 6, top + 38);
     let size = 22.0;
-    text(root, "camera view, 9×9 pixels", (20, caption_y), size, INK, st)?;
+    text(
+        root,
+        "camera view, 9×9 pixels",
+        (20, caption_y),
+        size,
+        INK,
+        st,
+    )?;
     blit(root, &zoom_rgb(v, FRAME_SUB, c.white), 20, y0)?;
     let block = 18u32;
     let rx = 20 + side + 24;

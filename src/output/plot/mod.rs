@@ -128,6 +128,31 @@ where
     Ok(svg_font_fallbacks(out))
 }
 
+/// A strip `width` wide with one line of `text` (dark on white), RGB bytes; the text is
+/// shrunk to fit the width, at least 12 px.
+pub(crate) fn caption_strip(width: u32, text: &str) -> Result<Vec<u8>> {
+    ensure_font()?;
+    let size = (f64::from(width) / 30.0).clamp(12.0, 28.0);
+    let height = (size * 1.8).round() as u32;
+    let mut buf = vec![255u8; width as usize * height as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let mut s = size;
+        let style = loop {
+            let st = style::Sty::new(width.max(MIN_SIZE.0), MIN_SIZE.1).font_c(s, style::INK);
+            let (w, _) = root.estimate_text_size(text, &st)?;
+            if w + 16 <= width || s <= 12.0 {
+                break st;
+            }
+            s -= 1.0;
+        };
+        root.draw_text(text, &style, (8, (height as f64 * 0.2) as i32))?;
+        root.present()?;
+    }
+    Ok(buf)
+}
+
 /// Name fallbacks after the embedded font, so a viewer without DejaVu Sans keeps the layout
 /// close (the PNGs use the embedded font itself).
 fn svg_font_fallbacks(svg: String) -> String {
