@@ -312,7 +312,8 @@ where
         (Some(a), Some(b)) if b > a => (a, b),
         _ => (0.0, 1.0),
     };
-    let yr = match (lg(v_lo.min(c.white) / 3.0), lg(v_hi.max(c.white) * 3.0)) {
+    // headroom above the curve for the bands' two lines of words
+    let yr = match (lg(v_lo.min(c.white) / 3.0), lg(v_hi.max(c.white) * 40.0)) {
         (Some(a), Some(b)) if b > a => (a, b),
         _ => (0.0, 1.0),
     };
