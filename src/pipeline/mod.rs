@@ -3,5 +3,6 @@
 
 pub mod boundaries;
 pub mod check;
+pub mod describe;
 pub mod render;
 pub mod sequence;

@@ -125,5 +125,57 @@ where
         draw(&root, &st)?;
         root.present()?;
     }
-    Ok(out)
+    Ok(svg_font_fallbacks(out))
+}
+
+/// A strip `width` wide with one line of `text` (dark on white), RGB bytes; the text is
+/// shrunk to fit the width, at least 12 px.
+pub(crate) fn caption_strip(width: u32, text: &str) -> Result<Vec<u8>> {
+    ensure_font()?;
+    let size = (f64::from(width) / 30.0).clamp(12.0, 28.0);
+    let height = (size * 1.8).round() as u32;
+    let mut buf = vec![255u8; width as usize * height as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let mut s = size;
+        let style = loop {
+            let st = style::Sty::new(width.max(MIN_SIZE.0), MIN_SIZE.1).font_c(s, style::INK);
+            let (w, _) = root.estimate_text_size(text, &st)?;
+            if w + 16 <= width || s <= 12.0 {
+                break st;
+            }
+            s -= 1.0;
+        };
+        root.draw_text(text, &style, (8, (height as f64 * 0.2) as i32))?;
+        root.present()?;
+    }
+    Ok(buf)
+}
+
+/// Name fallbacks after the embedded font, so a viewer without DejaVu Sans keeps the layout
+/// close (the PNGs use the embedded font itself).
+fn svg_font_fallbacks(svg: String) -> String {
+    svg.replace(
+        &format!("font-family=\"{}\"", text::FONT),
+        &format!("font-family=\"{}\"", text::SVG_FONT_FAMILY),
+    )
+}
+
+/// Standard base64 (with padding), for pictures embedded in an SVG.
+pub(crate) fn base64(data: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::with_capacity(data.len().div_ceil(3) * 4);
+    for c in data.chunks(3) {
+        let b = [c[0], *c.get(1).unwrap_or(&0), *c.get(2).unwrap_or(&0)];
+        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
+        for k in 0..4 {
+            if k <= c.len() {
+                out.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
 }
