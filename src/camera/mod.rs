@@ -6,10 +6,12 @@
 //!
 //! - [`pinhole`]: the camera and its pixel rectangles;
 //! - [`weighting`]: the three ways a pixel weights radiance;
-//! - [`regime`]: the sphere as the pinhole sees it, and the regime of the centre pixel.
+//! - [`regime`]: the sphere as the pinhole sees it, and the regime of the centre pixel;
+//! - [`sensor`]: what the camera records, from the pixel's radiance to digital numbers.
 
 pub mod pinhole;
 pub mod regime;
+pub mod sensor;
 pub mod weighting;
 
 pub use pinhole::{Camera, Rect};

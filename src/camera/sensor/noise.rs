@@ -1,0 +1,141 @@
+//! One noisy, quantised, clipped sample of a pixel, and the exact moments of that sample.
+//!
+//! Order of effects (SENSOR.md): N ~ Poisson(S + D) → min(N, FW) → + read noise R ~ N(0, σ_r²)
+//! → DN = ⌊x/g⌋ + bias → clip to [0, 2^bits − 1].
+
+use super::poisson;
+use super::rng::{PixelStream, Purpose};
+use super::special::normal_sf;
+use super::SensorPlan;
+
+/// The keys of one pixel's draws: the same (seed, frame, pixel) always gives the same DN.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DrawKey {
+    pub seed: u64,
+    pub frame: u32,
+    pub pixel: u32,
+}
+
+/// ADC: DN = ⌊x/g⌋ + bias, clipped to [0, 2^bits − 1], for x electrons after read noise.
+pub fn quantise(sensor: &SensorPlan, x_e: f64) -> f64 {
+    ((x_e / sensor.gain_e_per_dn).floor() + sensor.bias_dn as f64)
+        .clamp(0.0, sensor.full_scale_dn())
+}
+
+/// The noise-free DN (`noise = false`): the expected electrons, clipped at the full well,
+/// quantised by the same ADC.
+pub fn noiseless_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64) -> f64 {
+    quantise(sensor, (signal_e + dark_e).min(sensor.full_well_e))
+}
+
+/// One sample of the pixel's DN for expected photo- and dark electrons `signal_e`, `dark_e`.
+///
+/// The Poisson draw uses the stream (key, `Shot`), the read noise (key, `Read`). When the full
+/// well lies more than 40σ below the mean, P(N < FW) < e⁻⁸⁰⁰ — far below the 2⁻⁵³ resolution
+/// of a uniform — and the draw is skipped: N = FW exactly as the clip would give.
+pub fn sample_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) -> f64 {
+    let lambda = signal_e + dark_e;
+    let fw = sensor.full_well_e;
+    let electrons = if lambda - fw > 40.0 * lambda.sqrt() {
+        fw
+    } else {
+        let mut shot = PixelStream::new(key.seed, key.frame, key.pixel, Purpose::Shot);
+        poisson::sample(lambda, &mut shot).min(fw)
+    };
+    let read = if sensor.read_noise_e > 0.0 {
+        let mut r = PixelStream::new(key.seed, key.frame, key.pixel, Purpose::Read);
+        sensor.read_noise_e * r.normal()
+    } else {
+        0.0
+    };
+    quantise(sensor, electrons + read)
+}
+
+/// The exact mean and variance of [`sample_dn`] (in DN and DN²) for Poisson mean
+/// `lambda` = S + D: the Poisson sum over ±(12σ + 12) around λ (tails < 1e-30), and for each
+/// count n, E[DN | n] = Σ_{j=1}^{M} P(⌊(n' + R)/g⌋ + bias ≥ j) with n' = min(n, FW), each term a
+/// normal tail Q(((j − bias)·g − n')/σ_r); E[DN² | n] = Σ (2j − 1)·P(DN ≥ j).
+pub fn quantised_moments(sensor: &SensorPlan, lambda: f64) -> (f64, f64) {
+    let s = lambda.sqrt();
+    let (lo, hi) = if lambda > 0.0 {
+        (
+            (lambda - 12.0 * s - 12.0).max(0.0).floor(),
+            (lambda + 12.0 * s + 12.0).ceil(),
+        )
+    } else {
+        (0.0, 0.0)
+    };
+    let mut m1 = 0.0;
+    let mut m2 = 0.0;
+    let mut n = lo;
+    while n <= hi {
+        let p = if lambda > 0.0 {
+            poisson::ln_pmf(n, lambda).exp()
+        } else {
+            1.0
+        };
+        let (a, b) = conditional_moments(sensor, n.min(sensor.full_well_e));
+        m1 += p * a;
+        m2 += p * b;
+        n += 1.0;
+    }
+    (m1, m2 - m1 * m1)
+}
+
+/// E[DN | x electrons] and E[DN² | x] over the read noise.
+fn conditional_moments(sensor: &SensorPlan, x: f64) -> (f64, f64) {
+    let g = sensor.gain_e_per_dn;
+    let bias = sensor.bias_dn as f64;
+    let m = sensor.full_scale_dn();
+    let sr = sensor.read_noise_e;
+    if sr == 0.0 {
+        let d = quantise(sensor, x);
+        return (d, d * d);
+    }
+    // P(DN ≥ j) = P(x + R ≥ (j − bias)·g) for 1 ≤ j ≤ M; 1 below j_lo, 0 above j_hi.
+    let j_lo = (((x - 40.0 * sr) / g).floor() + bias).max(1.0);
+    let j_hi = (((x + 40.0 * sr) / g).ceil() + bias + 1.0).min(m);
+    let mut e1 = 0.0;
+    let mut e2 = 0.0;
+    // j in [1, j_lo): probability 1 (only when j_lo > 1).
+    let full = (j_lo - 1.0).max(0.0).min(m);
+    e1 += full;
+    e2 += full * full; // Σ_{j=1}^{k} (2j − 1) = k²
+    let mut j = j_lo.max(1.0);
+    while j <= j_hi {
+        let p = normal_sf(((j - bias) * g - x) / sr);
+        e1 += p;
+        e2 += (2.0 * j - 1.0) * p;
+        j += 1.0;
+    }
+    (e1, e2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantised_mean_is_half_a_dn_below_the_linear_mean_when_noise_dithers() {
+        // σ/g = 2.5 ≫ 1: E[DN] = bias + (S + D)/g − ½ to ~1e-6.
+        let s = super::super::SensorPlan::example();
+        let (m, v) = quantised_moments(&s, 1000.0);
+        assert!((m - (100.0 + 500.0 - 0.5)).abs() < 1e-6, "{m}");
+        let var = (1000.0 + 25.0 + 4.0 / 12.0) / 4.0;
+        assert!((v / var - 1.0).abs() < 1e-6, "{v} vs {var}");
+    }
+
+    #[test]
+    fn same_key_same_dn_other_pixel_other_dn() {
+        let s = super::super::SensorPlan::example();
+        let k = DrawKey {
+            seed: 5,
+            frame: 2,
+            pixel: 40,
+        };
+        let a = sample_dn(&s, 3000.0, 0.01, k);
+        assert_eq!(a, sample_dn(&s, 3000.0, 0.01, k));
+        let differ = (0..20).any(|p| sample_dn(&s, 3000.0, 0.01, DrawKey { pixel: p, ..k }) != a);
+        assert!(differ);
+    }
+}

@@ -1,0 +1,119 @@
+//! Exact Poisson deviates from a counter-based stream.
+//!
+//! Why hand-written: `rand_distr::Poisson` (0.5) uses Knuth's product method below λ = 10 and
+//! Ahrens & Dieter's PD (1982) above, whose acceptance test evaluates ln k! through a
+//! 10-coefficient polynomial printed to ~10 digits — exact in distribution only to that
+//! approximation — and it would pull `rand`, `rand_distr` and `num-traits` in for one
+//! function. The two methods here are exact up to f64 rounding of the acceptance test and
+//! consume uniforms from a [`PixelStream`], so each draw is keyed by (seed, frame, pixel):
+//!
+//! - λ < 10: inversion by sequential search, N = min{k : u ≤ F(k)}, one uniform per draw.
+//! - λ ≥ 10: PTRS, the transformed rejection with squeeze of W. Hörmann, "The transformed
+//!   rejection method for generating Poisson random variables", Insurance: Mathematics and
+//!   Economics 12 (1993) 39–45. The hat dominates the pmf for λ ≥ 10 (Hörmann's Theorem), so
+//!   the constants only set the acceptance rate (~0.9); exactness rests on the acceptance test
+//!   ln V + ln(1/α) − ln(a/u_s² + b) ≤ ln p(k), and ln p(k) = k − λ − k·ln(k/λ) − ½ ln 2πk − c(k)
+//!   is evaluated as −λ·g(δ/λ) − ½ ln 2πk − c(k) with g(x) = (1+x)ln(1+x) − x from a series near
+//!   0: no cancellation of k·ln λ against ln k!, so it stays exact at any λ (not only ≲ 1e7).
+
+use super::rng::PixelStream;
+use super::special::{ln_factorial, one_plus_x_ln_one_plus_x_minus_x, stirling_correction};
+
+/// Below this mean, inversion; at or above it, PTRS.
+pub const INVERSION_LIMIT: f64 = 10.0;
+
+/// ln P(N = k) for N ~ Poisson(λ), k ≥ 0 integer-valued, λ > 0, accurate at any λ.
+pub fn ln_pmf(k: f64, lambda: f64) -> f64 {
+    if k < 30.0 {
+        return -lambda + k * lambda.ln() - ln_factorial(k);
+    }
+    let x = (k - lambda) / lambda;
+    -lambda * one_plus_x_ln_one_plus_x_minus_x(x)
+        - 0.5 * (2.0 * std::f64::consts::PI * k).ln()
+        - stirling_correction(k)
+}
+
+/// One exact Poisson(λ) deviate (λ ≥ 0) as an integer-valued f64.
+pub fn sample(lambda: f64, rng: &mut PixelStream) -> f64 {
+    if lambda <= 0.0 {
+        return 0.0;
+    }
+    if lambda < INVERSION_LIMIT {
+        inversion(lambda, rng)
+    } else {
+        ptrs(lambda, rng)
+    }
+}
+
+fn inversion(lambda: f64, rng: &mut PixelStream) -> f64 {
+    let u = rng.uniform();
+    let mut k = 0.0;
+    let mut p = (-lambda).exp();
+    let mut cdf = p;
+    // F(k) reaches 1 − 1e-16 by k ≈ 40 for λ < 10; the cap only guards rounding of the sum.
+    while u > cdf && k < 200.0 {
+        k += 1.0;
+        p *= lambda / k;
+        cdf += p;
+    }
+    k
+}
+
+fn ptrs(lambda: f64, rng: &mut PixelStream) -> f64 {
+    let slam = lambda.sqrt();
+    let b = 0.931 + 2.53 * slam;
+    let a = -0.059 + 0.02483 * b;
+    let ln_inv_alpha = (1.1239 + 1.1328 / (b - 3.4)).ln();
+    let vr = 0.9277 - 3.6224 / (b - 2.0);
+    loop {
+        let u = rng.uniform() - 0.5;
+        let v = rng.uniform();
+        let us = 0.5 - u.abs();
+        let k = ((2.0 * a / us + b) * u + lambda + 0.43).floor();
+        if us >= 0.07 && v <= vr {
+            return k;
+        }
+        if k < 0.0 || (us < 0.013 && v > us) {
+            continue;
+        }
+        if v.ln() + ln_inv_alpha - (a / (us * us) + b).ln() <= ln_pmf(k, lambda) {
+            return k;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::sensor::rng::Purpose;
+
+    #[test]
+    fn ln_pmf_is_stable_at_huge_means() {
+        // Σ_k p(k) over ±12σ is 1 at λ = 1e4 and λ = 1e12 (naive k ln λ − ln k! loses ~3 digits
+        // of p per decade of λ beyond 1e6).
+        for &lambda in &[12.0f64, 1e4, 1e12] {
+            let s = lambda.sqrt();
+            let lo = (lambda - 12.0 * s).max(0.0).floor();
+            let hi = (lambda + 12.0 * s).ceil();
+            let step = ((hi - lo) / 200_000.0).max(1.0).floor();
+            // With step > 1 the sum is a Riemann sum of a smooth bell: still 1 to ~1e-12.
+            let mut sum = 0.0;
+            let mut k = lo;
+            while k <= hi {
+                sum += ln_pmf(k, lambda).exp() * step;
+                k += step;
+            }
+            assert!((sum - 1.0).abs() < 1e-11, "λ={lambda}: Σp = {sum}");
+        }
+    }
+
+    #[test]
+    fn small_and_large_means_give_integer_counts() {
+        let mut rng = PixelStream::new(1, 0, 0, Purpose::Shot);
+        for &l in &[0.0, 0.1, 3.0, 9.99, 10.0, 1e4, 1e12] {
+            let k = sample(l, &mut rng);
+            assert_eq!(k, k.floor());
+            assert!(k >= 0.0);
+        }
+    }
+}
