@@ -112,14 +112,15 @@ pub fn crossing_times<D: FnMut(f64) -> f64>(
         .collect();
     let ds: Vec<f64> = ts.iter().map(|&t| distance_at(t)).collect();
     for &db in distances {
+        for i in 0..=STEPS {
+            if ds[i] == db {
+                out.push(ts[i]);
+            }
+        }
         for i in 0..STEPS {
             let (ga, gb) = (ds[i] - db, ds[i + 1] - db);
-            if ga == 0.0 {
-                out.push(ts[i]);
-                continue;
-            }
-            if ga.signum() == gb.signum() {
-                continue;
+            if ga * gb >= 0.0 {
+                continue; // no strict sign change (an exact hit is recorded above)
             }
             let (mut a, mut b) = (ts[i], ts[i + 1]);
             for _ in 0..200 {
