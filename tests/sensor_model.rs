@@ -116,8 +116,9 @@ fn signal_electrons_match_the_formula_to_1e_12() {
 #[test]
 fn dn_statistics_with_dithering_noise() {
     // σ/g = 16/2: E[DN] = bias + (S+D)/g − ½ and var = (S + D + σ_r² + g²/12)/g².
-    // Catches: floor → round (½ DN = 35 SE); a read noise 10 % off (variance −0.6 % here: not
-    // visible, see the read-dominated case); Poisson variance 5 % off (χ² 7σ out).
+    // Catches floor → round (½ DN ≈ 9 SE; tried) and any error of the total variance beyond
+    // the χ² band of ±4.9 % (a read noise 5 % off changes it by only 0.9 % here: the
+    // read-dominated case below pins that).
     let s = SensorPlan::example();
     let dark = 0.01;
     let signal = 250.0;
@@ -129,8 +130,8 @@ fn dn_statistics_with_dithering_noise() {
 
 #[test]
 fn dn_statistics_read_noise_dominated() {
-    // S = 10, σ_r = 5, g = 1: variance 35.08, 71 % of it read noise. Catches a read noise 5 %
-    // off (variance −7 %, χ² band ±4.9 %).
+    // S = 10, σ_r = 5, g = 1: variance 35.09, 71 % of it read noise. Catches a read noise 5 %
+    // off (variance −7 %, χ² band ±4.9 %; tried: χ² 18644 below 19036).
     let s = SensorPlan {
         gain_e_per_dn: 1.0,
         ..SensorPlan::example()
@@ -142,7 +143,8 @@ fn dn_statistics_read_noise_dominated() {
 fn dn_statistics_when_quantisation_dominates() {
     // σ_r = 0.3 e⁻, g = 4 e⁻/DN, S = 0.5: σ/g ≈ 0.2, so the dithered ½-DN rule does not hold;
     // the exact expectation of the quantised value is the reference. Catches floor → round
-    // (+0.5 DN) and a read noise 20 % off (the mass below 0 e⁻ moves by ~2 %, 6 SE).
+    // (+0.36 DN = 110 SE; tried). It is blind to the read noise's size (P(R < 0) = ½ whatever
+    // σ_r): the read-dominated case pins that.
     let s = SensorPlan {
         read_noise_e: 0.3,
         gain_e_per_dn: 4.0,
@@ -262,7 +264,7 @@ fn check_tail(lambda: f64, draws: &[f64], k: f64, upper: bool) {
 #[test]
 fn poisson_is_exact_at_small_counts() {
     // λ = 0.1 and 3, 10⁵ draws each: χ² over every count, and the tails. Catches the rate
-    // 2 % off at λ = 3 (χ² ≈ 40 over a band of 30) and a normal approximation at once.
+    // 2 % off at λ = 3 (tried: χ² 95 against a bound of 52).
     for &lambda in &[0.1, 3.0] {
         let d = poisson_draws(lambda, 100_000);
         let (stat, crit) = poisson_chi2(lambda, &d, 1.0);
@@ -286,25 +288,28 @@ fn poisson_is_exact_at_small_counts() {
 
 #[test]
 fn poisson_is_exact_at_ten_thousand_electrons() {
-    // λ = 1e4 by PTRS, 2·10⁶ draws: χ² over bins of 25 counts (σ/4), and the tails at ±3σ.
-    // A rounded normal approximation N(λ, λ) differs from Poisson by its missing skewness
-    // 1/√λ = 0.01; with these bins it raises χ² by ~n·γ²/6 ≈ 33 over a band of ~26: caught
-    // (tried: χ² 105 vs 95.6 critical). The tails catch a variance 3 % off.
+    // λ = 1e4 by PTRS, 4·10⁶ draws: χ² over bins of 50 counts (σ/2), the tails at ±3σ and ±4σ,
+    // and the skewness. A rounded normal approximation N(λ, λ) lacks Poisson's skewness
+    // 1/√λ = 0.01: the skewness check separates the two by 8 SE (bound at 4 SE) and χ² rises by
+    // ~n·γ²/6 ≈ 67 over a band of ~25 (both tried: the approximation fails both). The tails
+    // catch a variance 3 % off.
     let lambda = 1e4;
-    let d = poisson_draws(lambda, 2_000_000);
-    let (stat, crit) = poisson_chi2(lambda, &d, 25.0);
+    let d = poisson_draws(lambda, 4_000_000);
+    let (stat, crit) = poisson_chi2(lambda, &d, 50.0);
     assert!(stat < crit, "χ² {stat} ≥ {crit}");
     check_tail(lambda, &d, lambda + 300.0, true);
     check_tail(lambda, &d, lambda - 300.0, false);
     check_tail(lambda, &d, lambda + 400.0, true);
-    // Third central moment: λ for Poisson, 0 for a normal approximation.
+    check_tail(lambda, &d, lambda - 400.0, false);
+    // Sample skewness about the sample mean: SE √(6/n) for a near-normal law.
     let n = d.len() as f64;
-    let m3 = d.iter().map(|&x| (x - lambda).powi(3)).sum::<f64>() / n;
-    // Var of (x−λ)³ ≈ 15λ³ for a near-normal law: SE = √(15λ³/n).
-    let se = (15.0 * lambda.powi(3) / n).sqrt();
+    let (m, v) = mean_var(&d);
+    let m3 = d.iter().map(|&x| (x - m).powi(3)).sum::<f64>() / n;
+    let skew = m3 / v.powf(1.5);
+    let se = (6.0 / n).sqrt();
     assert!(
-        (m3 - lambda).abs() < 5.0 * se,
-        "third moment {m3} vs {lambda} ± {se}"
+        (skew - 0.01).abs() < 4.0 * se,
+        "skewness {skew} vs 0.01 ± {se}"
     );
 }
 
@@ -325,6 +330,8 @@ fn uniform_value(l0: f64, r: f64, u: f64, d: f64) -> f64 {
 
 #[test]
 fn motion_blur_matches_the_closed_forms() {
+    // Catches a window shifted by 1 % of the exposure (tried: 1.6e-6 off at d = 1.1·d_fall;
+    // the closest case, 3·d_fall with vT/d = 1e-13, moves by ~1e-15 and would not see it).
     let (l0, r, u) = (100.0, 1737.4e3, 1e-4);
     let d_fall = falloff_start_distance(r, u);
     let d_plat = plateau_end_distance(r, u);
@@ -429,7 +436,9 @@ fn frame(w: usize, h: usize, border: usize) -> Vec<f64> {
 
 #[test]
 fn psf_convolution_conserves_energy_to_1e_12() {
-    // Catches a kernel 1e-11 off its normalisation and edge bookkeeping off by one pixel.
+    // Catches a kernel 1e-11 off its normalisation (the sum check, and the interior frame) and
+    // a convolution that drops the last column (the interior frame: Σ out short by 4e-5; the
+    // edge identity alone cannot see it, since its bookkeeping drops the same light). Tried.
     let kernels = [
         Kernel::gaussian(0.7, 1e-15),
         Kernel::gaussian(2.5, 1e-15),
@@ -471,7 +480,7 @@ fn psf_convolution_conserves_energy_to_1e_12() {
 #[test]
 fn gaussian_pixel_weight_is_the_box_integral_of_the_psf() {
     // w(x₀, y₀) against a brute tensor Gauss–Legendre of the Gaussian over the pixel box.
-    // Catches an erf good to 1e-9 (e.g. Abramowitz–Stegun 7.1.26, 1.5e-7).
+    // Catches an erf good to 1.5e-7 (Abramowitz–Stegun 7.1.26; tried: 7e-8 off at σ = 0.3).
     let (gx, gw) = gauss_legendre(40);
     for &sigma in &[0.3, 0.7, 2.0] {
         for &(x0, y0) in &[(0.0, 0.0), (0.3, -0.1), (0.5, 0.5), (1.7, 0.2)] {
