@@ -442,7 +442,7 @@ fn psf_convolution_conserves_energy_to_1e_12() {
     let kernels = [
         Kernel::gaussian(0.7, 1e-15),
         Kernel::gaussian(2.5, 1e-15),
-        Kernel::airy(2.8, 550e-9, 10e-6, 1e-3, 3),
+        Kernel::airy(8.0, 550e-9, 10e-6, 1e-3, 3),
     ];
     for k in &kernels {
         let s: f64 = k.weights.iter().sum();

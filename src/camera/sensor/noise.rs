@@ -65,19 +65,30 @@ pub fn quantised_moments(sensor: &SensorPlan, lambda: f64) -> (f64, f64) {
     } else {
         (0.0, 0.0)
     };
+    // Counts at or above the full well all read x = FW: their mass is summed once.
+    let fw = sensor.full_well_e;
+    let below_end = hi.min(fw.ceil() - 1.0);
     let mut m1 = 0.0;
     let mut m2 = 0.0;
+    let mut mass_below = 0.0;
     let mut n = lo;
-    while n <= hi {
+    while n <= below_end {
         let p = if lambda > 0.0 {
             poisson::ln_pmf(n, lambda).exp()
         } else {
             1.0
         };
-        let (a, b) = conditional_moments(sensor, n.min(sensor.full_well_e));
+        let (a, b) = conditional_moments(sensor, n);
         m1 += p * a;
         m2 += p * b;
+        mass_below += p;
         n += 1.0;
+    }
+    if hi >= fw.ceil() {
+        let p_well = (1.0 - mass_below).max(0.0);
+        let (a, b) = conditional_moments(sensor, fw);
+        m1 += p_well * a;
+        m2 += p_well * b;
     }
     (m1, m2 - m1 * m1)
 }
