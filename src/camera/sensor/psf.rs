@@ -184,6 +184,32 @@ impl Kernel {
     }
 }
 
+/// The fraction of a point source's power at the centre pixel's centre that the pixel
+/// collects through the Airy pattern (b = λN/p pixels): ∫_{[−½,½]²} PSF, by Gauss–Legendre on
+/// ring-sized panels of one quadrant (the pattern is symmetric).
+pub fn airy_centre_fraction(f_number: f64, wavelength_m: f64, pixel_pitch_m: f64) -> f64 {
+    let b = wavelength_m * f_number / pixel_pitch_m;
+    let (gx, gw) = gl_rule(20);
+    let sub = ((0.5 / b).ceil() as usize).clamp(1, 256);
+    let h = 0.5 / sub as f64;
+    let mut s = 0.0;
+    for px in 0..sub {
+        for py in 0..sub {
+            let (cx, cy) = ((px as f64 + 0.5) * h, (py as f64 + 0.5) * h);
+            for (xi, wi) in gx.iter().zip(gw) {
+                let x = cx + 0.5 * h * xi;
+                for (yj, wj) in gx.iter().zip(gw) {
+                    let y = cy + 0.5 * h * yj;
+                    let z = PI * (x * x + y * y).sqrt() / b;
+                    let a = if z < 1e-8 { 1.0 - z * z / 8.0 } else { 2.0 * bessel_j(1, z) / z };
+                    s += wi * wj * 0.25 * h * h * a * a * PI / (4.0 * b * b);
+                }
+            }
+        }
+    }
+    4.0 * s
+}
+
 /// h(z) = zΦ(z) + φ(z), the second antiderivative of φ; for z ≥ 0 returned as h(−z) = φ(z) −
 /// z·Q(z) (= h(z) − z) so that the tails keep their digits.
 fn h_neg(z: f64) -> f64 {
@@ -344,5 +370,19 @@ mod tests {
             k.truncated_energy
         );
         assert!(k.at(0, 0) > 0.7 && k.at(0, 0) < 0.95, "{}", k.at(0, 0));
+    }
+
+    #[test]
+    fn airy_centre_fraction_is_bounded_by_the_encircled_energy() {
+        // The box [−½, ½]² holds the disk of radius ½ and lies inside the disk of radius √½:
+        // EE(½) ≤ fraction ≤ EE(√½), EE(r) = 1 − J₀²(x) − J₁²(x), x = πr/b.
+        let (n, l, p) = (2.8, 550e-9, 10e-6);
+        let b = l * n / p;
+        let ee = |r: f64| {
+            let x = PI * r / b;
+            1.0 - bessel_j(0, x).powi(2) - bessel_j(1, x).powi(2)
+        };
+        let f = airy_centre_fraction(n, l, p);
+        assert!(ee(0.5) <= f && f <= ee(0.5f64.sqrt()), "{} ≤ {f} ≤ {}", ee(0.5), ee(0.5f64.sqrt()));
     }
 }

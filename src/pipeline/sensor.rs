@@ -1,0 +1,291 @@
+//! The sensor in the sequence: for each frame, the centre pixel's expected electrons, DN and
+//! exposure ([`SensorEvaluator::record`]), and for run.json the distances where the signal
+//! saturates or sinks into the noise ([`SensorEvaluator::report`]). The physics is
+//! [`crate::camera::sensor`]; this module only feeds it the frame's pixel values.
+
+use crate::camera::regime::{falloff_start_distance, plateau_end_distance, Regime};
+use crate::camera::sensor::exposure::{self, Limits};
+use crate::camera::sensor::noise::{noiseless_dn, sample_dn, DrawKey};
+use crate::camera::sensor::psf::{
+    airy_centre_fraction, centre_stencil, gaussian_disk_fraction, Kernel,
+};
+use crate::camera::sensor::{blur, Expected, Psf, SensorPlan, PLANCK_J_S, SPEED_OF_LIGHT_M_S};
+use crate::camera::{Camera, Weighting};
+use crate::config::Plan;
+use crate::pipeline::render::{FrameRenderer, Grid};
+use crate::pipeline::sequence::PixelEvaluator;
+use crate::trajectory::TrajectoryPlan;
+use serde::Serialize;
+
+/// What the sensor recorded in one frame (the centre pixel).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorRecord {
+    pub expected: Expected,
+    /// One noisy sample (or, with `noise = false`, the noise-free quantised value) [DN].
+    pub dn: f64,
+}
+
+/// Largest Airy kernel radius [pixels]: its 1/r tail is cut here and the lost energy reported.
+pub const AIRY_MAX_RADIUS: usize = 16;
+
+/// The sensor of a plan, with what it needs precomputed.
+pub struct SensorEvaluator<'a> {
+    plan: &'a Plan,
+    pub sensor: SensorPlan,
+    /// Photo-electrons per second per W m⁻² sr⁻¹ of the centre pixel's value.
+    pub rate_per_radiance: f64,
+    /// G_pix of the centre pixel [sr].
+    pub g_pix: f64,
+    /// The centre pixel's index in a full frame (row-major): the `pixel` of its draws.
+    pub centre_index: u32,
+    pub kernel: Option<Kernel>,
+    /// Airy: the centre pixel's share of a point source at its centre.
+    airy_centre: f64,
+    renderer: Option<FrameRenderer<'a>>,
+}
+
+impl<'a> SensorEvaluator<'a> {
+    pub fn new(plan: &'a Plan) -> Option<SensorEvaluator<'a>> {
+        let sensor = plan.sensor?;
+        let cam = &plan.camera;
+        let g_pix = Weighting::Irradiance.centre_pixel_integral(cam.half_pitch());
+        let [w, h] = cam.resolution;
+        let centre_index = ((h - 1) / 2) * w + (w - 1) / 2;
+        let tol = plan.integrator.tolerance.max(1e-15);
+        let kernel = match sensor.psf {
+            Psf::None => None,
+            Psf::Gaussian { sigma_px } => Some(Kernel::gaussian(sigma_px, tol)),
+            Psf::Airy => Some(Kernel::airy(
+                sensor.f_number,
+                sensor.wavelength_m,
+                cam.pixel_pitch_m,
+                tol,
+                AIRY_MAX_RADIUS,
+            )),
+        };
+        let airy_centre = match sensor.psf {
+            Psf::Airy => airy_centre_fraction(sensor.f_number, sensor.wavelength_m, cam.pixel_pitch_m),
+            _ => 1.0,
+        };
+        Some(SensorEvaluator {
+            plan,
+            sensor,
+            rate_per_radiance: sensor.electrons_per_s_per_radiance(cam.focal_length_m, g_pix),
+            g_pix,
+            centre_index,
+            renderer: kernel.as_ref().map(|_| FrameRenderer::new(plan)),
+            kernel,
+            airy_centre,
+        })
+    }
+
+    /// The centre pixel's value as the sensor collects it at distance d, given the pixel value
+    /// there: L̄ itself without PSF; with a PSF the power the centre pixel receives, divided by
+    /// G_pix. In the falloff the Moon lies inside the centre pixel and the exact form is used
+    /// (Gaussian: L̄·⟨w⟩ over the disk; Airy: L̄ times the share of a point source at the
+    /// centre); elsewhere the stencil Σ c(m, n)·L̄(m, n)·G(m, n)/G_pix over a rendered window.
+    pub fn collected(&self, eval: &PixelEvaluator, distance_m: f64, pixel_value: f64) -> f64 {
+        let Some(kernel) = &self.kernel else {
+            return pixel_value;
+        };
+        let cam = &self.plan.camera;
+        let u = cam.half_pitch();
+        let view = eval.view(distance_m);
+        if Regime::classify(view.tan_alpha, u) == Regime::Falloff {
+            return match self.sensor.psf {
+                Psf::Gaussian { sigma_px } => {
+                    // ρ in pixels: tan α·f/p = tan α/(2u).
+                    let rho_px = view.tan_alpha / (2.0 * u);
+                    pixel_value * gaussian_disk_fraction(0.0, 0.0, rho_px, sigma_px)
+                }
+                _ => pixel_value * self.airy_centre,
+            };
+        }
+        let r = kernel.radius as u32;
+        let side = 2 * r + 1;
+        let window_cam = Camera {
+            resolution: [side, side],
+            ..*cam
+        };
+        let grid = Grid::camera_window(&window_cam, 0, 0, side, side);
+        let img = self
+            .renderer
+            .as_ref()
+            .expect("a renderer with a kernel")
+            .grid(distance_m, &grid);
+        let ri = r as i64;
+        let power = centre_stencil(kernel, |m, n| {
+            let (i, j) = ((ri + m) as u32, (ri - n) as u32);
+            let v = if i == r && j == r { pixel_value } else { img.at(i, j) };
+            v * Weighting::Irradiance.rect_integral(&grid.rect(i, j))
+        });
+        power / self.g_pix
+    }
+
+    /// The sensor's record of a frame at (time, distance) whose centre pixel value is given.
+    pub fn record(&self, eval: &PixelEvaluator, frame: u64, time_s: f64, distance_m: f64, pixel_value: f64) -> SensorRecord {
+        let now = self.collected(eval, distance_m, pixel_value);
+        let t = exposure::exposure_s(&self.sensor, self.rate_per_radiance * now);
+        let value = if self.sensor.motion_blur {
+            self.blurred(eval, time_s, t)
+        } else {
+            now
+        };
+        let expected = Expected::new(&self.sensor, self.rate_per_radiance * value * t, t);
+        let dn = if self.sensor.noise {
+            sample_dn(
+                &self.sensor,
+                expected.signal_e,
+                expected.dark_e,
+                DrawKey {
+                    seed: self.sensor.seed,
+                    frame: frame as u32,
+                    pixel: self.centre_index,
+                },
+            )
+        } else {
+            noiseless_dn(&self.sensor, expected.signal_e, expected.dark_e)
+        };
+        SensorRecord { expected, dn }
+    }
+
+    /// The collected value averaged over [t − T/2, t + T/2] along a linear trajectory (the plan
+    /// refuses motion blur otherwise), split where the regime changes.
+    fn blurred(&self, eval: &PixelEvaluator, time_s: f64, exposure_s: f64) -> f64 {
+        let TrajectoryPlan::Linear {
+            start_distance_m,
+            speed_m_s,
+        } = self.plan.trajectory
+        else {
+            unreachable!("motion blur is validated to need a linear trajectory");
+        };
+        let d = |s: f64| start_distance_m + speed_m_s * s;
+        let (t0, t1) = (time_s - 0.5 * exposure_s, time_s + 0.5 * exposure_s);
+        let u = self.plan.camera.half_pitch();
+        let r = self.plan.radius_m;
+        let splits = blur::crossing_times(d, t0, t1, &[plateau_end_distance(r, u), falloff_start_distance(r, u)]);
+        let tol = self.plan.integrator.tolerance.max(1e-14);
+        blur::mean_over(
+            |s| {
+                let dist = d(s).max(r * (1.0 + 1e-15));
+                let v = eval.pixel(&eval.view(dist)).value;
+                self.collected(eval, dist, v)
+            },
+            t0,
+            t1,
+            &splits,
+            tol,
+        )
+        .value
+    }
+
+    /// The expected photo- and dark electrons at distance d (for the limits), with the run's
+    /// exposure rule, PSF and blur.
+    fn electrons_at(&self, eval: &PixelEvaluator, d: f64) -> (f64, f64) {
+        let v = eval.pixel(&eval.view(d)).value;
+        let time = match self.plan.trajectory {
+            TrajectoryPlan::Linear {
+                start_distance_m,
+                speed_m_s,
+            } if speed_m_s != 0.0 => (d - start_distance_m) / speed_m_s,
+            _ => 0.0,
+        };
+        let r = self.record_expected(eval, time, d, v);
+        (r.signal_e, r.dark_e)
+    }
+
+    fn record_expected(&self, eval: &PixelEvaluator, time_s: f64, distance_m: f64, v: f64) -> Expected {
+        let now = self.collected(eval, distance_m, v);
+        let t = exposure::exposure_s(&self.sensor, self.rate_per_radiance * now);
+        let value = if self.sensor.motion_blur {
+            self.blurred(eval, time_s, t)
+        } else {
+            now
+        };
+        Expected::new(&self.sensor, self.rate_per_radiance * value * t, t)
+    }
+
+    /// run.json's `sensor` section, for a run whose frames span distances [d_min, d_max].
+    pub fn report(&self, eval: &PixelEvaluator, d_min: f64, d_max: f64) -> SensorReport {
+        let s = &self.sensor;
+        let cam = &self.plan.camera;
+        let u = cam.half_pitch();
+        let d_fall = falloff_start_distance(self.plan.radius_m, u);
+        let closed = matches!(s.exposure, crate::camera::sensor::Exposure::Fixed { .. })
+            && s.psf == Psf::None
+            && !s.motion_blur
+            && self.plan.surface.uniform_radiance().is_some();
+        let limits = if closed {
+            let t = exposure::exposure_s(s, 0.0);
+            let d_ref = 2.0 * d_fall;
+            let l = eval.exact(&eval.view(d_ref)).expect("a uniform surface has a closed form");
+            let s_ref = self.rate_per_radiance * l * t;
+            let mut lim = exposure::limits_inverse_square(s, t, d_ref, s_ref, d_fall);
+            // A limit inside the plateau or transition: root-find it over the run's range.
+            if lim.saturation_distance_m.is_none() || lim.snr10_distance_m.is_none() || lim.snr1_distance_m.is_none() {
+                let found = exposure::limits_by_root_finding(s, |d| self.electrons_at(eval, d), d_min, d_max);
+                if lim.saturation_distance_m.is_none() && found.saturation_distance_m.is_some() {
+                    lim.saturation_distance_m = found.saturation_distance_m;
+                    lim.method = "closed-form (falloff) and root-finding";
+                }
+                if lim.snr10_distance_m.is_none() && found.snr10_distance_m.is_some() {
+                    lim.snr10_distance_m = found.snr10_distance_m;
+                    lim.method = "closed-form (falloff) and root-finding";
+                }
+                if lim.snr1_distance_m.is_none() && found.snr1_distance_m.is_some() {
+                    lim.snr1_distance_m = found.snr1_distance_m;
+                    lim.method = "closed-form (falloff) and root-finding";
+                }
+            }
+            lim
+        } else {
+            exposure::limits_by_root_finding(s, |d| self.electrons_at(eval, d), d_min, d_max)
+        };
+        let t_fixed = match s.exposure {
+            crate::camera::sensor::Exposure::Fixed { exposure_s } => Some(exposure_s),
+            _ => None,
+        };
+        SensorReport {
+            plan: *s,
+            photon_transfer: PhotonTransfer {
+                aperture_diameter_m: s.aperture_diameter_m(cam.focal_length_m),
+                pixel_projected_solid_angle_sr: self.g_pix,
+                photon_energy_j: PLANCK_J_S * SPEED_OF_LIGHT_M_S / s.wavelength_m,
+                electrons_per_s_per_w_m2_sr: self.rate_per_radiance,
+                full_scale_dn: s.full_scale_dn(),
+                read_noise_dn: s.read_noise_e / s.gain_e_per_dn,
+                noise_floor_e: t_fixed.map(|t| s.noise_floor_var_e2(s.dark_current_e_s * t).sqrt()),
+                dynamic_range: t_fixed.map(|t| s.full_well_e / s.noise_floor_var_e2(s.dark_current_e_s * t).sqrt()),
+            },
+            psf_kernel_radius_px: self.kernel.as_ref().map(|k| k.radius),
+            psf_truncated_energy: self.kernel.as_ref().map(|k| k.truncated_energy),
+            limits,
+        }
+    }
+}
+
+/// The constants that turn radiance into electrons and electrons into DN.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PhotonTransfer {
+    pub aperture_diameter_m: f64,
+    pub pixel_projected_solid_angle_sr: f64,
+    pub photon_energy_j: f64,
+    /// Photo-electrons per second per W m⁻² sr⁻¹ of the centre pixel's value.
+    pub electrons_per_s_per_w_m2_sr: f64,
+    pub full_scale_dn: f64,
+    pub read_noise_dn: f64,
+    /// √(D + σ_r² + g²/12) at the fixed exposure [e⁻] (none with auto exposure).
+    pub noise_floor_e: Option<f64>,
+    /// FW over the noise floor.
+    pub dynamic_range: Option<f64>,
+}
+
+/// run.json `sensor`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SensorReport {
+    pub plan: SensorPlan,
+    pub photon_transfer: PhotonTransfer,
+    pub psf_kernel_radius_px: Option<usize>,
+    pub psf_truncated_energy: Option<f64>,
+    pub limits: Limits,
+}
