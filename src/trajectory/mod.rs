@@ -4,6 +4,7 @@
 //! integrated by Dormand–Prince 5(4) with dense output (see [`ballistic`]).
 
 pub mod ballistic;
+mod ode;
 
 use serde::Serialize;
 
@@ -38,6 +39,17 @@ impl TrajectoryPlan {
                 start_distance_m, ..
             } => start_distance_m,
         }
+    }
+
+    /// Whether a ballistic sequence ends at the surface (`stop_at_impact = true`).
+    pub fn stops_at_impact(&self) -> bool {
+        matches!(
+            self,
+            TrajectoryPlan::Ballistic {
+                stop_at_impact: true,
+                ..
+            }
+        )
     }
 }
 
