@@ -53,6 +53,10 @@ pub struct RunReport {
     pub config_toml: String,
     /// The full frames written (`[outputs] frames`), if any.
     pub frame_files: Option<FramesReport>,
+    /// What the camera records (`[sensor]`): photon-transfer constants and the saturation
+    /// and SNR distances. Absent without a sensor.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensor: Option<crate::pipeline::sensor::SensorReport>,
 }
 
 /// Photometry of a run, for run.json and the summary.
@@ -336,6 +340,11 @@ pub fn run_resumable(
     let start = Instant::now();
     let with_exact = plan.surface.uniform_radiance().is_some();
     let efficacy = plan.photometry.map(|p| p.luminous_efficacy_lm_w);
+    let columns = crate::output::csv::CurveColumns {
+        exact: with_exact,
+        efficacy_lm_w: efficacy,
+        sensor: plan.sensor.is_some(),
+    };
     let mut obs = Observer::new(plan);
     let mut first = 0;
     // full frames only when asked for and written somewhere
@@ -350,12 +359,11 @@ pub fn run_resumable(
             let f = std::fs::OpenOptions::new()
                 .append(true)
                 .open(o.staged("curve.csv"))?;
-            Some(CurveWriter::append(f, with_exact, efficacy))
+            Some(CurveWriter::append(f, columns))
         }
         Some(o) => Some(CurveWriter::new(
             std::fs::File::create(o.staged("curve.csv")).context("creating curve.csv")?,
-            with_exact,
-            efficacy,
+            columns,
         )?),
         None => None,
     };
@@ -446,6 +454,17 @@ pub fn run_resumable(
         plan: plan.clone(),
         config_toml: plan.source_text.clone(),
         frame_files,
+        sensor: crate::pipeline::sensor::SensorEvaluator::new(plan).map(|s| {
+            let (a, b) = (
+                obs.first.map_or(plan.radius_m, |r| r.distance_m),
+                obs.prev.map_or(plan.radius_m, |r| r.distance_m),
+            );
+            s.report(
+                &crate::pipeline::sequence::PixelEvaluator::new(plan),
+                a.min(b),
+                a.max(b),
+            )
+        }),
     };
     if let (Some(o), false) = (out, report.interrupted) {
         write_plots(plan, &report, &obs.sample, o)?;

@@ -1,5 +1,6 @@
 //! The validated run: every value known good. Types only; [`super::validate`] builds them.
 
+use crate::camera::sensor::SensorPlan;
 use crate::camera::Camera;
 use crate::integrate::method::IntegratorPlan;
 use crate::photometry::PhotometryPlan;
@@ -81,6 +82,9 @@ pub struct Plan {
     pub photometry: Option<PhotometryPlan>,
     /// Full-frame outputs (`[outputs]`); none by default: only the centre pixel is computed.
     pub outputs: OutputsPlan,
+    /// What the camera records (`[sensor]`); none: radiance only, and no output changes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensor: Option<SensorPlan>,
 }
 
 /// A file format for full frames.

@@ -16,6 +16,7 @@ pub struct RawConfig {
     pub integrator: Option<RawIntegrator>,
     pub photometry: Option<RawPhotometry>,
     pub outputs: Option<RawOutputs>,
+    pub sensor: Option<RawSensor>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -95,4 +96,29 @@ pub struct RawOutputs {
     pub frames: Option<Vec<String>>,
     pub every: Option<i64>,
     pub exposure_w_m2_sr: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSensor {
+    pub f_number: f64,
+    pub transmission: f64,
+    pub quantum_efficiency: f64,
+    pub wavelength_m: f64,
+    pub exposure_s: Option<f64>,
+    pub exposure: Option<String>,
+    pub auto_target: Option<f64>,
+    pub min_exposure_s: Option<f64>,
+    pub max_exposure_s: Option<f64>,
+    pub full_well_e: f64,
+    pub read_noise_e: f64,
+    pub dark_current_e_s: f64,
+    pub gain_e_per_dn: f64,
+    pub bias_dn: i64,
+    pub adc_bits: i64,
+    pub noise: Option<bool>,
+    pub seed: Option<i64>,
+    pub psf: Option<String>,
+    pub psf_sigma_px: Option<f64>,
+    pub motion_blur: Option<bool>,
 }

@@ -108,9 +108,65 @@ pub fn table_bytes<S: AsRef<str>>(
     t.finish()
 }
 
-/// curve.csv's columns, with `exact_w_m2_sr` only where the scene has a closed form, and the
-/// photometric columns `luminance_cd_m2`, `body_illuminance_lux` only with photometry (new
-/// columns go last).
+/// The sensor's columns (only with `[sensor]`; docs/sensor.md), last.
+pub const SENSOR_COLUMNS: [&str; 8] = [
+    "exposure_s",
+    "signal_e",
+    "dark_e",
+    "noise_e",
+    "snr",
+    "dn_mean",
+    "saturated",
+    "dn",
+];
+
+/// Which optional column groups curve.csv has.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurveColumns {
+    /// `exact_w_m2_sr`: where the scene has a closed form.
+    pub exact: bool,
+    /// The luminous efficacy K of the photometric columns.
+    pub efficacy_lm_w: Option<f64>,
+    /// [`SENSOR_COLUMNS`].
+    pub sensor: bool,
+}
+
+/// curve.csv's columns, with `exact_w_m2_sr` only where the scene has a closed form, the
+/// photometric columns `luminance_cd_m2`, `body_illuminance_lux` only with photometry, and
+/// the sensor's only with `[sensor]` (new columns go last).
+pub fn curve_columns(c: CurveColumns) -> Vec<&'static str> {
+    let mut h = curve_header(c.exact, c.efficacy_lm_w.is_some());
+    if c.sensor {
+        h.extend(SENSOR_COLUMNS);
+    }
+    h
+}
+
+/// One curve.csv row with the optional groups of `c`.
+pub fn curve_row_with(r: &FrameRecord, c: CurveColumns) -> Vec<Cell> {
+    let mut row = curve_row(r, c.exact, c.efficacy_lm_w);
+    if c.sensor {
+        match &r.sensor {
+            Some(s) => {
+                let e = &s.expected;
+                row.extend([
+                    e.exposure_s.into(),
+                    e.signal_e.into(),
+                    e.dark_e.into(),
+                    e.noise_e.into(),
+                    e.snr.into(),
+                    e.dn_mean.into(),
+                    Cell::U64(e.saturated as u64),
+                    Cell::U64(s.dn as u64),
+                ]);
+            }
+            None => row.extend(std::iter::repeat_n(Cell::Empty, SENSOR_COLUMNS.len())),
+        }
+    }
+    row
+}
+
+/// curve.csv's columns without the sensor (see [`curve_columns`]).
 pub fn curve_header(with_exact: bool, photometry: bool) -> Vec<&'static str> {
     let mut h = vec![
         "frame",
@@ -158,34 +214,30 @@ pub fn curve_row(r: &FrameRecord, with_exact: bool, efficacy_lm_w: Option<f64>) 
 /// A buffered streaming writer of curve.csv.
 pub struct CurveWriter<W: Write> {
     table: Table<W>,
-    with_exact: bool,
-    efficacy_lm_w: Option<f64>,
+    columns: CurveColumns,
 }
 
 impl<W: Write> CurveWriter<W> {
     /// Continue a curve whose header (and some rows) are already written.
-    pub fn append(w: W, with_exact: bool, efficacy_lm_w: Option<f64>) -> Self {
+    pub fn append(w: W, columns: CurveColumns) -> Self {
         CurveWriter {
             table: Table::append(w),
-            with_exact,
-            efficacy_lm_w,
+            columns,
         }
     }
 
     /// A new curve: writes the header now.
-    pub fn new(w: W, with_exact: bool, efficacy_lm_w: Option<f64>) -> std::io::Result<Self> {
-        let header = curve_header(with_exact, efficacy_lm_w.is_some());
+    pub fn new(w: W, columns: CurveColumns) -> std::io::Result<Self> {
+        let header = curve_columns(columns);
         Ok(CurveWriter {
             table: Table::new(w, &header)?,
-            with_exact,
-            efficacy_lm_w,
+            columns,
         })
     }
 
     /// Write one frame's row.
     pub fn write(&mut self, r: &FrameRecord) -> std::io::Result<()> {
-        self.table
-            .row(curve_row(r, self.with_exact, self.efficacy_lm_w))
+        self.table.row(curve_row_with(r, self.columns))
     }
 
     /// Flush the rows and the writer beneath.
@@ -230,5 +282,22 @@ pub fn parse_row(header: &[&str], line: &str, tolerance: f64) -> Option<FrameRec
         body_irradiance: crate::integrate::footprint::PixelValue::exact(num(
             "body_irradiance_w_m2",
         )?),
+        sensor: match (num("signal_e"), num("exposure_s"), num("dn")) {
+            (Some(signal_e), Some(exposure_s), Some(dn)) => {
+                Some(crate::pipeline::sensor::SensorRecord {
+                    expected: crate::camera::sensor::Expected {
+                        signal_e,
+                        dark_e: num("dark_e")?,
+                        noise_e: num("noise_e")?,
+                        snr: num("snr")?,
+                        dn_mean: num("dn_mean")?,
+                        saturated: num("saturated")? != 0.0,
+                        exposure_s,
+                    },
+                    dn,
+                })
+            }
+            _ => None,
+        },
     })
 }

@@ -1,6 +1,8 @@
 //! The per-frame pipeline: [`sequence`] walks the frames (time → distance → centre-pixel
-//! value), [`check`] verifies the curve as it streams, [`render`] computes full frames.
+//! value), [`check`] verifies the curve as it streams, [`render`] computes full frames,
+//! [`sensor`] turns the centre pixel's value into what the camera records.
 
 pub mod check;
 pub mod render;
+pub mod sensor;
 pub mod sequence;

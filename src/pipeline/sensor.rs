@@ -64,7 +64,9 @@ impl<'a> SensorEvaluator<'a> {
             )),
         };
         let airy_centre = match sensor.psf {
-            Psf::Airy => airy_centre_fraction(sensor.f_number, sensor.wavelength_m, cam.pixel_pitch_m),
+            Psf::Airy => {
+                airy_centre_fraction(sensor.f_number, sensor.wavelength_m, cam.pixel_pitch_m)
+            }
             _ => 1.0,
         };
         Some(SensorEvaluator {
@@ -116,14 +118,25 @@ impl<'a> SensorEvaluator<'a> {
         let ri = r as i64;
         let power = centre_stencil(kernel, |m, n| {
             let (i, j) = ((ri + m) as u32, (ri - n) as u32);
-            let v = if i == r && j == r { pixel_value } else { img.at(i, j) };
+            let v = if i == r && j == r {
+                pixel_value
+            } else {
+                img.at(i, j)
+            };
             v * Weighting::Irradiance.rect_integral(&grid.rect(i, j))
         });
         power / self.g_pix
     }
 
     /// The sensor's record of a frame at (time, distance) whose centre pixel value is given.
-    pub fn record(&self, eval: &PixelEvaluator, frame: u64, time_s: f64, distance_m: f64, pixel_value: f64) -> SensorRecord {
+    pub fn record(
+        &self,
+        eval: &PixelEvaluator,
+        frame: u64,
+        time_s: f64,
+        distance_m: f64,
+        pixel_value: f64,
+    ) -> SensorRecord {
         let now = self.collected(eval, distance_m, pixel_value);
         let t = exposure::exposure_s(&self.sensor, self.rate_per_radiance * now);
         let value = if self.sensor.motion_blur {
@@ -163,7 +176,12 @@ impl<'a> SensorEvaluator<'a> {
         let (t0, t1) = (time_s - 0.5 * exposure_s, time_s + 0.5 * exposure_s);
         let u = self.plan.camera.half_pitch();
         let r = self.plan.radius_m;
-        let splits = blur::crossing_times(d, t0, t1, &[plateau_end_distance(r, u), falloff_start_distance(r, u)]);
+        let splits = blur::crossing_times(
+            d,
+            t0,
+            t1,
+            &[plateau_end_distance(r, u), falloff_start_distance(r, u)],
+        );
         let tol = self.plan.integrator.tolerance.max(1e-14);
         blur::mean_over(
             |s| {
@@ -194,7 +212,13 @@ impl<'a> SensorEvaluator<'a> {
         (r.signal_e, r.dark_e)
     }
 
-    fn record_expected(&self, eval: &PixelEvaluator, time_s: f64, distance_m: f64, v: f64) -> Expected {
+    fn record_expected(
+        &self,
+        eval: &PixelEvaluator,
+        time_s: f64,
+        distance_m: f64,
+        v: f64,
+    ) -> Expected {
         let now = self.collected(eval, distance_m, v);
         let t = exposure::exposure_s(&self.sensor, self.rate_per_radiance * now);
         let value = if self.sensor.motion_blur {
@@ -218,12 +242,22 @@ impl<'a> SensorEvaluator<'a> {
         let limits = if closed {
             let t = exposure::exposure_s(s, 0.0);
             let d_ref = 2.0 * d_fall;
-            let l = eval.exact(&eval.view(d_ref)).expect("a uniform surface has a closed form");
+            let l = eval
+                .exact(&eval.view(d_ref))
+                .expect("a uniform surface has a closed form");
             let s_ref = self.rate_per_radiance * l * t;
             let mut lim = exposure::limits_inverse_square(s, t, d_ref, s_ref, d_fall);
             // A limit inside the plateau or transition: root-find it over the run's range.
-            if lim.saturation_distance_m.is_none() || lim.snr10_distance_m.is_none() || lim.snr1_distance_m.is_none() {
-                let found = exposure::limits_by_root_finding(s, |d| self.electrons_at(eval, d), d_min, d_max);
+            if lim.saturation_distance_m.is_none()
+                || lim.snr10_distance_m.is_none()
+                || lim.snr1_distance_m.is_none()
+            {
+                let found = exposure::limits_by_root_finding(
+                    s,
+                    |d| self.electrons_at(eval, d),
+                    d_min,
+                    d_max,
+                );
                 if lim.saturation_distance_m.is_none() && found.saturation_distance_m.is_some() {
                     lim.saturation_distance_m = found.saturation_distance_m;
                     lim.method = "closed-form (falloff) and root-finding";
@@ -255,7 +289,8 @@ impl<'a> SensorEvaluator<'a> {
                 full_scale_dn: s.full_scale_dn(),
                 read_noise_dn: s.read_noise_e / s.gain_e_per_dn,
                 noise_floor_e: t_fixed.map(|t| s.noise_floor_var_e2(s.dark_current_e_s * t).sqrt()),
-                dynamic_range: t_fixed.map(|t| s.full_well_e / s.noise_floor_var_e2(s.dark_current_e_s * t).sqrt()),
+                dynamic_range: t_fixed
+                    .map(|t| s.full_well_e / s.noise_floor_var_e2(s.dark_current_e_s * t).sqrt()),
             },
             psf_kernel_radius_px: self.kernel.as_ref().map(|k| k.radius),
             psf_truncated_energy: self.kernel.as_ref().map(|k| k.truncated_energy),

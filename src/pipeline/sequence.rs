@@ -25,6 +25,8 @@ pub struct FrameRecord {
     /// What the whole body delivers at the camera: irradiance from the full disk [W m⁻²]
     /// (`value`), with its error estimate and cost; independent of the pixel.
     pub body_irradiance: PixelValue,
+    /// What the sensor recorded (only with `[sensor]`).
+    pub sensor: Option<crate::pipeline::sensor::SensorRecord>,
 }
 
 /// Frames per parallel chunk.
@@ -129,6 +131,7 @@ pub fn run_frames_from<E: From<TrajectoryError>>(
     mut sink: impl FnMut(&FrameRecord) -> Result<(), E>,
 ) -> Result<SequenceStats, E> {
     let eval = PixelEvaluator::new(plan);
+    let sensor = crate::pipeline::sensor::SensorEvaluator::new(plan);
     let mut traj = Trajectory::new(&plan.trajectory, plan.radius_m)?;
     let mut stats = SequenceStats::default();
     let n = plan.frames.count;
@@ -163,15 +166,19 @@ pub fn run_frames_from<E: From<TrajectoryError>>(
             .par_iter()
             .map(|&(i, (t, d))| {
                 let view = eval.view(d);
+                let pixel = eval.pixel(&view);
                 FrameRecord {
                     frame: i,
                     time_s: t,
                     distance_m: d,
                     angular_radius_rad: view.angular_radius_rad(),
                     regime: Regime::classify(view.tan_alpha, u),
-                    pixel: eval.pixel(&view),
+                    pixel,
                     exact: eval.exact(&view),
                     body_irradiance: eval.body_irradiance(&view),
+                    sensor: sensor
+                        .as_ref()
+                        .map(|s| s.record(&eval, i, t, d, pixel.value)),
                 }
             })
             .collect();

@@ -118,8 +118,8 @@ pub fn limits_inverse_square(
 }
 
 /// Limits by bisection in ln d over [d_lo, d_hi] of a closure d ↦ (S, D) (expected photo- and
-/// dark electrons at distance d, with whatever exposure, PSF and blur the run uses). Assumes
-/// S + D and SNR fall monotonically with d.
+/// dark electrons at distance d, with whatever exposure, PSF and blur the run uses), to 1e-12
+/// relative in d. Assumes S + D and SNR fall monotonically with d.
 pub fn limits_by_root_finding<F: FnMut(f64) -> (f64, f64)>(
     sensor: &SensorPlan,
     mut electrons_at: F,
@@ -138,10 +138,10 @@ pub fn limits_by_root_finding<F: FnMut(f64) -> (f64, f64)>(
         },
         d_lo,
         d_hi,
-        1e-13,
+        1e-12,
     );
-    let s10 = bisect_log(|d| snr(d, 10.0, &mut electrons_at), d_lo, d_hi, 1e-13);
-    let s1 = bisect_log(|d| snr(d, 1.0, &mut electrons_at), d_lo, d_hi, 1e-13);
+    let s10 = bisect_log(|d| snr(d, 10.0, &mut electrons_at), d_lo, d_hi, 1e-12);
+    let s1 = bisect_log(|d| snr(d, 1.0, &mut electrons_at), d_lo, d_hi, 1e-12);
     Limits {
         saturation_distance_m: sat,
         snr10_distance_m: s10,

@@ -201,7 +201,11 @@ pub fn airy_centre_fraction(f_number: f64, wavelength_m: f64, pixel_pitch_m: f64
                 for (yj, wj) in gx.iter().zip(gw) {
                     let y = cy + 0.5 * h * yj;
                     let z = PI * (x * x + y * y).sqrt() / b;
-                    let a = if z < 1e-8 { 1.0 - z * z / 8.0 } else { 2.0 * bessel_j(1, z) / z };
+                    let a = if z < 1e-8 {
+                        1.0 - z * z / 8.0
+                    } else {
+                        2.0 * bessel_j(1, z) / z
+                    };
                     s += wi * wj * 0.25 * h * h * a * a * PI / (4.0 * b * b);
                 }
             }
@@ -383,6 +387,11 @@ mod tests {
             1.0 - bessel_j(0, x).powi(2) - bessel_j(1, x).powi(2)
         };
         let f = airy_centre_fraction(n, l, p);
-        assert!(ee(0.5) <= f && f <= ee(0.5f64.sqrt()), "{} ≤ {f} ≤ {}", ee(0.5), ee(0.5f64.sqrt()));
+        assert!(
+            ee(0.5) <= f && f <= ee(0.5f64.sqrt()),
+            "{} ≤ {f} ≤ {}",
+            ee(0.5),
+            ee(0.5f64.sqrt())
+        );
     }
 }

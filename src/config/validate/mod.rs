@@ -6,6 +6,7 @@ mod integrator;
 mod outputs;
 mod photometry;
 mod preflight;
+mod sensor;
 mod sun;
 mod surface;
 mod toml_error;
@@ -154,6 +155,7 @@ pub fn parse_plan(text: &str, file: &Path) -> Result<Plan, ConfigError> {
         &surface,
         &integrator,
     )?;
+    let sensor = sensor::sensor(&ctx, raw.sensor.as_ref(), &camera, &trajectory)?;
     let plan = Plan {
         name,
         source: file.to_path_buf(),
@@ -167,6 +169,7 @@ pub fn parse_plan(text: &str, file: &Path) -> Result<Plan, ConfigError> {
         integrator,
         photometry,
         outputs,
+        sensor,
     };
     preflight::every_frame_outside(&ctx, &plan)?;
     Ok(plan)
