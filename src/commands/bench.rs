@@ -43,10 +43,18 @@ pub fn cases() -> Vec<BenchCase> {
     let lambert = |g: f64| {
         format!("[surface]\nmodel = \"lambertian\"\nalbedo = 0.12\n[sun]\nirradiance_w_m2 = 1361.0\nphase_angle_deg = {g}\n")
     };
+    // The issue's sensor without PSF or blur: its cost over the same scene is the overhead
+    // the sensor adds (issue #13: at most 10 %).
+    let sensor = "[sensor]\nf_number = 2.8\ntransmission = 0.9\nquantum_efficiency = 0.6\nwavelength_m = 550e-9\nexposure_s = 1e-3\nfull_well_e = 20000.0\nread_noise_e = 5.0\ndark_current_e_s = 10.0\ngain_e_per_dn = 2.0\nbias_dn = 100\nadc_bits = 12\nseed = 1\n";
+    let lambert_adaptive = "[integrator]\nmethod = \"adaptive\"\ntolerance = 1e-10\n";
     vec![
         BenchCase {
             name: "uniform, exact, 100000 frames",
             toml: scene("b1", uniform, 100_000, ""),
+        },
+        BenchCase {
+            name: "uniform, exact, 100000 frames, [sensor]",
+            toml: scene("b1s", uniform, 100_000, sensor),
         },
         BenchCase {
             name: "lambertian g=0°, adaptive 1e-10, 10000 frames",
@@ -65,6 +73,10 @@ pub fn cases() -> Vec<BenchCase> {
                 10_000,
                 "[integrator]\nmethod = \"adaptive\"\ntolerance = 1e-10",
             ),
+        },
+        BenchCase {
+            name: "lambertian g=60°, adaptive 1e-10, 10000 frames, [sensor]",
+            toml: scene("b3s", &lambert(60.0), 10_000, &format!("{lambert_adaptive}{sensor}")),
         },
     ]
 }

@@ -32,11 +32,17 @@ pub fn noiseless_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64) -> f64 {
 ///
 /// The Poisson draw uses the stream (key, `Shot`), the read noise (key, `Read`). When the full
 /// well lies more than 40σ below the mean, P(N < FW) < e⁻⁸⁰⁰ — far below the 2⁻⁵³ resolution
-/// of a uniform — and the draw is skipped: N = FW exactly as the clip would give.
+/// of a uniform — and the draw is skipped: N = FW exactly as the clip would give. Likewise
+/// when even FW − 40σ_r reads as full scale, the DN is full scale whatever the read noise, and
+/// it is not drawn (a saturated plateau costs no random numbers).
 pub fn sample_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) -> f64 {
     let lambda = signal_e + dark_e;
     let fw = sensor.full_well_e;
-    let electrons = if lambda - fw > 40.0 * lambda.sqrt() {
+    let well_certain = lambda - fw > 40.0 * lambda.sqrt();
+    if well_certain && quantise(sensor, fw - 40.0 * sensor.read_noise_e) == sensor.full_scale_dn() {
+        return sensor.full_scale_dn();
+    }
+    let electrons = if well_certain {
         fw
     } else {
         let mut shot = PixelStream::new(key.seed, key.frame, key.pixel, Purpose::Shot);
