@@ -2,6 +2,7 @@
 //! definitions, run.json's `sensor`, refusals, and `dn` byte-identical across thread counts and
 //! across an interrupted-then-resumed run.
 
+use exr::prelude::{AnyChannels, FlatSamples, Image, Layers, ReadChannels, ReadLayers};
 use std::path::Path;
 use std::time::Duration;
 
@@ -282,5 +283,68 @@ fn bad_sensor_tables_are_refused_with_their_reason() {
         let cfg = b.write(dir.path(), "bad.toml");
         let (_, stderr) = expect_exit(lunacam().args(["check", cfg.to_str().unwrap()]), 2);
         assert!(stderr.contains(needle), "{what}: {stderr}");
+    }
+}
+
+type FrameExr = Image<Layers<AnyChannels<FlatSamples>>>;
+
+fn read_exr(p: &Path) -> FrameExr {
+    exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .from_file(p)
+        .unwrap()
+}
+
+fn channel<'a>(img: &'a FrameExr, name: &str) -> &'a FlatSamples {
+    &img.layer_data[0]
+        .channel_data
+        .list
+        .iter()
+        .find(|c| c.name == *name)
+        .unwrap_or_else(|| panic!("channel {name}"))
+        .sample_data
+}
+
+#[test]
+fn exr_frames_carry_dn_and_signal_e() {
+    // 21×21 frames of the lander camera, every 40th frame: the centre pixel's DN is the
+    // curve's (the same key), its signal_e the curve's to f32 (without PSF; with one, the
+    // frame's convolution and the curve's stencil are different computations).
+    let dir = tempfile::tempdir().unwrap();
+    for (name, psf) in [("lander-camera", false), ("lander-camera-auto", true)] {
+        let cfg = ConfigBuilder::from_shipped(name)
+            .set("camera.resolution", "[21, 21]")
+            .set("outputs.frames", "[\"exr\"]")
+            .set("outputs.every", "40")
+            .write(dir.path(), &format!("{name}.toml"));
+        let out = dir.path().join(name);
+        run(&cfg, &out, &[]);
+        let (h, rows) = read_csv(&out.join("curve.csv"));
+        let mut seen = 0;
+        for (k, r) in rows.iter().enumerate().step_by(40) {
+            let img = read_exr(&out.join(format!("frames/frame_{k:06}.exr")));
+            let FlatSamples::U32(dn) = channel(&img, "DN") else {
+                panic!("DN is u32")
+            };
+            let FlatSamples::F32(sig) = channel(&img, "signal_e") else {
+                panic!("signal_e is f32")
+            };
+            let centre = 10 * 21 + 10;
+            if !psf {
+                assert_eq!(dn[centre] as f64, cell(&h, r, "dn"), "frame {k}");
+                let s = cell(&h, r, "signal_e");
+                assert!(
+                    ((sig[centre] as f64) / s - 1.0).abs() < 1e-7 || s == 0.0,
+                    "frame {k}"
+                );
+            }
+            assert!(dn.iter().all(|&d| d <= 4095));
+            seen += 1;
+        }
+        assert!(seen >= 5);
     }
 }

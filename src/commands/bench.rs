@@ -76,7 +76,12 @@ pub fn cases() -> Vec<BenchCase> {
         },
         BenchCase {
             name: "lambertian g=60°, adaptive 1e-10, 10000 frames, [sensor]",
-            toml: scene("b3s", &lambert(60.0), 10_000, &format!("{lambert_adaptive}{sensor}")),
+            toml: scene(
+                "b3s",
+                &lambert(60.0),
+                10_000,
+                &format!("{lambert_adaptive}{sensor}"),
+            ),
         },
     ]
 }

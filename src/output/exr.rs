@@ -37,6 +37,23 @@ fn text(s: &str) -> Text {
 
 /// The EXR file of a frame.
 pub fn exr_bytes(img: &FrameImage, meta: &FrameMeta) -> Result<Vec<u8>> {
+    exr_bytes_with_sensor(img, meta, None)
+}
+
+/// What the sensor recorded over a frame, for the EXR channels `signal_e` (expected
+/// photo-electrons after the PSF, f32) and `DN` (one noisy, quantised sample, u32).
+pub struct SensorChannels<'a> {
+    pub signal_e: &'a [f64],
+    pub dn: &'a [f64],
+    pub exposure_s: f64,
+}
+
+/// The EXR file of a frame, with the sensor's channels when there is a sensor.
+pub fn exr_bytes_with_sensor(
+    img: &FrameImage,
+    meta: &FrameMeta,
+    sensor: Option<&SensorChannels>,
+) -> Result<Vec<u8>> {
     let (w, h) = (img.width as usize, img.height as usize);
     let y: Vec<f32> = img.radiance.iter().map(|&v| v as f32).collect();
     let residual: Vec<f32> = img
@@ -46,12 +63,23 @@ pub fn exr_bytes(img: &FrameImage, meta: &FrameMeta) -> Result<Vec<u8>> {
         .map(|(&v, &f)| (v - f as f64) as f32)
         .collect();
     let error: Vec<f32> = img.error.iter().map(|&e| e as f32).collect();
-    let channels = AnyChannels::sort(SmallVec::from_vec(vec![
+    let mut list = vec![
         AnyChannel::new("Y", FlatSamples::F32(y)),
         AnyChannel::new("Y_residual", FlatSamples::F32(residual)),
         AnyChannel::new("error_estimate", FlatSamples::F32(error)),
         AnyChannel::new("evaluations", FlatSamples::U32(img.evaluations.clone())),
-    ]));
+    ];
+    if let Some(s) = sensor {
+        list.push(AnyChannel::new(
+            "signal_e",
+            FlatSamples::F32(s.signal_e.iter().map(|&v| v as f32).collect()),
+        ));
+        list.push(AnyChannel::new(
+            "DN",
+            FlatSamples::U32(s.dn.iter().map(|&v| v as u32).collect()),
+        ));
+    }
+    let channels = AnyChannels::sort(SmallVec::from_vec(list));
     let layer_attributes = LayerAttributes {
         software_name: Some(text(&format!("lunacam {}", env!("CARGO_PKG_VERSION")))),
         comments: Some(text(&format!(
@@ -99,6 +127,15 @@ pub fn exr_bytes(img: &FrameImage, meta: &FrameMeta) -> Result<Vec<u8>> {
             "Y, Y_residual, error_estimate: W m^-2 sr^-1 (radiance); evaluations: count",
         )),
     );
+    if let Some(s) = sensor {
+        put("exposure_s", AttributeValue::F64(s.exposure_s));
+        put(
+            "sensor_units",
+            AttributeValue::Text(text(
+                "signal_e: expected photo-electrons after the PSF (e-); DN: one noisy, quantised, clipped sample (digital numbers)",
+            )),
+        );
+    }
     put("config_toml", AttributeValue::Text(text(&meta.config_toml)));
     let mut out = Cursor::new(Vec::new());
     image

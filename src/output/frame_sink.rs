@@ -5,7 +5,7 @@
 //! the surface's largest radiance), so one exposure serves the whole sequence.
 
 use crate::config::{FrameFormat, Plan};
-use crate::output::exr::{exr_bytes, FrameMeta};
+use crate::output::exr::{exr_bytes_with_sensor, FrameMeta, SensorChannels};
 use crate::output::frame_file_name;
 use crate::output::png::png_bytes;
 use crate::output::OutputDir;
@@ -42,6 +42,7 @@ pub struct FramesReport {
 pub struct FrameSink<'a> {
     plan: &'a Plan,
     renderer: FrameRenderer<'a>,
+    sensor: Option<crate::pipeline::sensor::SensorEvaluator<'a>>,
     report: FramesReport,
     integrator: String,
 }
@@ -53,6 +54,7 @@ impl<'a> FrameSink<'a> {
         o.renders_frames().then(|| FrameSink {
             plan,
             renderer: FrameRenderer::new(plan),
+            sensor: crate::pipeline::sensor::SensorEvaluator::new(plan),
             report: FramesReport {
                 formats: o.frames.clone(),
                 every: o.every,
@@ -114,9 +116,19 @@ impl<'a> FrameSink<'a> {
         if img.at((w - 1) / 2, (h - 1) / 2).to_bits() != r.pixel.value.to_bits() {
             self.report.centre_mismatches += 1;
         }
+        // The sensor's frame (the curve's exposure), for the EXR channels DN and signal_e.
+        let sensed = match (&self.sensor, &r.sensor) {
+            (Some(s), Some(rec)) => Some(s.frame(&img, r.frame, rec)),
+            _ => None,
+        };
+        let channels = sensed.as_ref().map(|s| SensorChannels {
+            signal_e: &s.signal_e,
+            dn: &s.dn,
+            exposure_s: s.exposure_s,
+        });
         for (f, name) in self.report.formats.iter().zip(&names) {
             let bytes = match f {
-                FrameFormat::Exr => exr_bytes(&img, &self.meta(r))?,
+                FrameFormat::Exr => exr_bytes_with_sensor(&img, &self.meta(r), channels.as_ref())?,
                 FrameFormat::Png => png_bytes(&img, self.report.exposure_w_m2_sr)?,
             };
             // written under a temporary name and renamed: a frame file is whole or absent

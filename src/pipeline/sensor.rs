@@ -7,12 +7,12 @@ use crate::camera::regime::{falloff_start_distance, plateau_end_distance, Regime
 use crate::camera::sensor::exposure::{self, Limits};
 use crate::camera::sensor::noise::{noiseless_dn, sample_dn, DrawKey};
 use crate::camera::sensor::psf::{
-    airy_centre_fraction, centre_stencil, gaussian_disk_fraction, Kernel,
+    airy_centre_fraction, centre_stencil, convolve_frame, gaussian_disk_fraction, Kernel,
 };
 use crate::camera::sensor::{blur, Expected, Psf, SensorPlan, PLANCK_J_S, SPEED_OF_LIGHT_M_S};
 use crate::camera::{Camera, Weighting};
 use crate::config::Plan;
-use crate::pipeline::render::{FrameRenderer, Grid};
+use crate::pipeline::render::{FrameImage, FrameRenderer, Grid};
 use crate::pipeline::sequence::PixelEvaluator;
 use crate::trajectory::TrajectoryPlan;
 use serde::Serialize;
@@ -126,6 +126,61 @@ impl<'a> SensorEvaluator<'a> {
             v * Weighting::Irradiance.rect_integral(&grid.rect(i, j))
         });
         power / self.g_pix
+    }
+
+    /// A full frame as the sensor records it, with the exposure the curve chose for the
+    /// frame: expected photo-electrons per pixel (each pixel's own G_pix), the PSF's
+    /// energy-conserving convolution (light spread off the sensor is lost and returned), and one
+    /// DN per pixel keyed by (seed, frame, pixel index). No motion blur on frames.
+    pub fn frame(&self, img: &FrameImage, frame: u64, record: &SensorRecord) -> SensorFrame {
+        let cam = &self.plan.camera;
+        let t = record.expected.exposure_s;
+        let (w, h) = (img.width, img.height);
+        let (ci, cj) = ((w - 1) / 2, (h - 1) / 2);
+        let mut signal: Vec<f64> = Vec::with_capacity((w * h) as usize);
+        for j in 0..h {
+            for i in 0..w {
+                let ratio = if (i, j) == (ci, cj) {
+                    1.0
+                } else {
+                    Weighting::Irradiance.rect_integral(&cam.pixel_rect(i, j)) / self.g_pix
+                };
+                signal.push(self.rate_per_radiance * ratio * img.at(i, j) * t);
+            }
+        }
+        let mut off_sensor_e = 0.0;
+        if let Some(k) = &self.kernel {
+            let c = convolve_frame(w as usize, h as usize, &signal, k);
+            signal = c.values;
+            off_sensor_e = c.off_sensor;
+        }
+        let dark = self.sensor.dark_current_e_s * t;
+        let dn = signal
+            .iter()
+            .enumerate()
+            .map(|(p, &s)| {
+                if self.sensor.noise {
+                    sample_dn(
+                        &self.sensor,
+                        s,
+                        dark,
+                        DrawKey {
+                            seed: self.sensor.seed,
+                            frame: frame as u32,
+                            pixel: p as u32,
+                        },
+                    )
+                } else {
+                    noiseless_dn(&self.sensor, s, dark)
+                }
+            })
+            .collect();
+        SensorFrame {
+            signal_e: signal,
+            dn,
+            exposure_s: t,
+            off_sensor_e,
+        }
     }
 
     /// The sensor's record of a frame at (time, distance) whose centre pixel value is given.
@@ -297,6 +352,16 @@ impl<'a> SensorEvaluator<'a> {
             limits,
         }
     }
+}
+
+/// A frame as the sensor recorded it (row-major, as the radiance image).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensorFrame {
+    pub signal_e: Vec<f64>,
+    pub dn: Vec<f64>,
+    pub exposure_s: f64,
+    /// Photo-electrons the PSF spread beyond the frame.
+    pub off_sensor_e: f64,
 }
 
 /// The constants that turn radiance into electrons and electrons into DN.
