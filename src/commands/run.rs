@@ -615,6 +615,18 @@ pub fn summary(report: &RunReport, written: Option<&std::path::Path>) -> String 
             ));
         }
     }
+    if let Some(sr) = &report.sensor {
+        let d = |x: Option<f64>| x.map_or("not reached".to_string(), |v| format!("{v:.4e} m"));
+        s.push_str(&format!(
+            "  sensor    {:.4e} e⁻/s per W m⁻² sr⁻¹, full scale {} DN; saturated until {}, SNR = 10 at {}, SNR = 1 at {} ({})\n",
+            sr.photon_transfer.electrons_per_s_per_w_m2_sr,
+            sr.photon_transfer.full_scale_dn,
+            d(sr.limits.saturation_distance_m),
+            d(sr.limits.snr10_distance_m),
+            d(sr.limits.snr1_distance_m),
+            sr.limits.method
+        ));
+    }
     if let (Some(steps), Some(err)) = (
         report.trajectory.accepted_steps,
         report.trajectory.max_local_error_rel,

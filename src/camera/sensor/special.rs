@@ -254,6 +254,8 @@ pub fn gl_rule(n: usize) -> &'static (Vec<f64>, Vec<f64>) {
 }
 
 #[cfg(test)]
+// Reference values are mpmath's, printed to 17 significant digits as computed.
+#[allow(clippy::excessive_precision)]
 mod tests {
     use super::*;
 
