@@ -89,6 +89,7 @@ fn lander_camera_columns_match_their_definitions() {
         let out = dir.path().join(name);
         run(&cfg, &out, &[]);
         check_columns(&cfg, &out);
+        assert!(out.join("sensor.png").is_file(), "{name}: the DN figure");
         let j = read_json(&out.join("run.json"));
         let lim = &j["sensor"]["limits"];
         assert!(
@@ -135,6 +136,7 @@ fn without_a_sensor_nothing_changes() {
     assert!(!h.iter().any(|c| c == "dn" || c == "signal_e"));
     let j = read_json(&dir.path().join("o/run.json"));
     assert!(j.get("sensor").is_none() && j["plan"].get("sensor").is_none());
+    assert!(!dir.path().join("o/sensor.png").exists());
 }
 
 fn dn_column(out: &Path) -> Vec<String> {

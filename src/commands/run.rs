@@ -182,6 +182,8 @@ struct PlotSample {
     value: Vec<f64>,
     exact: Vec<f64>,
     regime: Vec<RegimeTag>,
+    /// With a sensor: (dn, dn_mean, σ in DN) per sampled frame.
+    sensor: Vec<(f64, f64, f64)>,
 }
 
 fn tag(r: Regime) -> RegimeTag {
@@ -261,6 +263,13 @@ impl<'a> Observer<'a> {
             self.sample.value.push(r.pixel.value);
             self.sample.exact.push(r.exact.unwrap_or(f64::NAN));
             self.sample.regime.push(tag(r.regime));
+            if let (Some(sr), Some(sp)) = (&r.sensor, &self.plan.sensor) {
+                self.sample.sensor.push((
+                    sr.dn,
+                    sr.expected.dn_mean,
+                    sr.expected.noise_e / sp.gain_e_per_dn,
+                ));
+            }
         }
     }
 }
@@ -524,6 +533,27 @@ fn write_plots(plan: &Plan, report: &RunReport, s: &PlotSample, out: &OutputDir)
             .map(|p| ("luminance [cd m⁻²]".to_string(), p.luminous_efficacy_lm_w)),
     };
     out.write("curve.png", &plot::curve_png(&p, 1600, 1000)?)?;
+    if let (Some(sp), Some(sr)) = (&plan.sensor, &report.sensor) {
+        let dn: Vec<f64> = s.sensor.iter().map(|x| x.0).collect();
+        let mean: Vec<f64> = s.sensor.iter().map(|x| x.1).collect();
+        let sigma: Vec<f64> = s.sensor.iter().map(|x| x.2).collect();
+        let floor = sr
+            .photon_transfer
+            .noise_floor_e
+            .unwrap_or_else(|| sp.noise_floor_var_e2(0.0).sqrt());
+        let sp_plot = plot::SensorPlot {
+            title: format!("{}: what the camera records", plan.name),
+            distance_m: &s.distance,
+            dn: &dn,
+            dn_mean: &mean,
+            sigma_dn: &sigma,
+            full_scale_dn: sp.full_scale_dn(),
+            noise_floor_dn: sp.bias_dn as f64 + floor / sp.gain_e_per_dn,
+            saturation_distance_m: sr.limits.saturation_distance_m,
+            snr1_distance_m: sr.limits.snr1_distance_m,
+        };
+        out.write("sensor.png", &plot::sensor_png(&sp_plot, 1600, 1000)?)?;
+    }
     out.write("curve.svg", plot::curve_svg(&p, 1600, 1000)?.as_bytes())?;
     Ok(())
 }
