@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 /// The templates: every config shipped in configs/, embedded at build time (a test checks
 /// that this list and the folder agree).
-pub const TEMPLATES: [(&str, &str); 6] = [
+pub const TEMPLATES: [(&str, &str); 8] = [
     ("lecture", include_str!("../../configs/lecture.toml")),
     (
         "full-moon-lambert",
@@ -25,6 +25,14 @@ pub const TEMPLATES: [(&str, &str); 6] = [
     (
         "sunlit-frames",
         include_str!("../../configs/sunlit-frames.toml"),
+    ),
+    (
+        "lander-camera",
+        include_str!("../../configs/lander-camera.toml"),
+    ),
+    (
+        "lander-camera-auto",
+        include_str!("../../configs/lander-camera-auto.toml"),
     ),
 ];
 
