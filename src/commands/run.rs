@@ -64,6 +64,10 @@ pub struct RunReport {
     pub config_toml: String,
     /// The full frames written (`[outputs] frames`), if any.
     pub frame_files: Option<FramesReport>,
+    /// What the camera records (`[sensor]`): photon-transfer constants and the saturation
+    /// and SNR distances. Absent without a sensor.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensor: Option<crate::pipeline::sensor::SensorReport>,
 }
 
 /// run.json `verification`: the frames checked against the independent references.
@@ -223,6 +227,8 @@ struct PlotSample {
     value: Vec<f64>,
     exact: Vec<f64>,
     regime: Vec<Regime>,
+    /// With a sensor: (dn, dn_mean, σ in DN) per sampled frame.
+    sensor: Vec<(f64, f64, f64)>,
 }
 
 fn git_revision() -> Option<String> {
@@ -272,6 +278,13 @@ impl<'a> Observer<'a> {
             self.sample.value.push(r.pixel.value);
             self.sample.exact.push(r.exact.unwrap_or(f64::NAN));
             self.sample.regime.push(r.regime);
+            if let (Some(sr), Some(sp)) = (&r.sensor, &self.plan.sensor) {
+                self.sample.sensor.push((
+                    sr.dn,
+                    sr.expected.dn_mean,
+                    sr.expected.noise_e / sp.gain_e_per_dn,
+                ));
+            }
         }
     }
 }
@@ -395,10 +408,11 @@ fn replay_partial(
     check_same_config(plan, out)?;
     out.remove_partial_files()?;
     let path = out.staged("curve.csv");
-    let expected = crate::output::csv::curve_header(
-        plan.surface.uniform_radiance().is_some(),
-        plan.photometry.is_some(),
-    )
+    let expected = crate::output::csv::curve_columns(crate::output::csv::CurveColumns {
+        exact: plan.surface.uniform_radiance().is_some(),
+        efficacy_lm_w: plan.photometry.map(|p| p.luminous_efficacy_lm_w),
+        sensor: plan.sensor.is_some(),
+    })
     .join(",")
         + "\n";
     let text = match std::fs::read(&path) {
@@ -477,6 +491,11 @@ pub fn run_with(
     let start = Instant::now();
     let with_exact = plan.surface.uniform_radiance().is_some();
     let efficacy = plan.photometry.map(|p| p.luminous_efficacy_lm_w);
+    let columns = crate::output::csv::CurveColumns {
+        exact: with_exact,
+        efficacy_lm_w: efficacy,
+        sensor: plan.sensor.is_some(),
+    };
     let mut obs = Observer::new(plan, verify);
     let mut first = 0;
     // full frames only when asked for and written somewhere
@@ -498,12 +517,11 @@ pub fn run_with(
             let f = std::fs::OpenOptions::new()
                 .append(true)
                 .open(o.staged("curve.csv"))?;
-            Some(CurveWriter::append(f, with_exact, efficacy))
+            Some(CurveWriter::append(f, columns))
         }
         Some(o) => Some(CurveWriter::new(
             std::fs::File::create(o.staged("curve.csv")).context("creating curve.csv")?,
-            with_exact,
-            efficacy,
+            columns,
         )?),
         None => None,
     };
@@ -616,6 +634,17 @@ pub fn run_with(
         plan: plan.clone(),
         config_toml: plan.source_text.clone(),
         frame_files,
+        sensor: crate::pipeline::sensor::SensorEvaluator::new(plan).map(|s| {
+            let (a, b) = (
+                obs.first.map_or(plan.radius_m, |r| r.distance_m),
+                obs.prev.map_or(plan.radius_m, |r| r.distance_m),
+            );
+            s.report(
+                &crate::pipeline::sequence::PixelEvaluator::new(plan),
+                a.min(b),
+                a.max(b),
+            )
+        }),
     };
     if let (Some(o), false) = (out, report.interrupted) {
         // resume.json stays until the commit (which leaves it out): a run stopped between
@@ -676,6 +705,27 @@ fn write_plots(plan: &Plan, report: &RunReport, s: &PlotSample, out: &OutputDir)
             .map(|p| ("luminance [cd m⁻²]".to_string(), p.luminous_efficacy_lm_w)),
     };
     out.write("curve.png", &plot::curve_png(&p, 1600, 1000)?)?;
+    if let (Some(sp), Some(sr)) = (&plan.sensor, &report.sensor) {
+        let dn: Vec<f64> = s.sensor.iter().map(|x| x.0).collect();
+        let mean: Vec<f64> = s.sensor.iter().map(|x| x.1).collect();
+        let sigma: Vec<f64> = s.sensor.iter().map(|x| x.2).collect();
+        let floor = sr
+            .photon_transfer
+            .noise_floor_e
+            .unwrap_or_else(|| sp.noise_floor_var_e2(0.0).sqrt());
+        let sp_plot = plot::SensorPlot {
+            title: format!("{}: what the camera records", plan.name),
+            distance_m: &s.distance,
+            dn: &dn,
+            dn_mean: &mean,
+            sigma_dn: &sigma,
+            full_scale_dn: sp.full_scale_dn(),
+            noise_floor_dn: sp.bias_dn as f64 + floor / sp.gain_e_per_dn,
+            saturation_distance_m: sr.limits.saturation_distance_m,
+            snr1_distance_m: sr.limits.snr1_distance_m,
+        };
+        out.write("sensor.png", &plot::sensor_png(&sp_plot, 1600, 1000)?)?;
+    }
     out.write("curve.svg", plot::curve_svg(&p, 1600, 1000)?.as_bytes())?;
     Ok(())
 }
@@ -779,6 +829,18 @@ pub fn summary(report: &RunReport, written: Option<&std::path::Path>) -> String 
                 lum(f.body_illuminance_lux, "lx"),
             ));
         }
+    }
+    if let Some(sr) = &report.sensor {
+        let d = |x: Option<f64>| x.map_or("not reached".to_string(), |v| format!("{v:.4e} m"));
+        s.push_str(&format!(
+            "  sensor    {:.4e} e⁻/s per W m⁻² sr⁻¹, full scale {} DN; saturated until {}, SNR = 10 at {}, SNR = 1 at {} ({})\n",
+            sr.photon_transfer.electrons_per_s_per_w_m2_sr,
+            sr.photon_transfer.full_scale_dn,
+            d(sr.limits.saturation_distance_m),
+            d(sr.limits.snr10_distance_m),
+            d(sr.limits.snr1_distance_m),
+            sr.limits.method
+        ));
     }
     if let (Some(steps), Some(err)) = (
         report.trajectory.accepted_steps,

@@ -31,6 +31,8 @@ pub struct FrameRecord {
     /// What the whole body delivers at the camera: irradiance from the full disk [W m⁻²]
     /// (`value`), with its error estimate and cost; independent of the pixel.
     pub body_irradiance: PixelValue,
+    /// What the sensor recorded (only with `[sensor]`).
+    pub sensor: Option<crate::pipeline::sensor::SensorRecord>,
 }
 
 /// Frames per parallel chunk.
@@ -142,6 +144,7 @@ pub fn run_frames_from<E: From<TrajectoryError>>(
     mut sink: impl FnMut(&FrameRecord) -> Result<(), E>,
 ) -> Result<SequenceStats, E> {
     let eval = PixelEvaluator::new(plan);
+    let sensor = crate::pipeline::sensor::SensorEvaluator::new(plan);
     let mut traj = Trajectory::new(&plan.trajectory, plan.radius_m)?;
     let mut stats = SequenceStats::default();
     let n = plan.frames.count;
@@ -195,6 +198,9 @@ pub fn run_frames_from<E: From<TrajectoryError>>(
                     pixel,
                     exact: eval.exact(&view),
                     body_irradiance,
+                    sensor: sensor
+                        .as_ref()
+                        .map(|s| s.record(&eval, i, t, d, pixel.value)),
                 };
                 (!stopped()).then_some(r)
             })

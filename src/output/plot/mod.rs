@@ -45,6 +45,7 @@ pub mod figure8;
 mod geom;
 mod legend;
 mod panel;
+mod sensor;
 pub(crate) mod style;
 #[cfg(test)]
 mod tests;
@@ -53,6 +54,7 @@ pub(crate) mod text;
 pub use compare::{compare_png, compare_svg, ComparePlot, CompareSeries};
 pub use convergence::{convergence_png, convergence_svg, ConvergencePanel, ConvergenceSeries};
 pub use curve::{curve_png, curve_svg, CurvePlot};
+pub use sensor::{sensor_png, SensorPlot};
 
 use std::io::Cursor;
 
