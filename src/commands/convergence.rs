@@ -16,7 +16,7 @@ use crate::config::Plan;
 use crate::integrate::footprint::PixelValue;
 use crate::integrate::method::{IntegratorMethod, IntegratorPlan, Sampler};
 use crate::output::plot::{ConvergencePanel, ConvergenceSeries};
-use crate::pipeline::sequence::PixelEvaluator;
+use crate::pipeline::evaluator::PixelEvaluator;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -196,7 +196,7 @@ pub fn study_with_progress(
         let q = fp.quadrature_value(1e-14).value;
         let (reference, reference_method, accuracy) = match plan.surface.uniform_radiance() {
             Some(l0) => {
-                use crate::commands::stress::reference as dd;
+                use crate::integrate::dd_reference as dd;
                 let w = match plan.camera.weighting {
                     crate::camera::Weighting::Irradiance => dd::RefWeighting::Irradiance,
                     crate::camera::Weighting::FilmArea => dd::RefWeighting::FilmArea,

@@ -640,7 +640,7 @@ pub fn run_with(
                 obs.prev.map_or(plan.radius_m, |r| r.distance_m),
             );
             s.report(
-                &crate::pipeline::sequence::PixelEvaluator::new(plan),
+                &crate::pipeline::evaluator::PixelEvaluator::new(plan),
                 a.min(b),
                 a.max(b),
             )

@@ -763,8 +763,8 @@ mod tests {
         // crescent ~1e-5 wide at the limb, where ψ ≈ π/2 resolves cos ψ only to 2e-16
         // absolute and the terminator's γ_t ≈ π/2 likewise (1.6e-12 relative error before
         // the χ = π/2 − ψ and η_t = π/2 − γ_t forms). Reference: the 1-D surface integral in
-        // double-double (stress::reference).
-        use crate::commands::stress::reference::{
+        // double-double (integrate::dd_reference).
+        use crate::integrate::dd_reference::{
             pixel_weight, sunlit_whole_disk, RefView, RefWeighting,
         };
         use crate::numeric::dd::DD;

@@ -1,7 +1,7 @@
 //! Double-double arithmetic: an unevaluated sum `hi + lo` of two f64 with |lo| ≤ ½ ulp(hi),
 //! about 106 bits (32 decimal digits) of precision with the exponent range of f64.
 //!
-//! Used only by the stress references ([`crate::commands::stress::reference`]), which must
+//! Used only by the stress references ([`crate::integrate::dd_reference`]), which must
 //! be computed more accurately than, and independently of, the f64 code under test. Hand-written rather than
 //! taken from a crate because the reference runs inside `lunacam stress` (so it must live in
 //! the main crate, not in a dev-dependency), it needs only a handful of operations, and every

@@ -5,6 +5,7 @@
 pub mod boundaries;
 pub mod check;
 pub mod describe;
+pub mod evaluator;
 pub mod render;
 pub mod sensor;
 pub mod sequence;

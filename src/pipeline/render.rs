@@ -32,7 +32,7 @@ use crate::config::Plan;
 use crate::integrate::footprint::{Footprint, PixelValue};
 use crate::numeric::gauss_legendre::gauss_legendre;
 use crate::numeric::rng::splitmix64;
-use crate::pipeline::sequence::PixelEvaluator;
+use crate::pipeline::evaluator::PixelEvaluator;
 use crate::scene::surface::Surface;
 use glam::DVec3;
 use rayon::prelude::*;

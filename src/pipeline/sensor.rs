@@ -12,8 +12,8 @@ use crate::camera::sensor::psf::{
 use crate::camera::sensor::{blur, Expected, Psf, SensorPlan, PLANCK_J_S, SPEED_OF_LIGHT_M_S};
 use crate::camera::{Camera, Weighting};
 use crate::config::Plan;
+use crate::pipeline::evaluator::PixelEvaluator;
 use crate::pipeline::render::{FrameImage, FrameRenderer, Grid};
-use crate::pipeline::sequence::PixelEvaluator;
 use crate::trajectory::TrajectoryPlan;
 use serde::Serialize;
 

@@ -2,7 +2,7 @@
 //! surface to 1e15 radii, pixels from 1e-9 to 1e3 focal lengths, the limb exactly on a
 //! pixel's edge and corner and one ulp either side, phase angles 0 … 180°, radiance scales
 //! 1e-300 … 1e300 — each with every weighting, computed by the code under test and compared
-//! with a reference that shares none of its code (see [`reference`], computed in
+//! with a reference that shares none of its code (see [`crate::integrate::dd_reference`], computed in
 //! double-double, [`dd`]).
 //!
 //! [`cases`] is the table, [`run`] evaluates it (in parallel; about a second on two cores),
@@ -10,7 +10,7 @@
 //! is finite, non-negative and within the tolerance of the reference; a reference of exactly
 //! 0 (the dark side) demands a value of exactly 0.
 
-pub mod reference;
+use crate::integrate::dd_reference as reference;
 
 use crate::camera::regime::{Regime, SphereView};
 use crate::camera::{Rect, Weighting};

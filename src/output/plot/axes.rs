@@ -1,8 +1,9 @@
 //! Log axes: a linear axis over log10 values with our own decade key points, tick choice,
 //! chart building, the mesh and the optional right-hand axis.
 
+use super::style::FONT;
 use super::style::{Sty, INK};
-use super::text::{fit_size, log_tick_label, log_tick_labels, text_size, FONT};
+use super::text::{fit_size, log_tick_label, text_size};
 use anyhow::Result;
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 use plotters::coord::Shift;
@@ -320,4 +321,13 @@ pub(super) fn secondary_axis(
 /// A positive, finite right-hand axis factor, else no right-hand axis.
 pub(super) fn valid_secondary(secondary: &Option<(String, f64)>) -> Option<(String, f64)> {
     secondary.clone().filter(|(_, f)| f.is_finite() && *f > 0.0)
+}
+
+/// The major tick labels of a log10 range `r` with at most `max_labels` labels.
+pub(super) fn log_tick_labels(r: (f64, f64), max_labels: usize) -> Vec<String> {
+    let t = log_ticks(r.0, r.1, max_labels);
+    t.major
+        .iter()
+        .map(|l| log_tick_label(*l, t.decades))
+        .collect()
 }

@@ -1,11 +1,13 @@
 //! Style: sizes scaled to the figure, the one colour set, marker shapes and the regime style
 //! (each [`Regime`]'s band colour and label).
 
-use super::text::FONT;
 use crate::camera::Regime;
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+
+/// Font family name under which DejaVu Sans is registered.
+pub(super) const FONT: &str = "DejaVu Sans";
 
 /// Sizes scaled to the figure (reference: 1600 x 1000 px).
 pub(super) struct Sty {

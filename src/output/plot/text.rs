@@ -1,7 +1,6 @@
 //! Text: the embedded font, number formatting for figures (superscripts, decade and tick
 //! labels, short numbers, slopes), text measuring, boxed labels and titles.
 
-use super::axes::log_ticks;
 use super::style::{Sty, GREY};
 use anyhow::{anyhow, Result};
 use plotters::coord::Shift;
@@ -11,8 +10,7 @@ use plotters::style::FontStyle;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Once;
 
-/// Font family name under which DejaVu Sans is registered.
-pub(super) const FONT: &str = "DejaVu Sans";
+pub(super) use super::style::FONT;
 /// The font-family SVGs name: the embedded font, then close fallbacks.
 pub(crate) const SVG_FONT_FAMILY: &str = "DejaVu Sans, Verdana, sans-serif";
 
@@ -74,15 +72,6 @@ pub(super) fn log_tick_label(l: f64, decades: bool) -> String {
     } else {
         format!("{}×10{}", trim_num(m, 1), superscript(ei))
     }
-}
-
-/// The major tick labels of a log10 range `r` with at most `max_labels` labels.
-pub(super) fn log_tick_labels(r: (f64, f64), max_labels: usize) -> Vec<String> {
-    let t = log_ticks(r.0, r.1, max_labels);
-    t.major
-        .iter()
-        .map(|l| log_tick_label(*l, t.decades))
-        .collect()
 }
 
 pub(super) fn trim_num(v: f64, decimals: usize) -> String {

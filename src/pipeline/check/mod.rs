@@ -25,8 +25,8 @@ pub mod reference;
 
 use crate::camera::regime::{Regime, SphereView};
 use crate::camera::Weighting;
-use crate::commands::stress::reference as ddref;
 use crate::config::Plan;
+use crate::integrate::dd_reference as ddref;
 use crate::numeric::dd::DD;
 use crate::pipeline::boundaries::{self, Boundaries};
 use crate::pipeline::sequence::FrameRecord;

@@ -57,7 +57,7 @@ fn rule(n: usize) -> &'static [(f64, f64)] {
     static LO: OnceLock<Vec<(f64, f64)>> = OnceLock::new();
     static HI: OnceLock<Vec<(f64, f64)>> = OnceLock::new();
     let cell = if n == N_LO { &LO } else { &HI };
-    cell.get_or_init(|| crate::commands::stress::reference::gauss_legendre(n))
+    cell.get_or_init(|| crate::integrate::dd_reference::gauss_legendre(n))
 }
 
 /// The pixel value (∫ L W dA / ∫ W dA over the rectangle) with its error estimate.
@@ -312,7 +312,7 @@ fn chord_terminator(x: f64, s: DVec3, d: f64, sin_alpha: f64) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::commands::stress::reference as dd;
+    use crate::integrate::dd_reference as dd;
     use crate::numeric::dd::DD;
     use crate::scene::Sun;
 
