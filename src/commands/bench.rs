@@ -14,7 +14,9 @@ use std::time::Instant;
 
 /// One benchmark scene: a name and its configuration.
 pub struct BenchCase {
+    /// Short name of the scene.
     pub name: &'static str,
+    /// Its configuration (TOML).
     pub toml: String,
 }
 
@@ -93,17 +95,25 @@ pub fn cases() -> Vec<BenchCase> {
 /// Measured speed of one case.
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchResult {
+    /// The case's name.
     pub name: String,
+    /// Threads of the pool.
     pub threads: usize,
+    /// Frames per repeat.
     pub frames: u64,
+    /// Median wall time of the repeats \[s\].
     pub median_s: f64,
     /// The fastest and the slowest repeat: the spread of the measurement.
     pub min_s: f64,
+    /// The slowest repeat \[s\].
     pub max_s: f64,
     /// Every repeat's wall time, sorted.
     pub times_s: Vec<f64>,
+    /// Number of repeats.
     pub repeats: usize,
+    /// Frames per second at the median wall time.
     pub frames_per_second: f64,
+    /// Radiance evaluations per frame.
     pub evaluations_per_frame: f64,
 }
 
@@ -152,7 +162,9 @@ pub fn time_plan(name: &str, plan: &Plan, threads: usize, min_total_s: f64) -> B
 /// One sunlit single-pixel scene of the issue-15 table: a/f = 1e-2 (f = 50 mm, 1 mm pixels),
 /// phase 30°, frames spread evenly in distance over one regime, one core.
 pub struct SunlitCase {
+    /// Short name of the scene.
     pub name: String,
+    /// Its configuration (TOML).
     pub toml: String,
     /// µs per frame measured on main before the fast path (commit 97e09d3), with
     /// `RAYON_NUM_THREADS=1 LUNACAM_BENCH=sunlit lunacam bench`, fastest of the repeats; None if not measured.
@@ -342,8 +354,11 @@ pub fn markdown_sequence(results: &[BenchResult]) -> String {
 /// isolate the parts: the Moon inside the centre pixel leaves only the per-pixel overhead, a
 /// sunlit Moon filling the frame only smooth-rule pixels.
 pub struct FrameCase {
+    /// Short name of the scene.
     pub name: &'static str,
+    /// The surface (TOML `[surface]` table).
     pub surface: String,
+    /// The integrator method.
     pub integrator: &'static str,
     /// The disk's radius in pixels at n×n pixels: `radius_px(n)`.
     pub radius_px: fn(u32) -> f64,
@@ -403,9 +418,13 @@ pub fn frame_plan(case: &FrameCase, n: u32) -> (Plan, f64) {
 /// Measured cost of one full frame.
 #[derive(Debug, Clone, Serialize)]
 pub struct FrameBenchResult {
+    /// The case's name.
     pub name: String,
+    /// Frame size: n×n pixels.
     pub resolution: u32,
+    /// Threads of the pool.
     pub threads: usize,
+    /// Median wall time of the repeats \[s\].
     pub median_s: f64,
     /// The fastest repeat: the least disturbed by other processes on a shared machine.
     pub min_s: f64,
@@ -413,7 +432,9 @@ pub struct FrameBenchResult {
     pub max_s: f64,
     /// Every repeat's wall time, sorted.
     pub times_s: Vec<f64>,
+    /// Number of repeats.
     pub repeats: usize,
+    /// The frame's pixel and evaluation counts.
     pub stats: crate::pipeline::render::FrameStats,
 }
 
@@ -519,12 +540,17 @@ pub fn markdown_frames(results: &[FrameBenchResult]) -> String {
 /// list every measurement with its times), with when and where it was measured.
 #[derive(Debug, Serialize)]
 pub struct BenchExport<'a, R: Serialize> {
+    /// The lunacam version that measured (`CARGO_PKG_VERSION`).
     pub lunacam_version: &'static str,
+    /// When it was measured, UTC (RFC 3339, seconds).
     pub timestamp_utc: String,
+    /// The machine it was measured on.
     pub machine: super::Machine,
     /// `sequence` (frames per second of the centre-pixel driver) or `frames` (full frames).
     pub benchmark: &'static str,
+    /// Least total time spent timing each case \[s\].
     pub min_time_s: f64,
+    /// Every measurement.
     pub results: &'a [R],
 }
 

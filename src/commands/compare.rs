@@ -40,33 +40,51 @@ pub enum AlbedoSemantics {
 /// One model's run.
 #[derive(Debug, Clone, Serialize)]
 pub struct ModelRun {
+    /// The model's name.
     pub model: String,
+    /// The surface it models.
     pub surface: Surface,
+    /// Its albedo (NaN where the model has none).
     pub albedo: f64,
+    /// Its geometric albedo (NaN where the model has none).
     pub geometric_albedo: f64,
+    /// Every check and its outcome.
     pub checks: Vec<CheckResult>,
+    /// Whether every check passed.
     pub all_checks_passed: bool,
     /// The centre pixel relative to its first frame at the last plateau frame (the droop).
     pub plateau_end_over_start: Option<f64>,
     #[serde(skip)]
+    /// Centre pixel radiance per frame [W m⁻² sr⁻¹].
     pub radiance: Vec<f64>,
     #[serde(skip)]
+    /// Integrator error estimate per frame [W m⁻² sr⁻¹].
     pub error: Vec<f64>,
     #[serde(skip)]
+    /// Irradiance the whole body delivers at the camera per frame [W m⁻²].
     pub body_irradiance: Vec<f64>,
 }
 
 /// What compare did.
 #[derive(Debug, Clone, Serialize)]
 pub struct CompareReport {
+    /// The lunacam version that ran (`CARGO_PKG_VERSION`).
     pub lunacam_version: &'static str,
+    /// The configuration's name.
     pub name: String,
+    /// Path of the configuration file.
     pub config_file: String,
+    /// What the configured albedo means.
     pub albedo_semantics: AlbedoSemantics,
+    /// Sun phase angle \[deg\].
     pub phase_angle_deg: f64,
+    /// Luminous efficacy [lm W⁻¹], when photometry is enabled.
     pub luminous_efficacy_lm_w: Option<f64>,
+    /// Each model's run.
     pub models: Vec<ModelRun>,
+    /// Whether every check of every model passed.
     pub all_checks_passed: bool,
+    /// Whether the run was interrupted before the last frame.
     pub interrupted: bool,
     #[serde(skip)]
     frames: Frames,
@@ -450,7 +468,7 @@ pub fn summary(r: &CompareReport, written: Option<&std::path::Path>) -> String {
 }
 
 /// `lunacam compare`: run the same camera and trajectory with several sunlit surface models
-/// and write outputs/<name>-compare/ (compare.csv, compare.png, compare.svg, compare.json).
+/// and write `outputs/<name>-compare/` (compare.csv, compare.png, compare.svg, compare.json).
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// A sunlit TOML configuration, e.g. configs/full-moon-lambert.toml
@@ -463,7 +481,7 @@ pub struct Args {
     /// parameter differs); `parameter`: every model gets the configured albedo parameter
     #[arg(long, value_enum, default_value = "geometric")]
     pub albedo: AlbedoSemantics,
-    /// Write here instead of outputs/<name>-compare/
+    /// Write here instead of `outputs/<name>-compare/`
     #[arg(long, value_name = "DIR")]
     pub out: Option<std::path::PathBuf>,
     /// Replace the files lunacam writes in an existing output folder

@@ -23,7 +23,9 @@ use std::time::Instant;
 /// One measured point of the study.
 #[derive(Debug, Clone, Serialize)]
 pub struct ConvergencePoint {
+    /// The regime of the frame.
     pub regime: Regime,
+    /// The integrator method.
     pub method: String,
     /// The tolerance asked for (`adaptive`; none for the other methods).
     pub tolerance: Option<f64>,
@@ -31,23 +33,31 @@ pub struct ConvergencePoint {
     pub samples: Option<u64>,
     /// Radiance evaluations actually spent (rays for sampling methods).
     pub evaluations: u64,
+    /// Wall time of one computation of the pixel \[s\] (from `time_per_call`).
     pub wall_s: f64,
+    /// Absolute error against the reference [W m⁻² sr⁻¹].
     pub abs_error: f64,
+    /// Error relative to the reference.
     pub rel_error: f64,
+    /// The method's own error estimate [W m⁻² sr⁻¹].
     pub error_estimate: f64,
 }
 
 /// The frame chosen for a regime and its reference value.
 #[derive(Debug, Clone, Serialize)]
 pub struct RegimeFrame {
+    /// The regime.
     pub regime: Regime,
     /// Index in the configured frames, or None when no configured frame is in this regime
     /// (a synthetic distance in the regime is used then).
     pub frame: Option<u64>,
+    /// Camera distance from the body's centre \[m\].
     pub distance_m: f64,
     /// ρ/a at this frame.
     pub rho_over_a: f64,
+    /// Reference radiance [W m⁻² sr⁻¹].
     pub reference: f64,
+    /// How the reference was computed.
     pub reference_method: String,
     /// Agreement of the reference with the adaptive quadrature at tolerance 1e-14 (relative).
     pub reference_confirmation: f64,
@@ -64,9 +74,11 @@ pub const REFERENCE_FOR_1E12: f64 = 1e-13;
 pub struct Options {
     /// Largest sample budget: 2^max_log2_samples.
     pub max_log2_samples: u32,
-    /// Least total time spent timing each point [s].
+    /// Least total time spent timing each point \[s\].
     pub min_time_s: f64,
+    /// Independent replicas of each sampling point.
     pub replicas: u32,
+    /// Seed of the sampling methods.
     pub seed: u64,
 }
 
@@ -480,7 +492,7 @@ pub fn table(frames: &[RegimeFrame], points: &[ConvergencePoint]) -> String {
 pub struct Args {
     /// The TOML configuration, e.g. configs/full-moon-lambert.toml
     pub config: std::path::PathBuf,
-    /// Write here instead of outputs/<name>/
+    /// Write here instead of `outputs/<name>/`
     #[arg(long, value_name = "DIR")]
     pub out: Option<std::path::PathBuf>,
     /// Replace the files lunacam writes in an existing output folder
@@ -489,7 +501,7 @@ pub struct Args {
     /// Largest sample budget as a power of two (the ladder is 1, 4, 16, … 2^N)
     #[arg(long, default_value_t = 24, value_parser = clap::value_parser!(u32).range(0..=30))]
     pub max_log2_samples: u32,
-    /// Least time spent timing each point [s], 0 to 60
+    /// Least time spent timing each point \[s\], 0 to 60
     #[arg(long, default_value_t = 0.05, value_parser = super::seconds_in_range::<60>)]
     pub min_time: f64,
     /// Print nothing but errors

@@ -33,9 +33,13 @@ const GIF_FRAMES: [usize; 3] = [10, 64, 10];
 
 /// The demo's products.
 pub struct Demo {
+    /// The animated GIF.
     pub gif: Vec<u8>,
+    /// Figure 8 as PNG.
     pub figure8_png: Vec<u8>,
+    /// Figure 8 as SVG.
     pub figure8_svg: String,
+    /// Frames in the GIF.
     pub gif_frames: usize,
     /// What the lecturer should know (e.g. frames that never leave the plateau).
     pub notes: Vec<String>,
@@ -49,6 +53,7 @@ pub struct Caption {
     pub place: String,
     /// The words shown.
     pub text: String,
+    /// What it claims, with the data to check it against.
     pub claim: Claim,
 }
 
@@ -56,18 +61,28 @@ pub struct Caption {
 pub enum Claim {
     /// What the curve does over a regime's frames `(d/R, value)`.
     Band {
+        /// What the caption says of the curve.
         words: BandWords,
+        /// Distance over body radius, d/R, per frame.
         d_over_r: Vec<f64>,
+        /// The curve's value per frame.
         value: Vec<f64>,
     },
     /// What a zoomed view shows: its distance, its sub-pixel values, its centre pixel.
     View {
+        /// The scene shown.
         scene: Scene,
+        /// Body radius \[m\].
         radius_m: f64,
+        /// Camera distance from the body's centre \[m\].
         distance_m: f64,
+        /// Pixel half pitch over focal length, a/f.
         half_pitch: f64,
+        /// The sub-pixel values shown.
         zoom: Vec<f64>,
+        /// The centre pixel's value.
         centre: f64,
+        /// The value shown as white (the exposure).
         white: f64,
     },
 }
@@ -396,13 +411,13 @@ fn figure_title(plan: &Plan) -> Titles {
 
 /// `lunacam demo`: the lecture's Figure 8 as pictures — demo.gif (the camera's view zoomed on
 /// the centre pixel beside the curve, frame by frame) and figure8.png / figure8.svg (one
-/// slide) in outputs/<name>/.
+/// slide) in `outputs/<name>/`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The TOML configuration; without one, the built-in lecture scene (the `lecture`
     /// template of `lunacam init`), so the demo runs from any folder
     pub config: Option<std::path::PathBuf>,
-    /// Write here instead of outputs/<name>/
+    /// Write here instead of `outputs/<name>/`
     #[arg(long, value_name = "DIR")]
     pub out: Option<std::path::PathBuf>,
     /// Replace the files lunacam writes in an existing output folder

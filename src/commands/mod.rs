@@ -31,7 +31,7 @@ pub fn verdict(all_passed: bool) -> i32 {
 const STOP_DEADLINE: std::time::Duration = std::time::Duration::from_millis(900);
 
 /// A flag that Ctrl-C / SIGTERM sets, with the process-wide [`crate::cancel`] flag that the
-/// frame driver and the integrators check. Should a command still run [`STOP_DEADLINE`] after
+/// frame driver and the integrators check. Should a command still run 0.9 s (`STOP_DEADLINE`) after
 /// the signal (a computation without a cancellation point), the process ends with exit 3:
 /// nothing is committed, an interrupted `run` stays resumable (its last row may be torn; a
 /// resume trims it) and another command's staging folder is removed by its next run.
@@ -94,11 +94,14 @@ pub struct Machine {
     pub cores: usize,
     /// The CPU model from /proc/cpuinfo (`model name`), where the system has one.
     pub cpu_model: Option<String>,
+    /// The operating system (`std::env::consts::OS`).
     pub os: &'static str,
+    /// The CPU architecture (`std::env::consts::ARCH`).
     pub arch: &'static str,
 }
 
 impl Machine {
+    /// The machine this process runs on.
     pub fn this() -> Machine {
         let cpu_model = std::fs::read_to_string("/proc/cpuinfo").ok().and_then(|t| {
             t.lines()

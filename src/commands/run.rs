@@ -21,25 +21,41 @@ const PLOT_POINTS: u64 = 4000;
 /// What a run measured, for the terminal summary and run.json.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunReport {
+    /// The lunacam version that ran (`CARGO_PKG_VERSION`).
     pub lunacam_version: &'static str,
+    /// The git revision of the build, where known.
     pub git_revision: Option<String>,
     /// When the run finished, UTC (RFC 3339, seconds).
     pub timestamp_utc: String,
     /// The machine that ran it: cores and CPU model.
     pub machine: super::Machine,
+    /// The configuration's name.
     pub name: String,
+    /// Path of the configuration file.
     pub config_file: String,
+    /// Wall time of the run \[s\].
     pub wall_time_s: f64,
+    /// Frames computed.
     pub frames: u64,
+    /// Frames per second of wall time.
     pub frames_per_second: f64,
+    /// The integrator's label.
     pub integrator: String,
+    /// Radiance evaluations spent over all frames.
     pub radiance_evaluations: u64,
+    /// Largest integrator error estimate of the centre pixel [W m⁻² sr⁻¹].
     pub max_error_estimate_w_m2_sr: f64,
+    /// Largest error estimate relative to the pixel's radiance.
     pub max_relative_error_estimate: f64,
+    /// Median integrator error estimate of the centre pixel [W m⁻² sr⁻¹].
     pub median_error_estimate_w_m2_sr: f64,
+    /// Distance where the plateau ends \[m\] (closed form).
     pub plateau_end_distance_m: f64,
+    /// Distance where the falloff starts \[m\] (closed form).
     pub falloff_start_distance_m: f64,
+    /// Time when the plateau ends \[s\] (`null` when the frames never reach it).
     pub plateau_end_time_s: Option<f64>,
+    /// Time when the falloff starts \[s\] (`null` when the frames never reach it).
     pub falloff_start_time_s: Option<f64>,
     /// The exact boundaries: distance in closed form, time from the trajectory (`null` when
     /// the frames never reach it).
@@ -54,13 +70,21 @@ pub struct RunReport {
     pub photometry: Option<PhotometryReport>,
     /// The first and the last frame: pixel radiance and what the whole body delivers.
     pub first_frame: Option<FrameSummary>,
+    /// The last frame.
     pub last_frame: Option<FrameSummary>,
+    /// Whether the run was interrupted before the last frame.
     pub interrupted: bool,
+    /// What the trajectory cost and how accurate it was.
     pub trajectory: TrajectoryReport,
+    /// Every check and its outcome.
     pub checks: Vec<CheckResult>,
+    /// Notes for the reader (e.g. frames that never leave the plateau).
     pub notes: Vec<String>,
+    /// Whether every check passed.
     pub all_checks_passed: bool,
+    /// The validated plan that ran.
     pub plan: Plan,
+    /// The configuration file's text, verbatim.
     pub config_toml: String,
     /// The full frames written (`[outputs] frames`), if any.
     pub frame_files: Option<FramesReport>,
@@ -75,21 +99,27 @@ pub struct RunReport {
 pub struct VerificationReport {
     /// "sample" (≥ 8 frames per regime and those beside each boundary) or "all".
     pub mode: Verify,
+    /// Frames checked against the references.
     pub frames_verified: u64,
-    /// Wall time of the references [s] (excluded from the golden hashes with the other wall
+    /// Wall time of the references \[s\] (excluded from the golden hashes with the other wall
     /// times).
     pub wall_time_s: f64,
     /// Checks of each kind that passed, failed, or had nothing to check.
     pub verification_passed: usize,
+    /// Verification checks that failed.
     pub verification_failed: usize,
+    /// Checks (of any kind) that had nothing to check.
     pub not_applicable: usize,
 }
 
 /// How many frames fell in each regime (run.json `regime_frames`; the names are stable).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 pub struct RegimeFrames {
+    /// Frames in the plateau.
     pub plateau: u64,
+    /// Frames in the transition.
     pub transition: u64,
+    /// Frames in the falloff.
     pub falloff: u64,
 }
 
@@ -107,7 +137,9 @@ impl From<[u64; 3]> for RegimeFrames {
 /// Photometry of a run, for run.json and the summary.
 #[derive(Debug, Clone, Serialize)]
 pub struct PhotometryReport {
+    /// Where the luminous efficacy comes from, in words.
     pub source: String,
+    /// The spectrum it was computed from, if any.
     pub spectrum: Option<crate::photometry::Spectrum>,
     /// K: luminance = K · radiance, illuminance = K · irradiance.
     pub luminous_efficacy_lm_w: f64,
@@ -116,7 +148,8 @@ pub struct PhotometryReport {
 }
 
 impl PhotometryReport {
-    pub fn new(plan: &Plan) -> Option<PhotometryReport> {
+    /// The run's photometry, or None when photometry is disabled.
+    fn new(plan: &Plan) -> Option<PhotometryReport> {
         let p = plan.photometry?;
         Some(PhotometryReport {
             source: p.description(),
@@ -132,17 +165,25 @@ impl PhotometryReport {
 /// One frame's headline numbers.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct FrameSummary {
+    /// Frame index.
     pub frame: u64,
+    /// Time of the frame \[s\].
     pub time_s: f64,
+    /// Camera distance from the body's centre \[m\].
     pub distance_m: f64,
+    /// Centre pixel radiance [W m⁻² sr⁻¹].
     pub radiance_w_m2_sr: f64,
+    /// Irradiance the whole body delivers at the camera [W m⁻²].
     pub body_irradiance_w_m2: f64,
+    /// Centre pixel luminance [cd m⁻²] (with photometry).
     pub luminance_cd_m2: Option<f64>,
+    /// Illuminance the whole body delivers at the camera \[lx\] (with photometry).
     pub body_illuminance_lux: Option<f64>,
 }
 
 impl FrameSummary {
-    pub fn new(r: &FrameRecord, efficacy_lm_w: Option<f64>) -> FrameSummary {
+    /// One frame's headline numbers; photometric values when `efficacy_lm_w` is given [lm W⁻¹].
+    fn new(r: &FrameRecord, efficacy_lm_w: Option<f64>) -> FrameSummary {
         FrameSummary {
             frame: r.frame,
             time_s: r.time_s,
@@ -937,13 +978,13 @@ pub fn summary(report: &RunReport, written: Option<&std::path::Path>) -> String 
     s
 }
 
-/// `lunacam run`: compute the centre-pixel curve, check it, and write outputs/<name>/
+/// `lunacam run`: compute the centre-pixel curve, check it, and write `outputs/<name>/`
 /// (curve.csv, curve.png, curve.svg, run.json).
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The TOML configuration, e.g. configs/lecture.toml
     pub config: std::path::PathBuf,
-    /// Write here instead of outputs/<name>/
+    /// Write here instead of `outputs/<name>/`
     #[arg(long, value_name = "DIR")]
     pub out: Option<std::path::PathBuf>,
     /// Replace the files lunacam writes in an existing output folder

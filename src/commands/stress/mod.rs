@@ -2,11 +2,11 @@
 //! surface to 1e15 radii, pixels from 1e-9 to 1e3 focal lengths, the limb exactly on a
 //! pixel's edge and corner and one ulp either side, phase angles 0 … 180°, radiance scales
 //! 1e-300 … 1e300 — each with every weighting, computed by the code under test and compared
-//! with a reference that shares none of its code (see [`reference`], computed in
-//! double-double, [`dd`]).
+//! with a reference that shares none of its code (see [`reference`](mod@reference), computed in
+//! double-double, [`crate::numeric::dd`]).
 //!
 //! [`cases`] is the table, [`run`] evaluates it (in parallel; about a second on two cores),
-//! and [`csv`], [`markdown`] and [`summary`] render the result. A case passes when its value
+//! and [`csv`](fn@csv), [`markdown`] and [`summary`] render the result. A case passes when its value
 //! is finite, non-negative and within the tolerance of the reference; a reference of exactly
 //! 0 (the dark side) demands a value of exactly 0.
 
@@ -36,12 +36,18 @@ const REF_NODES: usize = 20;
 /// What the sphere's surface is.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub enum Body {
+    /// A uniformly bright sphere.
     Uniform {
+        /// Its radiance [W m⁻² sr⁻¹].
         radiance: f64,
     },
+    /// A sunlit Lambertian sphere.
     Lambert {
+        /// Its albedo.
         albedo: f64,
+        /// Solar irradiance at the body [W m⁻²].
         irradiance: f64,
+        /// Sun phase angle \[deg\].
         phase_deg: f64,
     },
 }
@@ -66,6 +72,7 @@ pub enum RefKind {
 }
 
 impl RefKind {
+    /// The weighting's name in the table.
     pub fn label(self) -> &'static str {
         match self {
             RefKind::ClosedForm => "closed form (DD)",
@@ -81,38 +88,56 @@ impl RefKind {
 /// One scene of the table.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Scene {
+    /// Sphere radius \[m\].
     pub radius_m: f64,
+    /// Camera distance from the sphere's centre \[m\].
     pub distance_m: f64,
     /// u = a/f
     pub half_pitch: f64,
     #[serde(skip)]
+    /// How the pixel weights directions.
     pub weighting: Weighting,
+    /// What the sphere's surface is.
     pub body: Body,
 }
 
 /// One row-producing entry of the table.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Case {
+    /// The table group the case belongs to.
     pub group: &'static str,
     /// Short name, e.g. "d/R = 1e15".
     pub name: String,
+    /// The scene.
     pub scene: Scene,
+    /// Which reference the case is checked against.
     pub reference: RefKind,
+    /// The integrator methods run on it.
     pub methods: Vec<IntegratorMethod>,
 }
 
 /// One result row (one case, one method).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Row {
+    /// The table group.
     pub group: &'static str,
+    /// The case's short name.
     pub case: String,
+    /// The scene's parameters, in words.
     pub parameters: String,
+    /// The integrator method.
     pub method: &'static str,
+    /// The method's value.
     pub value: f64,
+    /// The reference value.
     pub reference: f64,
+    /// Which reference it is.
     pub reference_kind: &'static str,
+    /// Error relative to the reference.
     pub rel_error: f64,
+    /// The tolerance of the relative error.
     pub tolerance: f64,
+    /// Whether the error is within the tolerance.
     pub passed: bool,
 }
 
@@ -161,14 +186,17 @@ impl Scene {
         }
     }
 
+    /// How the sphere looks from the camera.
     pub fn view(&self) -> SphereView {
         SphereView::new(self.radius_m, self.distance_m)
     }
 
+    /// The regime of the scene.
     pub fn regime(&self) -> Regime {
         Regime::classify(self.view().tan_alpha, self.half_pitch)
     }
 
+    /// The scene's parameters, in words (for the table).
     pub fn parameters(&self) -> String {
         let body = match self.body {
             Body::Uniform { radiance } => format!("uniform L0={}", num(radiance)),
@@ -358,8 +386,11 @@ pub fn judge(value: f64, reference: f64, tol: f64) -> (f64, bool) {
 /// The whole table's results, in table order.
 #[derive(Debug, Clone, Serialize)]
 pub struct StressReport {
+    /// Every row, in table order.
     pub rows: Vec<Row>,
+    /// Wall time of the table \[s\].
     pub wall_time_s: f64,
+    /// Whether every row passed.
     pub all_passed: bool,
 }
 
@@ -424,15 +455,22 @@ pub fn csv(report: &StressReport) -> anyhow::Result<Vec<u8>> {
 /// Per group and method: rows, failures, worst relative error and where.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GroupSummary {
+    /// The table group.
     pub group: &'static str,
+    /// The integrator method.
     pub method: &'static str,
+    /// Rows of the group and method.
     pub rows: usize,
+    /// Rows that failed.
     pub failed: usize,
+    /// Worst relative error.
     pub worst_rel_error: f64,
+    /// The case with the worst relative error.
     pub worst_case: String,
 }
 
-pub fn group_summaries(report: &StressReport) -> Vec<GroupSummary> {
+/// Per group and method, in first-appearance order: rows, failures, worst error and where.
+fn group_summaries(report: &StressReport) -> Vec<GroupSummary> {
     let mut out: Vec<GroupSummary> = Vec::new();
     for r in &report.rows {
         let i = match out
@@ -698,6 +736,7 @@ impl CaseList {
 const BOTH: [IntegratorMethod; 2] = [IntegratorMethod::Exact, IntegratorMethod::Adaptive];
 const ADAPTIVE: [IntegratorMethod; 1] = [IntegratorMethod::Adaptive];
 
+/// Every case of the table, in table order.
 pub fn cases() -> Vec<Case> {
     let mut c = CaseList(Vec::new());
     distance_cases(&mut c);

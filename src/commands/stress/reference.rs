@@ -30,8 +30,11 @@ use crate::numeric::dd::DD;
 /// `camera::Weighting`'s formulas).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RefWeighting {
+    /// W = cos⁴θ/f²: the irradiance a physical sensor integrates.
     Irradiance = 0,
+    /// W = 1: mean radiance over film area.
     FilmArea = 1,
+    /// W = cos³θ/f²: mean radiance over the pixel's solid angle.
     SolidAngle = 2,
 }
 
