@@ -5,6 +5,7 @@
 use crate::commands;
 use clap::{Parser, Subcommand};
 
+/// The command line.
 #[derive(Parser)]
 #[command(
     name = "lunacam",
@@ -12,10 +13,14 @@ use clap::{Parser, Subcommand};
     about = "What one camera pixel sees as a lander's camera retreats from the Moon: exact, checked radiometry."
 )]
 pub struct Cli {
+    /// The subcommand to run.
     #[command(subcommand)]
     pub command: Command,
 }
 
+/// The subcommands.
+// The variant docs are also the `--help` text, which prints `outputs/<name>/` literally.
+#[allow(rustdoc::invalid_html_tags)]
 #[derive(Subcommand)]
 pub enum Command {
     /// Compute the centre-pixel curve, check it, and write outputs/<name>/ (curve.csv,

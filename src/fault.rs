@@ -21,11 +21,17 @@ use crate::integrate::footprint::PixelValue;
 /// The faults in force.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Faults {
+    /// `value-bias`: relative bias of every centre-pixel value.
     pub value_bias: f64,
+    /// `frame-bias`: (frame index, relative bias) of one frame's value.
     pub frame_bias: Option<(u64, f64)>,
+    /// `estimate-scale`: factor on every reported error estimate.
     pub estimate_scale: Option<f64>,
+    /// `body-bias`: relative bias of every whole-body irradiance.
     pub body_bias: f64,
+    /// `boundary-bias`: relative bias of the boundary distances.
     pub boundary_bias: f64,
+    /// `boundary-time-bias`: relative bias of the boundary times.
     pub boundary_time_bias: f64,
 }
 

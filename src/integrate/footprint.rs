@@ -34,10 +34,13 @@ use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 /// One footprint integral: what is looked at and how.
 #[derive(Debug, Clone, Copy)]
 pub struct Footprint<'a> {
+    /// The sphere as seen from the camera.
     pub view: SphereView,
     /// The pixel on the image plane, f = 1.
     pub rect: Rect,
+    /// How the footprint is weighted over the pixel.
     pub weighting: Weighting,
+    /// The surface's radiance model.
     pub surface: &'a Surface,
     /// Unit vector toward the sun in the camera frame (+z toward the camera); None when the
     /// surface is self-luminous.
@@ -53,10 +56,12 @@ pub struct PixelValue {
     pub error: f64,
     /// Radiance evaluations spent (0 for closed forms and empty pixels).
     pub evaluations: u64,
+    /// Whether the integrator met its tolerance.
     pub converged: bool,
 }
 
 impl PixelValue {
+    /// A closed-form value: no error, no evaluations, converged.
     pub fn exact(value: f64) -> PixelValue {
         PixelValue {
             value,

@@ -56,6 +56,7 @@ const WG: [f64; 5] = [
 /// Result of an adaptive integration.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Estimate {
+    /// The integral's value.
     pub value: f64,
     /// Estimated absolute error (an upper bound in practice for smooth panels).
     pub error: f64,
@@ -194,7 +195,7 @@ pub fn integrate_with_error<F: FnMut(f64) -> (f64, f64)>(
     }
 }
 
-/// Integrate a plain integrand over [breakpoints[0], breakpoints[last]].
+/// Integrate a plain integrand over `[breakpoints[0], breakpoints[last]]`.
 pub fn integrate<F: FnMut(f64) -> f64>(mut f: F, breakpoints: &[f64], tol: Tolerance) -> Estimate {
     integrate_with_error(|x| (f(x), 0.0), breakpoints, tol)
 }

@@ -55,8 +55,11 @@ pub fn exr_bytes(img: &FrameImage, meta: &FrameMeta) -> Result<Vec<u8>> {
 /// What the sensor recorded over a frame, for the EXR channels `signal_e` (expected
 /// photo-electrons after the PSF, f32) and `DN` (one noisy, quantised sample, u32).
 pub struct SensorChannels<'a> {
+    /// Expected photo-electrons per pixel after the PSF \[e⁻\].
     pub signal_e: &'a [f64],
+    /// One noisy, quantised sample per pixel \[DN\].
     pub dn: &'a [f64],
+    /// The frame's exposure time \[s\].
     pub exposure_s: f64,
 }
 

@@ -23,14 +23,18 @@ use serde::Serialize;
 /// One boundary: where and when.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BoundaryPoint {
+    /// Camera distance to the body's centre \[m\].
     pub distance_m: f64,
+    /// Time \[s\].
     pub time_s: f64,
 }
 
 /// run.json `boundaries`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
 pub struct Boundaries {
+    /// Where the plateau ends, if the frames reached it.
     pub plateau_end: Option<BoundaryPoint>,
+    /// Where the falloff starts, if the frames reached it.
     pub falloff_start: Option<BoundaryPoint>,
 }
 
@@ -64,6 +68,7 @@ pub struct BoundaryTracker {
 }
 
 impl BoundaryTracker {
+    /// A tracker for the plan's two boundary distances.
     pub fn new(plan: &Plan) -> Self {
         let (a, b) = distances(plan);
         BoundaryTracker {

@@ -16,16 +16,28 @@ pub enum Trend {
     /// Fewer than two points.
     Single,
     /// (max − min)/max = `spread`, at most the tolerance it was classified with.
-    Constant { spread: f64 },
+    Constant {
+        /// (max − min)/max.
+        spread: f64,
+    },
     /// Ends lower than it starts, by less than half: `percent` = 100·(1 − last/first).
-    Drooping { percent: f64 },
+    Drooping {
+        /// 100·(1 − last/first).
+        percent: f64,
+    },
     /// Ends higher than it starts: `factor` = last/first.
-    Rising { factor: f64 },
+    Rising {
+        /// last/first.
+        factor: f64,
+    },
     /// Ends below half its start: `factor` = first/last; `k` the fitted log-log slope,
     /// `power_law` when the points follow d^k to 2 %.
     Falling {
+        /// first/last.
         factor: f64,
+        /// Fitted log-log slope.
         k: f64,
+        /// Whether the points follow d^k to 2 %.
         power_law: bool,
     },
 }
@@ -199,6 +211,7 @@ pub enum Cover {
 /// What a zoomed picture shows: geometry and how much of it is lit at the exposure.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Scene {
+    /// What the view is covered by.
     pub cover: Cover,
     /// Fraction of the view brighter than [`DARK`]·white.
     pub lit: f64,
@@ -304,7 +317,9 @@ impl Scene {
 /// What the curve does over each regime's stretch: the words for a band, checkable.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BandWords {
+    /// The regime.
     pub regime: crate::camera::Regime,
+    /// What the curve does over the stretch.
     pub trend: Trend,
     /// The stretch's d/R range (inclusive).
     pub d_range: (f64, f64),

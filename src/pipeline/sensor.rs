@@ -20,24 +20,27 @@ use serde::Serialize;
 /// What the sensor recorded in one frame (the centre pixel).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorRecord {
+    /// The expected (noise-free) electrons and DN.
     pub expected: Expected,
-    /// One noisy sample (or, with `noise = false`, the noise-free quantised value) [DN].
+    /// One noisy sample (or, with `noise = false`, the noise-free quantised value) \[DN\].
     pub dn: f64,
 }
 
-/// Largest Airy kernel radius [pixels]: its 1/r tail is cut here and the lost energy reported.
+/// Largest Airy kernel radius \[pixels\]: its 1/r tail is cut here and the lost energy reported.
 pub const AIRY_MAX_RADIUS: usize = 16;
 
 /// The sensor of a plan, with what it needs precomputed.
 pub struct SensorEvaluator<'a> {
     plan: &'a Plan,
+    /// The plan's sensor.
     pub sensor: SensorPlan,
     /// Photo-electrons per second per W m⁻² sr⁻¹ of the centre pixel's value.
     pub rate_per_radiance: f64,
-    /// G_pix of the centre pixel [sr].
+    /// G_pix of the centre pixel \[sr\].
     pub g_pix: f64,
     /// The centre pixel's index in a full frame (row-major): the `pixel` of its draws.
     pub centre_index: u32,
+    /// The PSF kernel (None without a PSF).
     pub kernel: Option<Kernel>,
     /// Airy: the centre pixel's share of a point source at its centre.
     airy_centre: f64,
@@ -45,6 +48,7 @@ pub struct SensorEvaluator<'a> {
 }
 
 impl<'a> SensorEvaluator<'a> {
+    /// The sensor of a plan, or None when the plan has no `[sensor]` table.
     pub fn new(plan: &'a Plan) -> Option<SensorEvaluator<'a>> {
         let sensor = plan.sensor?;
         let cam = &plan.camera;
@@ -357,8 +361,11 @@ impl<'a> SensorEvaluator<'a> {
 /// A frame as the sensor recorded it (row-major, as the radiance image).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SensorFrame {
+    /// Expected photo-electrons per pixel after the PSF \[e⁻\].
     pub signal_e: Vec<f64>,
+    /// One noisy, quantised sample per pixel \[DN\].
     pub dn: Vec<f64>,
+    /// The frame's exposure time \[s\].
     pub exposure_s: f64,
     /// Photo-electrons the PSF spread beyond the frame.
     pub off_sensor_e: f64,
@@ -367,12 +374,17 @@ pub struct SensorFrame {
 /// The constants that turn radiance into electrons and electrons into DN.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PhotonTransfer {
+    /// Aperture diameter D = f/N \[m\].
     pub aperture_diameter_m: f64,
+    /// Projected solid angle of the centre pixel \[sr\].
     pub pixel_projected_solid_angle_sr: f64,
+    /// Energy of one photon at the wavelength \[J\].
     pub photon_energy_j: f64,
     /// Photo-electrons per second per W m⁻² sr⁻¹ of the centre pixel's value.
     pub electrons_per_s_per_w_m2_sr: f64,
+    /// The ADC's full scale \[DN\].
     pub full_scale_dn: f64,
+    /// Read noise in DN (σ_r / gain).
     pub read_noise_dn: f64,
     /// √(D + σ_r² + g²/12) at the fixed exposure [e⁻] (none with auto exposure).
     pub noise_floor_e: Option<f64>,
@@ -383,9 +395,14 @@ pub struct PhotonTransfer {
 /// run.json `sensor`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SensorReport {
+    /// The sensor as validated.
     pub plan: SensorPlan,
+    /// Radiance-to-DN constants.
     pub photon_transfer: PhotonTransfer,
+    /// Radius of the PSF kernel \[pixels\] (None without a PSF).
     pub psf_kernel_radius_px: Option<usize>,
+    /// PSF energy cut off by the kernel (None without a PSF).
     pub psf_truncated_energy: Option<f64>,
+    /// Saturation and SNR-1 distances.
     pub limits: Limits,
 }

@@ -11,6 +11,7 @@ use super::special::gl_rule;
 /// The mean of a function over an interval and an estimate of its error.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Mean {
+    /// The mean.
     pub value: f64,
     /// |Q₂₀ − Q₁₀| summed over the accepted panels (an upper estimate of the error of Q₂₀).
     pub error: f64,

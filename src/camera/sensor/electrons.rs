@@ -19,11 +19,11 @@ pub struct Expected {
     pub noise_e: f64,
     /// S/σ.
     pub snr: f64,
-    /// min(bias + min(S + D, FW)/g, 2^bits − 1) [DN].
+    /// min(bias + min(S + D, FW)/g, 2^bits − 1) \[DN\].
     pub dn_mean: f64,
     /// S + D ≥ FW: the electron count is clipped at the full well.
     pub saturated: bool,
-    /// The exposure these refer to [s].
+    /// The exposure these refer to \[s\].
     pub exposure_s: f64,
 }
 
@@ -32,7 +32,7 @@ impl Expected {
     ///
     /// `dn_mean` is the linear response clipped twice, at the full well and at the ADC's full
     /// scale. It is the mean of the noise-free signal, not of the quantised sample: with
-    /// `floor`, E[DN] is about ½ DN below it once σ/g ≳ 1 ([`super::noise::quantised_moments`]
+    /// `floor`, E\[DN\] is about ½ DN below it once σ/g ≳ 1 ([`super::noise::quantised_moments`]
     /// gives the exact expectation).
     pub fn new(sensor: &SensorPlan, signal_e: f64, exposure_s: f64) -> Expected {
         let dark_e = sensor.dark_current_e_s * exposure_s;

@@ -72,11 +72,11 @@ pub fn bisect_log<G: FnMut(f64) -> f64>(mut g: G, lo: f64, hi: f64, rel_tol: f64
 /// The distances that bound what the camera can record, for run.json.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Limits {
-    /// Where S + D reaches the full well (receding: saturated closer than this) [m].
+    /// Where S + D reaches the full well (receding: saturated closer than this) \[m\].
     pub saturation_distance_m: Option<f64>,
-    /// Where SNR = 10 [m].
+    /// Where SNR = 10 \[m\].
     pub snr10_distance_m: Option<f64>,
-    /// Where SNR = 1 [m].
+    /// Where SNR = 1 \[m\].
     pub snr1_distance_m: Option<f64>,
     /// "closed-form" (uniform falloff, fixed exposure) or "root-finding".
     pub method: &'static str,

@@ -11,8 +11,11 @@ use super::SensorPlan;
 /// The keys of one pixel's draws: the same (seed, frame, pixel) always gives the same DN.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct DrawKey {
+    /// The run's noise seed.
     pub seed: u64,
+    /// Frame index.
     pub frame: u32,
+    /// Pixel index in the full frame (row-major).
     pub pixel: u32,
 }
 

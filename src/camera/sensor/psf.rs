@@ -20,14 +20,17 @@ use std::f64::consts::{PI, SQRT_2};
 /// (−r, −r), summing to 1 (renormalised after truncation).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Kernel {
+    /// Radius r \[pixels\]: the kernel spans −r..=r on each axis.
     pub radius: usize,
+    /// The (2r + 1)² weights, row-major from (−r, −r).
     pub weights: Vec<f64>,
     /// The PSF energy beyond the kernel before renormalisation.
     pub truncated_energy: f64,
 }
 
 impl Kernel {
-    pub fn side(&self) -> usize {
+    /// Side length 2r + 1 \[pixels\].
+    fn side(&self) -> usize {
         2 * self.radius + 1
     }
 
@@ -234,7 +237,7 @@ pub fn gaussian_coupling_1d(m: i64, sigma: f64) -> f64 {
 }
 
 /// The smoothed pixel weight of the centre pixel for a Gaussian PSF of σ pixels: the fraction
-/// of a point source's power at (x, y) [pixels] that the centre pixel collects,
+/// of a point source's power at (x, y) \[pixels\] that the centre pixel collects,
 /// w(x, y) = ¼[erf((½ − x)/(σ√2)) + erf((½ + x)/(σ√2))]·[same in y].
 pub fn gaussian_pixel_weight(x: f64, y: f64, sigma: f64) -> f64 {
     let s = sigma * SQRT_2;
@@ -265,6 +268,7 @@ pub fn gaussian_disk_fraction(x0: f64, y0: f64, rho: f64, sigma: f64) -> f64 {
 /// A frame after the PSF, and the power that left it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Convolved {
+    /// The convolved frame, row-major as the input.
     pub values: Vec<f64>,
     /// Σ in − Σ out: the power the PSF spread beyond the frame's edges.
     pub off_sensor: f64,

@@ -35,7 +35,9 @@ pub fn philox4x32_10(mut ctr: [u32; 4], key: [u32; 2]) -> [u32; 4] {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u32)]
 pub enum Purpose {
+    /// Shot-noise (Poisson) draws.
     Shot = 0,
+    /// Read-noise (Gaussian) draws.
     Read = 1,
 }
 
@@ -53,6 +55,7 @@ pub struct PixelStream {
 }
 
 impl PixelStream {
+    /// The stream of (seed, frame, pixel, purpose), at its first draw.
     pub fn new(seed: u64, frame: u32, pixel: u32, purpose: Purpose) -> Self {
         PixelStream {
             key: [seed as u32, (seed >> 32) as u32],
@@ -77,6 +80,7 @@ impl PixelStream {
         v
     }
 
+    /// The next 64 random bits (two 32-bit Philox outputs, low word first).
     pub fn next_u64(&mut self) -> u64 {
         let lo = self.next_u32() as u64;
         let hi = self.next_u32() as u64;

@@ -29,16 +29,23 @@ pub struct CompareSeries<'a> {
 /// a drooping plateau and a flat one are told apart.
 #[derive(Debug, Clone)]
 pub struct ComparePlot<'a> {
+    /// Figure title.
     pub title: String,
+    /// Line under the title.
     pub subtitle: String,
-    /// Camera distance to the body's centre per frame [m] (shared by the models).
+    /// Camera distance to the body's centre per frame \[m\] (shared by the models).
     pub distance_m: &'a [f64],
     /// Regime per frame (geometry only, so shared by the models).
     pub regime: &'a [Regime],
+    /// One series per model.
     pub series: Vec<CompareSeries<'a>>,
+    /// Body radius R \[m\] (the x axis is d/R).
     pub radius_m: f64,
+    /// Distance where the plateau ends \[m\].
     pub plateau_end_distance_m: f64,
+    /// Distance where the falloff starts \[m\].
     pub falloff_start_distance_m: f64,
+    /// Label of the value axis.
     pub value_label: String,
     /// Optional right-hand axis of panel (a): `(label, factor)`, `secondary = value * factor`.
     pub secondary: Option<(String, f64)>,

@@ -17,7 +17,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 pub struct ConvergenceSeries {
     /// Method name shown in the legend.
     pub method: String,
-    /// Wall time per frame [s].
+    /// Wall time per frame \[s\].
     pub wall_s: Vec<f64>,
     /// Relative error; exact zeros are drawn at 1e-17 on the "error = 0" line,
     /// negative and non-finite values are skipped.

@@ -27,9 +27,9 @@ pub struct CurvePlot<'a> {
     pub title: String,
     /// Second title line, e.g. "f = 50 mm, pitch = 10 µm, R = 1737.4 km".
     pub subtitle: String,
-    /// Camera distance to the body's centre per frame [m].
+    /// Camera distance to the body's centre per frame \[m\].
     pub distance_m: &'a [f64],
-    /// Time per frame [s]; `t <= 0` is skipped on the log time axis.
+    /// Time per frame \[s\]; `t <= 0` is skipped on the log time axis.
     pub time_s: &'a [f64],
     /// Pixel radiance per frame [W m⁻² sr⁻¹]; non-positive values are skipped.
     pub value: &'a [f64],
@@ -37,11 +37,11 @@ pub struct CurvePlot<'a> {
     pub exact: Option<&'a [f64]>,
     /// Regime per frame.
     pub regime: &'a [Regime],
-    /// Body radius [m].
+    /// Body radius \[m\].
     pub radius_m: f64,
-    /// Distance where the disk stops covering the pixel [m].
+    /// Distance where the disk stops covering the pixel \[m\].
     pub plateau_end_distance_m: f64,
-    /// Distance where the sphere is wholly inside the pixel [m].
+    /// Distance where the sphere is wholly inside the pixel \[m\].
     pub falloff_start_distance_m: f64,
     /// Label of the y axis.
     pub value_label: String,

@@ -66,11 +66,11 @@ impl DemoCurve {
 
 /// One zoomed view: its distance, its sub-pixel image and what the 9×9 pixels record.
 pub struct ZoomView {
-    /// Distance to the body's centre [m].
+    /// Distance to the body's centre \[m\].
     pub distance_m: f64,
     /// Distance over body radius.
     pub d_over_r: f64,
-    /// Time of the trajectory at this distance, when known [s].
+    /// Time of the trajectory at this distance, when known \[s\].
     pub time_s: Option<f64>,
     /// The 9×9-pixel neighbourhood at `sub` screen pixels per camera pixel.
     pub zoom: FrameImage,

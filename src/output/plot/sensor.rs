@@ -10,18 +10,23 @@ use plotters::prelude::*;
 /// What the sensor figure shows.
 #[derive(Debug, Clone)]
 pub struct SensorPlot<'a> {
+    /// Figure title.
     pub title: String,
+    /// Camera distance to the body's centre per frame \[m\].
     pub distance_m: &'a [f64],
-    /// One noisy sample per frame [DN].
+    /// One noisy sample per frame \[DN\].
     pub dn: &'a [f64],
     /// The expected DN per frame.
     pub dn_mean: &'a [f64],
     /// σ per frame in DN (noise_e / gain).
     pub sigma_dn: &'a [f64],
+    /// The ADC's full scale \[DN\].
     pub full_scale_dn: f64,
     /// bias + the noise floor σ in DN.
     pub noise_floor_dn: f64,
+    /// Distance where the centre pixel saturates \[m\], if reached.
     pub saturation_distance_m: Option<f64>,
+    /// Distance where the SNR falls to 1 \[m\], if reached.
     pub snr1_distance_m: Option<f64>,
 }
 

@@ -38,9 +38,13 @@ use serde::Serialize;
 #[serde(rename_all = "kebab-case")]
 pub enum CheckKind {
     #[default]
+    /// The value against an independent reference.
     Verification,
+    /// Holds by construction of the computing path.
     Identity,
+    /// A physical law the curve must show.
     Property,
+    /// The integrator's own report.
     Status,
 }
 
@@ -49,8 +53,10 @@ pub enum CheckKind {
 pub enum CheckStatus {
     #[default]
     #[serde(rename = "pass")]
+    /// The check held.
     Pass,
     #[serde(rename = "fail")]
+    /// The check failed.
     Fail,
     /// Nothing to check (the reason is in `detail`).
     #[serde(rename = "n/a")]
@@ -58,6 +64,7 @@ pub enum CheckStatus {
 }
 
 impl CheckStatus {
+    /// The verdict as printed: `pass`, `FAIL` or `n/a`.
     pub fn as_str(self) -> &'static str {
         match self {
             CheckStatus::Pass => "pass",
@@ -72,10 +79,15 @@ impl CheckStatus {
 pub struct FailingFrame {
     /// None for a failure that belongs to no frame (a boundary distance or time).
     pub frame: Option<u64>,
+    /// Time of the frame \[s\].
     pub time_s: f64,
+    /// Camera distance to the body's centre \[m\].
     pub distance_m: f64,
+    /// The frame's regime.
     pub regime: Regime,
+    /// The value checked.
     pub value: f64,
+    /// The reference it was compared with.
     pub reference: f64,
     /// The largest |value − reference| allowed.
     pub allowance: f64,
@@ -101,8 +113,11 @@ impl FailingFrame {
 /// One check's verdict, with the figure measured and the tolerance it was held to.
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]
 pub struct CheckResult {
+    /// The check's name.
     pub name: String,
+    /// What kind of check it is.
     pub kind: CheckKind,
+    /// The verdict.
     pub status: CheckStatus,
     /// Not failed (`pass` or `n/a`): whether the run may exit 0.
     pub passed: bool,
@@ -110,6 +125,7 @@ pub struct CheckResult {
     pub measured: f64,
     /// What it was held to (usually the largest relative allowance).
     pub tolerance: f64,
+    /// Human-readable detail (the first failing frame, or why it is n/a).
     pub detail: String,
     /// What the check verifies.
     pub verifies: String,
@@ -117,6 +133,7 @@ pub struct CheckResult {
     pub reference: String,
     /// How the allowance is formed.
     pub allowance: String,
+    /// Frames the check looked at.
     pub frames_checked: u64,
     /// Every failing frame (the first is printed).
     pub failing_frames: Vec<FailingFrame>,
@@ -209,7 +226,9 @@ impl Thinned {
 /// The verdict on one frame of one value/reference pair.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pair {
+    /// The value checked.
     pub value: f64,
+    /// The reference it is compared with.
     pub reference: f64,
     /// The largest |value − reference| allowed.
     pub allowance: f64,
@@ -310,7 +329,7 @@ pub struct Checker<'a> {
     regime_frames: [u64; 3],
     regime_mismatches: Vec<FailingFrame>,
     regime_mismatch_count: u64,
-    pub boundary_tracker: boundaries::BoundaryTracker,
+    boundary_tracker: boundaries::BoundaryTracker,
     // plateau (uniform): every frame against L₀
     plateau: PairStats,
     plateau_first_last: Option<(f64, f64)>,
@@ -318,7 +337,9 @@ pub struct Checker<'a> {
     inverse_square: PairStats,
     tail: Vec<(f64, f64)>,
     // integrator honesty
+    /// Largest per-frame error estimate of the centre pixel [W m⁻² sr⁻¹].
     pub max_error_estimate: f64,
+    /// Largest per-frame error estimate relative to the value.
     pub max_rel_error_estimate: f64,
     error_estimates: Vec<f64>,
     unconverged: Vec<FailingFrame>,
@@ -327,10 +348,12 @@ pub struct Checker<'a> {
 }
 
 impl<'a> Checker<'a> {
+    /// A checker with the default verification mode ([`Verify::Sample`]).
     pub fn new(plan: &'a Plan) -> Self {
         Self::with_verify(plan, Verify::Sample)
     }
 
+    /// A checker with the given verification mode.
     pub fn with_verify(plan: &'a Plan, verify: Verify) -> Self {
         let (d1, d2) = boundaries::distances(plan);
         let m = plan.integrator.method;
@@ -368,9 +391,11 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// Closed-form distance where the plateau ends \[m\].
     pub fn plateau_end_distance_m(&self) -> f64 {
         self.d_plateau_end
     }
+    /// Closed-form distance where the falloff starts \[m\].
     pub fn falloff_start_distance_m(&self) -> f64 {
         self.d_falloff_start
     }
@@ -380,7 +405,7 @@ impl<'a> Checker<'a> {
         self.boundary_tracker.finish(self.plan)
     }
 
-    /// Wall time spent on the references [s].
+    /// Wall time spent on the references \[s\].
     pub fn verify_seconds(&self) -> f64 {
         self.verify_seconds
     }
@@ -390,6 +415,7 @@ impl<'a> Checker<'a> {
         self.pixel_pairs.checked
     }
 
+    /// The verification mode.
     pub fn verify_mode(&self) -> Verify {
         self.verify
     }
@@ -414,6 +440,7 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// Take in one frame (in order).
     pub fn observe(&mut self, r: &FrameRecord) {
         self.frames += 1;
         let v = r.pixel.value;

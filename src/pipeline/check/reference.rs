@@ -35,17 +35,24 @@ use glam::DVec3;
 /// A reference value with its error estimate (absolute).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reference {
+    /// The reference value.
     pub value: f64,
+    /// Its estimated absolute error.
     pub error: f64,
 }
 
 /// The problem: what is looked at through which rectangle.
 #[derive(Debug, Clone, Copy)]
 pub struct Problem<'a> {
+    /// The sphere as seen from the camera.
     pub view: SphereView,
+    /// The pixel on the image plane, f = 1.
     pub rect: Rect,
+    /// How the footprint is weighted over the pixel.
     pub weighting: Weighting,
+    /// The surface's radiance model.
     pub surface: &'a Surface,
+    /// Unit vector toward the sun in the camera frame; None when the surface is self-luminous.
     pub sun: Option<DVec3>,
 }
 
