@@ -34,7 +34,7 @@ impl ConfigError {
 /// Longest run of text without a space that a message quotes whole (a value echoed back).
 const MAX_QUOTED: usize = 80;
 
-/// Cut every space-free run longer than [`MAX_QUOTED`] characters (an echoed value: a
+/// Cut every space-free run longer than `MAX_QUOTED` (80) characters (an echoed value: a
 /// million-character name, a 300-digit number) to its first 60 characters, saying how long
 /// it was.
 pub fn shorten_values(message: &str) -> String {

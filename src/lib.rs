@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! lunacam: what one camera pixel sees as a lander's camera retreats from the Moon.
 //!
 //! The pipeline in one paragraph: a TOML configuration is read and validated by [`config`]

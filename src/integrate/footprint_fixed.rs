@@ -2,7 +2,7 @@
 //! next rule as the error estimate: the fast path of [`Footprint::pixel_value`] and
 //! [`Footprint::disk_integral`].
 //!
-//! Between the breakpoints of [`Footprint::breakpoints`] (corners, limb ∩ edges, terminator ∩
+//! Between the breakpoints of `Footprint::breakpoints` (corners, limb ∩ edges, terminator ∩
 //! edges, terminator ∩ limb) the outer integrand F(φ) is analytic but for a √ at a panel end
 //! where the limb meets an edge, which the cubic change of variable φ = c + h·t(3 − t²)/2
 //! removes; along each azimuth the lit ψ interval has exact ends (clip, limb, terminator), and
