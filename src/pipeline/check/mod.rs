@@ -709,7 +709,7 @@ impl<'a> Checker<'a> {
         let s = &self.pixel_pairs;
         let (reference, allowance) = match plan.surface.uniform_radiance() {
             Some(_) => (
-                "PHYSICS.md's closed forms in the arrangement printed there (P(r) with separate acos and atan terms, the segment formula, 4π·sin²(α/2)), in double-double (commands/stress/reference.rs); the run's f64 closed forms are rearranged differently",
+                "PHYSICS.md's closed forms in the arrangement printed there (P(r) with separate acos and atan terms, the segment formula, 4π·sin²(α/2)), in double-double (integrate/dd_reference.rs); the run's f64 closed forms are rearranged differently",
                 "|value − reference| ≤ the value's error estimate (3σ for sampling methods) + the reference's DD rounding 1e-31·(1 + (f/a)²) + 8 ulps",
             ),
             None => (
