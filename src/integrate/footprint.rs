@@ -140,7 +140,7 @@ pub(super) fn emission_pieces(a: Emission, b: Emission) -> impl Iterator<Item = 
 }
 
 impl<'a> Footprint<'a> {
-    fn rho(&self) -> f64 {
+    pub(super) fn rho(&self) -> f64 {
         self.view.tan_alpha
     }
 
@@ -527,32 +527,6 @@ impl<'a> Footprint<'a> {
         }
     }
 
-    /// The whole disk's irradiance at the camera, ∫_disk L cos θ dω (f = 1; the pixel and the
-    /// weighting of `self` are ignored). With the sun on the axis (or no sun) every azimuth
-    /// is alike and one ray integral times 2π is the answer; otherwise the azimuth integral
-    /// runs with the terminator–limb breakpoints only.
-    pub fn disk_integral(&self, rel_tol: f64) -> Estimate {
-        let fp = Footprint {
-            rect: Rect::centred(2.0 * self.rho()),
-            weighting: Weighting::Irradiance,
-            ..*self
-        };
-        let scale = fp.surface.max_radiance();
-        if scale == 0.0 {
-            return Estimate {
-                converged: true,
-                ..Estimate::default()
-            };
-        }
-        let k = scale * fp.view.sin_alpha * fp.view.sin_alpha;
-        let e = super::footprint_fixed::scaled_integral(&fp, rel_tol, true);
-        Estimate {
-            value: e.value * k,
-            error: e.error * k,
-            ..e
-        }
-    }
-
     /// ∫_{pixel ∩ disk} L W dA (f = 1) by one fixed tensor Gauss–Legendre rule (`nodes`,
     /// `weights` on [−1, 1]) on each azimuth panel between the breakpoints of
     /// [`Self::integral`] and on each ray's lit ψ interval (split at π/4 into ψ and χ = π/2 − ψ
@@ -622,27 +596,6 @@ impl<'a> Footprint<'a> {
             }
         }
         self.quadrature_value(rel_tol)
-    }
-
-    /// The pixel value by the footprint quadrature even where a shortcut exists (the checks
-    /// compare it with the closed forms), scaled as `pixel_value` is.
-    pub fn quadrature_value(&self, rel_tol: f64) -> PixelValue {
-        // L_max = 0 (albedo 0): nothing to integrate, and L/L_max would be 0/0
-        let scale = self.surface.max_radiance();
-        if scale == 0.0 {
-            return PixelValue::exact(0.0);
-        }
-        // value = L_max · (sin²α/∫W dA) · ∫ (L/L_max)(W/sin²α) dA: the middle factor is of
-        // the order of the coverage, the last of order one
-        let norm = self.weighting.rect_integral(&self.rect);
-        let ratio = self.view.sin_alpha * self.view.sin_alpha / norm;
-        let e = super::footprint_fixed::scaled_integral(self, rel_tol, false);
-        PixelValue {
-            value: scale * (e.value * ratio),
-            error: scale * (e.error * ratio),
-            evaluations: e.evaluations,
-            converged: e.converged,
-        }
     }
 }
 

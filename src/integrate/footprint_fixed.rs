@@ -16,8 +16,9 @@
 //! the rounding floor), the caller falls back to the adaptive Gauss–Kronrod quadrature, and
 //! the evaluations spent on the ladder are counted in its cost.
 
-use super::footprint::{emission_pieces, Footprint, Ray};
+use super::footprint::{emission_pieces, Footprint, PixelValue, Ray};
 use super::gauss_kronrod::{integrate_with_error, Estimate, Tolerance};
+use crate::camera::{Rect, Weighting};
 use crate::numeric::gauss_legendre::gauss_legendre;
 use crate::scene::surface::Surface;
 use std::f64::consts::PI;
@@ -569,4 +570,55 @@ pub fn scaled_tensor(
     let mut evaluations = 0u64;
     let v = prep.tensor(outer_n, inner_n, &mut evaluations);
     (v, evaluations)
+}
+
+/// The entry points that run on the fixed-rule path (kept beside it, so that the adaptive
+/// footprint module does not import this one).
+impl Footprint<'_> {
+    /// The whole disk's irradiance at the camera, ∫_disk L cos θ dω (f = 1; the pixel and the
+    /// weighting of `self` are ignored). With the sun on the axis (or no sun) every azimuth
+    /// is alike and one ray integral times 2π is the answer; otherwise the azimuth integral
+    /// runs with the terminator–limb breakpoints only.
+    pub fn disk_integral(&self, rel_tol: f64) -> Estimate {
+        let fp = Footprint {
+            rect: Rect::centred(2.0 * self.rho()),
+            weighting: Weighting::Irradiance,
+            ..*self
+        };
+        let scale = fp.surface.max_radiance();
+        if scale == 0.0 {
+            return Estimate {
+                converged: true,
+                ..Estimate::default()
+            };
+        }
+        let k = scale * fp.view.sin_alpha * fp.view.sin_alpha;
+        let e = scaled_integral(&fp, rel_tol, true);
+        Estimate {
+            value: e.value * k,
+            error: e.error * k,
+            ..e
+        }
+    }
+
+    /// The pixel value by the footprint quadrature even where a shortcut exists (the checks
+    /// compare it with the closed forms), scaled as `pixel_value` is.
+    pub fn quadrature_value(&self, rel_tol: f64) -> PixelValue {
+        // L_max = 0 (albedo 0): nothing to integrate, and L/L_max would be 0/0
+        let scale = self.surface.max_radiance();
+        if scale == 0.0 {
+            return PixelValue::exact(0.0);
+        }
+        // value = L_max · (sin²α/∫W dA) · ∫ (L/L_max)(W/sin²α) dA: the middle factor is of
+        // the order of the coverage, the last of order one
+        let norm = self.weighting.rect_integral(&self.rect);
+        let ratio = self.view.sin_alpha * self.view.sin_alpha / norm;
+        let e = scaled_integral(self, rel_tol, false);
+        PixelValue {
+            value: scale * (e.value * ratio),
+            error: scale * (e.error * ratio),
+            evaluations: e.evaluations,
+            converged: e.converged,
+        }
+    }
 }
