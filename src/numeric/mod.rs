@@ -7,5 +7,6 @@ pub mod dd;
 pub mod fmt;
 pub mod gauss_legendre;
 pub mod rng;
+pub mod series;
 pub mod sobol;
 pub mod sum;

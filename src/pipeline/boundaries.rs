@@ -18,6 +18,7 @@
 use crate::config::Plan;
 use crate::trajectory::{Trajectory, TrajectoryPlan};
 
+use crate::numeric::series::{sinh_minus_x, x_minus_sin};
 use serde::Serialize;
 
 /// One boundary: where and when.
@@ -194,40 +195,6 @@ pub fn time_at(plan: &Plan, d: f64, lo: (f64, f64), hi: (f64, f64)) -> Option<f6
 pub fn distance_at(plan: &Plan, t: f64) -> Option<f64> {
     let mut traj = Trajectory::new(&plan.trajectory, plan.radius_m).ok()?;
     traj.distance_at(t).ok()
-}
-
-/// `sinh x − x` without cancellation.
-fn sinh_minus_x(x: f64) -> f64 {
-    if x.abs() < 0.5 {
-        let x2 = x * x;
-        let mut term = x * x2 / 6.0;
-        let mut sum = term;
-        for n in 2..=10 {
-            let n = f64::from(n);
-            term *= x2 / ((2.0 * n) * (2.0 * n + 1.0));
-            sum += term;
-        }
-        sum
-    } else {
-        x.sinh() - x
-    }
-}
-
-/// `x − sin x` without cancellation.
-fn x_minus_sin(x: f64) -> f64 {
-    if x.abs() < 0.5 {
-        let x2 = x * x;
-        let mut term = x * x2 / 6.0;
-        let mut sum = term;
-        for n in 2..=10 {
-            let n = f64::from(n);
-            term *= -x2 / ((2.0 * n) * (2.0 * n + 1.0));
-            sum += term;
-        }
-        sum
-    } else {
-        x - x.sin()
-    }
 }
 
 /// The time a radial ballistic flight starting outward first reaches distance `r`, from the

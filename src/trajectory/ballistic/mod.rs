@@ -88,6 +88,7 @@
 //! (the resolution of `r` near `r₀`), i.e. 1e-10 for a 1 m fall.
 
 use super::ode::{dopri_attempt, error_estimate, Segment, BETA, EXPO1, FACC1, FACC2, SAFE, Y};
+use crate::numeric::series::{sinh_minus_x, x_minus_sin};
 use thiserror::Error;
 
 /// Inputs of one radial flight.
@@ -255,40 +256,6 @@ fn validate(p: &BallisticParams) -> Result<(), BallisticError> {
         return bad("atol_m", p.atol_m);
     }
     Ok(())
-}
-
-/// `x − sin x` without cancellation for small `x`.
-fn x_minus_sin(x: f64) -> f64 {
-    if x.abs() < 0.5 {
-        let x2 = x * x;
-        let mut term = x * x2 / 6.0;
-        let mut sum = term;
-        for n in 2..=8 {
-            let n = f64::from(n);
-            term *= -x2 / ((2.0 * n) * (2.0 * n + 1.0));
-            sum += term;
-        }
-        sum
-    } else {
-        x - x.sin()
-    }
-}
-
-/// `sinh x − x` without cancellation for small `x`.
-fn sinh_minus_x(x: f64) -> f64 {
-    if x.abs() < 0.5 {
-        let x2 = x * x;
-        let mut term = x * x2 / 6.0;
-        let mut sum = term;
-        for n in 2..=8 {
-            let n = f64::from(n);
-            term *= x2 / ((2.0 * n) * (2.0 * n + 1.0));
-            sum += term;
-        }
-        sum
-    } else {
-        x.sinh() - x
-    }
 }
 
 impl Ballistic {
