@@ -16,7 +16,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Largest number of frames kept for the plots (a stride thins longer runs evenly).
-const PLOT_POINTS: u64 = 4000;
+pub const PLOT_POINTS: u64 = 4000;
 
 /// What a run measured, for the terminal summary and run.json.
 #[derive(Debug, Clone, Serialize)]

@@ -340,6 +340,11 @@ impl BandWords {
         };
         [head.to_string(), self.trend.words()]
     }
+
+    /// The label on one line, as legends show it: "plateau: constant to 3×10⁻⁸".
+    pub fn legend(&self) -> String {
+        self.label().join(": ")
+    }
 }
 
 /// The trend over each regime present in `(d_over_r, value, regime)`.

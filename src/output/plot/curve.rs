@@ -4,7 +4,7 @@ use super::axes::{
     label_area_sizes, lg, log_range, secondary_axis, valid_secondary, y_label_budget, LogChart,
 };
 use super::geom::{box_hits, polylines, to_pixels, visible_points};
-use super::legend::{draw_header, push_regime_items, LegendItem, Swatch};
+use super::legend::{draw_header, push_band_items, LegendItem, Swatch};
 use super::panel::{
     body_below, boundary_vlines, draw_panel, draw_vlines, label_boundaries, regime_bands_x,
     split_panels, unit_radius, Band, PanelFrame, VLine,
@@ -13,6 +13,7 @@ use super::style::{draw_marker, Sty, DATA, EXACT, GREY, GUIDE};
 use super::text::{boxed_text, draw_boxed_at, short_number, text_box};
 use super::{render_png, render_svg};
 use crate::camera::Regime;
+use crate::pipeline::describe::{band_words, BandWords};
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -95,6 +96,14 @@ fn collect_curve(p: &CurvePlot) -> CurveData {
             .collect(),
         reg: p.regime[..n].to_vec(),
     }
+}
+
+/// What the curve does over each regime's frames (pipeline/describe.rs), as the figure's
+/// legend says it: the words are derived from the very points the figure draws, so each
+/// carries a `holds` check against them.
+pub fn curve_band_words(p: &CurvePlot) -> Vec<BandWords> {
+    let c = collect_curve(p);
+    band_words(&c.d_r, &c.v, &c.reg)
 }
 
 /// Time at which the regime changes between frames i-1 and i, interpolated
@@ -189,6 +198,7 @@ fn curve_legend(
     has_exact: bool,
     has_guide: bool,
     panels: [&CurvePanel; 2],
+    words: &[BandWords],
     st: &Sty,
 ) -> Vec<LegendItem> {
     let mut items = vec![LegendItem {
@@ -217,13 +227,14 @@ fn curve_legend(
             label: "∝ d⁻² guide".to_string(),
         });
     }
-    push_regime_items(
+    push_band_items(
         &mut items,
         panels[0]
             .frame
             .bands
             .iter()
             .chain(panels[1].frame.bands.iter()),
+        words,
     );
     items
 }
@@ -372,7 +383,14 @@ where
 
     // Header: titles and one legend for both panels.
     let has_exact = c.ex.iter().any(|v| lg(*v).is_some());
-    let items = curve_legend(has_exact, guide_anchor.is_some(), [&panel_a, &panel_b], st);
+    let words = band_words(&c.d_r, &c.v, &c.reg);
+    let items = curve_legend(
+        has_exact,
+        guide_anchor.is_some(),
+        [&panel_a, &panel_b],
+        &words,
+        st,
+    );
     let y = draw_header(root, &p.title, &p.subtitle, &items, st)?;
 
     draw_curve_panels(root, &body_below(root, y, st), &panel_a, &panel_b, st)

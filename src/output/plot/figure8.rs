@@ -87,10 +87,9 @@ pub struct ZoomView {
 impl ZoomView {
     /// The caption under a view: what the picture shows, and what the curve does in its regime.
     pub fn caption(&self, c: &DemoCurve) -> (String, String) {
-        let curve = c.band(self.regime).map_or_else(
-            || regime_label(self.regime).to_string(),
-            |b| b.label().join(": "),
-        );
+        let curve = c
+            .band(self.regime)
+            .map_or_else(|| regime_label(self.regime).to_string(), BandWords::legend);
         (self.scene.words(), curve)
     }
 }

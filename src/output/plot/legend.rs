@@ -3,6 +3,7 @@
 use super::style::{draw_marker, regime_colour, regime_label, Sty, GREY, INK};
 use super::text::{draw_titles, text_size};
 use crate::camera::Regime;
+use crate::pipeline::describe::BandWords;
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -134,18 +135,35 @@ where
     Ok(())
 }
 
-/// Appends one legend item per regime among `bands`, in regime order.
+/// Appends one legend item per regime among `bands`, in regime order, labelled with the
+/// regime's name.
 pub(super) fn push_regime_items<'b>(
     items: &mut Vec<LegendItem>,
     bands: impl Iterator<Item = &'b (f64, f64, Regime)>,
+) {
+    push_band_items(items, bands, &[]);
+}
+
+/// Appends one legend item per regime among `bands`, in regime order, labelled with what the
+/// curve does there (`words`, from pipeline/describe.rs: "plateau: constant to 3×10⁻⁸",
+/// "disk fills the pixel: rises by a factor 4.0×10⁶"); a regime without words (no frame in
+/// it) keeps its name.
+pub(super) fn push_band_items<'b>(
+    items: &mut Vec<LegendItem>,
+    bands: impl Iterator<Item = &'b (f64, f64, Regime)>,
+    words: &[BandWords],
 ) {
     let mut shown: Vec<Regime> = bands.map(|b| b.2).collect();
     shown.sort();
     shown.dedup();
     for rg in shown {
+        let label = words
+            .iter()
+            .find(|w| w.regime == rg)
+            .map_or_else(|| regime_label(rg).to_string(), BandWords::legend);
         items.push(LegendItem {
             swatch: Swatch::Band(regime_colour(rg)),
-            label: regime_label(rg).to_string(),
+            label,
         });
     }
 }

@@ -92,7 +92,17 @@ fn curve_full() {
     assert_eq!(&png[..8], &PNG_SIG);
     let svg = curve_svg(&p, 1600, 1000).unwrap();
     assert!(svg.contains("<svg") && svg.contains(FONT));
-    assert!(svg.contains("plateau") && svg.contains("transition") && svg.contains("falloff"));
+    // the legend says what the curve does in each band (describe.rs), names only where true
+    let words = super::curve_band_words(&p);
+    assert_eq!(words.len(), 3);
+    for w in &words {
+        assert!(svg.contains(&w.legend()), "{}", w.legend());
+    }
+    assert!(svg.contains("plateau: constant") && svg.contains("falloff: falls as 1/d²"));
+    assert!(
+        !svg.contains(">transition<"),
+        "a name where the curve's words belong"
+    );
     // Portrait: the panels are stacked.
     let png = curve_png(&p, 700, 1000).unwrap();
     assert_eq!(&png[..8], &PNG_SIG);
