@@ -93,6 +93,7 @@ fn curve_band_labels_are_true_of_the_curve() {
             falloff_start_distance_m: f64::NAN,
             value_label: String::new(),
             secondary: None,
+            altitude_axis: false,
         };
         let words = lunacam::output::plot::curve_band_words(&p);
         let present: Vec<Regime> = {

@@ -744,6 +744,10 @@ fn write_plots(plan: &Plan, report: &RunReport, s: &PlotSample, out: &OutputDir)
         secondary: plan
             .photometry
             .map(|p| ("luminance [cd m⁻²]".to_string(), p.luminous_efficacy_lm_w)),
+        altitude_axis: plan.outputs.x_axis.altitude(
+            s.distance.iter().copied().fold(f64::INFINITY, f64::min),
+            plan.radius_m,
+        ),
     };
     out.write("curve.png", &plot::curve_png(&p, 1600, 1000)?)?;
     if let (Some(sp), Some(sr)) = (&plan.sensor, &report.sensor) {

@@ -149,6 +149,59 @@ pub struct OutputsPlan {
     /// only when on, so runs without it keep their run.json).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub caption: bool,
+    /// The x axis of curve.png's distance panel (in run.json only when not `auto`, so runs
+    /// without the key keep their run.json).
+    #[serde(skip_serializing_if = "XAxis::is_auto")]
+    pub x_axis: XAxis,
+}
+
+/// `outputs.x_axis`: what curve.png's distance panel is drawn against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum XAxis {
+    /// Altitude where the nearest frame is within [`XAxis::NEAR_SURFACE`]·R of the surface,
+    /// else distance.
+    #[default]
+    Auto,
+    /// The distance to the body's centre in body radii, d/R (log).
+    Distance,
+    /// The altitude above the surface, d − R (log).
+    Altitude,
+}
+
+impl XAxis {
+    /// `auto` draws altitude when the nearest frame is at most this fraction of R above
+    /// the surface (there, log d/R crowds the near-surface frames into a vertical spike).
+    pub const NEAR_SURFACE: f64 = 0.1;
+
+    /// The names accepted in the config, in order.
+    pub const NAMES: [&'static str; 3] = ["auto", "distance", "altitude"];
+
+    /// From its config name.
+    pub fn from_name(s: &str) -> Option<XAxis> {
+        match s {
+            "auto" => Some(XAxis::Auto),
+            "distance" => Some(XAxis::Distance),
+            "altitude" => Some(XAxis::Altitude),
+            _ => None,
+        }
+    }
+
+    /// Whether this is the default, `auto`.
+    pub fn is_auto(&self) -> bool {
+        *self == XAxis::Auto
+    }
+
+    /// Whether the panel is drawn against altitude, for frames whose nearest distance to
+    /// the centre is `nearest_m` on a body of radius `radius_m` (`auto` decides by it).
+    pub fn altitude(self, nearest_m: f64, radius_m: f64) -> bool {
+        match self {
+            XAxis::Distance => false,
+            XAxis::Altitude => true,
+            // d − R is exact here (Sterbenz: R ≤ d ≤ 2R), so the test does not round
+            XAxis::Auto => nearest_m - radius_m <= Self::NEAR_SURFACE * radius_m,
+        }
+    }
 }
 
 impl OutputsPlan {

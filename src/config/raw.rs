@@ -97,6 +97,7 @@ pub struct RawOutputs {
     pub every: Option<i64>,
     pub exposure_w_m2_sr: Option<f64>,
     pub caption: Option<bool>,
+    pub x_axis: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -2,7 +2,7 @@
 
 use super::{Ctx, MAX_FRAME_PIXELS, MAX_FRAME_RAYS};
 use crate::camera::Camera;
-use crate::config::plan::{FrameFormat, FrameSchedule, OutputsPlan};
+use crate::config::plan::{FrameFormat, FrameSchedule, OutputsPlan, XAxis};
 use crate::config::raw::RawOutputs;
 use crate::error::ConfigError;
 use crate::integrate::method::IntegratorPlan;
@@ -24,7 +24,21 @@ pub(super) fn outputs(
             every: 1,
             exposure_w_m2_sr: default_exposure,
             caption: false,
+            x_axis: XAxis::Auto,
         });
+    };
+    // `outputs.x_axis`: curve.png's distance axis (any run; frames or not)
+    let x_axis = match raw.x_axis.as_deref() {
+        None => XAxis::Auto,
+        Some(name) => XAxis::from_name(name).ok_or_else(|| {
+            ctx.err(
+                "outputs.x_axis",
+                format!(
+                    "unknown x axis {name:?}; allowed: \"auto\" (altitude when the nearest frame is within {} R of the surface, else distance), \"distance\" (d/R, log), \"altitude\" (d − R, log)",
+                    XAxis::NEAR_SURFACE
+                ),
+            )
+        })?,
     };
     let mut formats = Vec::new();
     for f in raw.frames.as_deref().unwrap_or(&[]) {
@@ -86,6 +100,7 @@ pub(super) fn outputs(
         every: every as u64,
         exposure_w_m2_sr: exposure,
         caption: raw.caption.unwrap_or(false),
+        x_axis,
     };
     if !plan.renders_frames() {
         return Ok(plan);

@@ -86,7 +86,7 @@ where
     let xs: Vec<Option<f64>> = d_r.iter().map(|d| lg(*d)).collect();
     let (pe_r, fs_r) = (p.plateau_end_distance_m / r, p.falloff_start_distance_m / r);
     let (lpe, lfs) = (lg(pe_r), lg(fs_r));
-    let vlines = |xr: (f64, f64)| boundary_vlines([(lpe, pe_r), (lfs, fs_r)], xr);
+    let vlines = |xr: (f64, f64)| boundary_vlines([(lpe, pe_r), (lfs, fs_r)], xr, ("d/R", ""));
 
     // (a) every frame, log-log
     let xr_a = log_range(xs.iter().flatten().copied(), 0.03, 1.0);

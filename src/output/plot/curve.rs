@@ -49,6 +49,9 @@ pub struct CurvePlot<'a> {
     /// Optional right-hand axis of panel (a): `(label, factor)` with
     /// `secondary = value * factor`.
     pub secondary: Option<(String, f64)>,
+    /// Panel (a) against the altitude d − R \[km\] (log) instead of d/R: near-surface
+    /// frames then spread over the decades of altitude instead of a spike at d/R = 1.
+    pub altitude_axis: bool,
 }
 
 /// Renders the curve figure as PNG bytes.
@@ -73,6 +76,8 @@ struct CurvePanel {
 
 struct CurveData {
     pub(super) d_r: Vec<f64>,
+    /// Distance to the centre \[m\].
+    pub(super) d_m: Vec<f64>,
     pub(super) t: Vec<f64>,
     pub(super) v: Vec<f64>,
     pub(super) ex: Vec<f64>,
@@ -89,6 +94,7 @@ fn collect_curve(p: &CurvePlot) -> CurveData {
     let r = unit_radius(p.radius_m);
     CurveData {
         d_r: p.distance_m[..n].iter().map(|d| d / r).collect(),
+        d_m: p.distance_m[..n].to_vec(),
         t: p.time_s[..n].to_vec(),
         v: p.value[..n].to_vec(),
         ex: (0..n)
@@ -96,6 +102,13 @@ fn collect_curve(p: &CurvePlot) -> CurveData {
             .collect(),
         reg: p.regime[..n].to_vec(),
     }
+}
+
+/// The altitude d − R in km of a camera `d_m` from the centre of a body of radius `r_m`.
+/// The subtraction is exact for r ≤ d ≤ 2r (Sterbenz) and correctly rounded beyond: no
+/// digit of d is lost to cancellation near the surface.
+pub(super) fn altitude_km(d_m: f64, r_m: f64) -> f64 {
+    (d_m - r_m) / 1e3
 }
 
 /// What the curve does over each regime's frames (pipeline/describe.rs), as the figure's
@@ -319,30 +332,69 @@ where
     }
     let yr = log_range(ys, 0.06, 1.0);
 
-    // Panel (a): distance.
-    let xa: Vec<Option<f64>> = c.d_r.iter().map(|d| lg(*d)).collect();
-    let xr_a = log_range(xa.iter().flatten().copied(), 0.03, 1.0);
-    let vlines_a = boundary_vlines([(lpe, pe_r), (lfs, fs_r)], xr_a);
-    let pt = |x: Option<f64>, v: f64| x.zip(lg(v));
-    let guide_a: Vec<Option<(f64, f64)>> = match guide_anchor {
-        Some((da, va)) => {
-            let x1 = da.log10();
-            let x0 = guide_from.unwrap_or(x1).max(xr_a.0).min(x1);
-            vec![
-                Some((x0, va.log10() + 2.0 * (x1 - x0))),
-                Some((x1, va.log10())),
-            ]
+    // Panel (a): distance, as d/R or as the altitude d − R in km. d − R is exact for
+    // R ≤ d ≤ 2R (Sterbenz) and correctly rounded beyond, so the altitude keeps every digit
+    // the distance has (no cancellation); only d itself carries its rounding.
+    let alt_km = |d_m: f64| altitude_km(d_m, r);
+    let to_x = |d_r: f64, d_m: f64| {
+        if p.altitude_axis {
+            lg(alt_km(d_m))
+        } else {
+            lg(d_r)
         }
-        None => Vec::new(),
+    };
+    let xa: Vec<Option<f64>> = (0..n).map(|i| to_x(c.d_r[i], c.d_m[i])).collect();
+    let xr_a = log_range(xa.iter().flatten().copied(), 0.03, 1.0);
+    let (bx_pe, bx_fs) = if p.altitude_axis {
+        (
+            alt_km(p.plateau_end_distance_m),
+            alt_km(p.falloff_start_distance_m),
+        )
+    } else {
+        (pe_r, fs_r)
+    };
+    let (xpe, xfs) = (lg(bx_pe), lg(bx_fs));
+    let vlines_a = boundary_vlines(
+        [(xpe, bx_pe), (xfs, bx_fs)],
+        xr_a,
+        if p.altitude_axis {
+            ("h", " km")
+        } else {
+            ("d/R", "")
+        },
+    );
+    let pt = |x: Option<f64>, v: f64| x.zip(lg(v));
+    // the guide at the boundary where it starts and at every frame beyond it (a straight
+    // line against d/R, bending towards one against d − R near the surface)
+    let guide_a: Vec<Option<(f64, f64)>> = match (guide_anchor, guide_from) {
+        (Some((da, _)), g) => {
+            let start = g
+                .map(|g| 10f64.powf(g))
+                .filter(|d0| *d0 < da)
+                .map(|d0| to_x(d0, d0 * r).zip(guide_val(d0).and_then(lg)));
+            start
+                .into_iter()
+                .chain(
+                    (0..n)
+                        .filter(|&i| lg(c.d_r[i]).is_some_and(|l| g.is_none_or(|g| l >= g)))
+                        .map(|i| xa[i].zip(guide_val(c.d_r[i]).and_then(lg))),
+                )
+                .collect()
+        }
+        (None, _) => Vec::new(),
     };
     let panel_a = CurvePanel {
         frame: PanelFrame {
             caption: None,
-            x_label: "distance to centre d / R".to_string(),
+            x_label: if p.altitude_axis {
+                "altitude above the surface d − R [km]".to_string()
+            } else {
+                "distance to centre d / R".to_string()
+            },
             y_label: p.value_label.clone(),
             xr: xr_a,
             yr,
-            bands: regime_bands_x(xr_a, lpe, lfs),
+            bands: regime_bands_x(xr_a, xpe, xfs),
             vlines: vlines_a,
             secondary: valid_secondary(&p.secondary),
         },

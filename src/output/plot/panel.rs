@@ -65,14 +65,16 @@ pub(super) fn unit_radius(r: f64) -> f64 {
     }
 }
 
-/// Vertical lines at the regime boundaries `(log10 d/R, d/R)` that lie inside `xr`, in order.
+/// Vertical lines at the regime boundaries `(log10 x, x)` that lie inside `xr`, in order,
+/// labelled `"{name} = {x}{unit}"` (e.g. "d/R = 7071", "h = 1.2×10⁷ km").
 pub(super) fn boundary_vlines(
     bounds: [(Option<f64>, f64); 2],
     xr: (f64, f64),
+    (name, unit): (&str, &str),
 ) -> Vec<(f64, String)> {
     let mut v: Vec<(f64, String)> = bounds
         .into_iter()
-        .filter_map(|(l, d)| l.map(|l| (l, format!("d/R = {}", short_number(d)))))
+        .filter_map(|(l, d)| l.map(|l| (l, format!("{name} = {}{unit}", short_number(d)))))
         .filter(|(l, _)| *l > xr.0 && *l < xr.1)
         .collect();
     v.sort_by(|a, b| a.0.total_cmp(&b.0));

@@ -73,6 +73,7 @@ fn plot<'a>(s: &'a Synth, exact: Option<&'a [f64]>) -> CurvePlot<'a> {
         falloff_start_distance_m: s.fs,
         value_label: "pixel radiance [W m⁻² sr⁻¹]".into(),
         secondary: Some(("luminance [cd m⁻²]".into(), 93.0)),
+        altitude_axis: false,
     }
 }
 
@@ -268,4 +269,23 @@ fn ticks_and_labels() {
     let rect = (0.0, 1.0, 0.0, 1.0);
     assert!(clip_segment((-1.0, 0.5), (2.0, 0.5), rect).is_some());
     assert!(clip_segment((-1.0, 2.0), (2.0, 2.0), rect).is_none());
+}
+
+#[test]
+fn altitude_keeps_every_digit_near_the_surface() {
+    use super::curve::altitude_km;
+    assert_eq!(altitude_km(R + 1.0, R), 1e-3);
+    // k units in the last place of R above the surface (k·2.3×10⁻¹⁰ m): exact, where
+    // (d/R − 1)·R would lose the low digits to cancellation
+    let ulp = f64::from_bits(R.to_bits() + 1) - R;
+    for k in [1u64, 7, 12345, 1 << 30] {
+        let d = f64::from_bits(R.to_bits() + k);
+        assert_eq!(altitude_km(d, R) * 1e3, k as f64 * ulp, "k = {k}");
+        assert_ne!(
+            (d / R - 1.0) * R,
+            k as f64 * ulp,
+            "k = {k}: d/R − 1 cancels"
+        );
+    }
+    assert_eq!(altitude_km(3.0 * R, R), 2.0 * R / 1e3);
 }

@@ -1,0 +1,49 @@
+//! The figures as a user gets them: curve.png/svg's distance axis (`outputs.x_axis`), and
+//! the size of every SVG the commands write.
+
+mod common;
+use common::{run, ConfigBuilder};
+
+fn curve_svg(cfg: &ConfigBuilder, tag: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join(format!("{tag}.toml"));
+    std::fs::write(&path, cfg.text()).unwrap();
+    let out = dir.path().join("out");
+    run(&path, &out, &[]);
+    std::fs::read_to_string(out.join("curve.svg")).unwrap()
+}
+
+const ALT: &str = "altitude above the surface d − R [km]";
+const DIST: &str = "distance to centre d / R";
+
+#[test]
+fn near_surface_runs_are_drawn_against_altitude() {
+    // the lecture starts 1 km above the surface: auto draws altitude
+    let lecture = ConfigBuilder::from_shipped("lecture");
+    let svg = curve_svg(&lecture, "auto");
+    assert!(svg.contains(ALT) && !svg.contains(DIST));
+    // the boundary lines are labelled in altitude, d − R of the closed-form distances
+    assert!(svg.contains("h = 1.23×10⁷ km"), "boundary label");
+    let svg = curve_svg(
+        &lecture.clone().set("outputs.x_axis", "\"distance\""),
+        "distance",
+    );
+    assert!(svg.contains(DIST) && !svg.contains(ALT));
+    assert!(svg.contains("d/R = 7071"));
+    // starting 0.2 R out (beyond auto's 0.1 R), auto keeps d/R; "altitude" forces it
+    let far = lecture.set("trajectory.start_distance_m", "2.08488e6");
+    assert!(curve_svg(&far, "far").contains(DIST));
+    let svg = curve_svg(&far.set("outputs.x_axis", "\"altitude\""), "forced");
+    assert!(svg.contains(ALT));
+}
+
+#[test]
+fn auto_switches_at_a_tenth_of_the_radius() {
+    use lunacam::config::XAxis;
+    let r = 1737.4e3;
+    assert!(XAxis::Auto.altitude(r + 0.1 * r, r));
+    assert!(!XAxis::Auto.altitude((r + 0.1 * r) * (1.0 + 1e-15), r));
+    assert!(XAxis::Auto.altitude(r * (1.0 + f64::EPSILON), r));
+    assert!(XAxis::Altitude.altitude(100.0 * r, r));
+    assert!(!XAxis::Distance.altitude(r, r));
+}
