@@ -1,9 +1,15 @@
 //! CSV: the one path every table of lunacam is written by (curve.csv, compare.csv,
-//! convergence.csv, stress.csv). [`Table`] streams rows of [`Cell`]s through the `csv` crate
-//! (quoting only where a cell needs it); floats are written in the shortest form that reads
-//! back to the same f64. The curve's own columns and rows are defined here too.
+//! convergence.csv, stress.csv). [`Table`] streams rows of [`Cell`]s, quoting only where a
+//! cell needs it (the `csv` crate's `QuoteStyle::Necessary` rules, byte for byte: a text cell
+//! holding a comma, a quote, `\r` or `\n` is quoted with quotes doubled, and a record with no
+//! bytes at all is written `""`); floats are written in the shortest form that reads back to
+//! the same f64 (`ryu`). The curve's own columns and rows are defined here too.
+//!
+//! The writer is the cost of a long run (the frames of a closed-form scene take tens of
+//! nanoseconds each, a row's text about a microsecond): cells are formatted on the stack and
+//! copied into one buffer, never allocated, and a column whose float is the same as on the
+//! row before (a constant exposure, a saturated plateau) copies the text formatted then.
 
-use crate::numeric::fmt::fmt_f64;
 use crate::pipeline::sequence::FrameRecord;
 use std::io::Write;
 
@@ -16,19 +22,10 @@ pub enum Cell {
     U64(u64),
     /// Text, quoted by the writer where it holds a comma, a quote or a line break.
     Text(String),
+    /// Text known when the program was built (a regime's name): as `Text`, not allocated.
+    Str(&'static str),
     /// An empty cell (a value that does not exist for this row).
     Empty,
-}
-
-impl Cell {
-    fn text(&self) -> String {
-        match self {
-            Cell::F64(x) => fmt_f64(*x),
-            Cell::U64(n) => n.to_string(),
-            Cell::Text(s) => s.clone(),
-            Cell::Empty => String::new(),
-        }
-    }
 }
 
 impl From<f64> for Cell {
@@ -57,42 +54,178 @@ impl<T: Into<Cell>> From<Option<T>> for Cell {
     }
 }
 
+/// The text of one float cell, formatted once: its bits and its bytes (at most 24: ryu's
+/// longest f64 is 24 bytes, `-inf` and `NaN` fewer).
+#[derive(Clone, Copy)]
+struct Formatted {
+    bits: u64,
+    len: u8,
+    bytes: [u8; 24],
+}
+
+impl Formatted {
+    fn new(x: f64) -> Formatted {
+        let mut f = Formatted {
+            bits: x.to_bits(),
+            len: 0,
+            bytes: [0; 24],
+        };
+        let mut b = ryu::Buffer::new();
+        let text: &str = if x.is_finite() {
+            b.format_finite(x)
+        } else if x.is_nan() {
+            "NaN"
+        } else if x > 0.0 {
+            "inf"
+        } else {
+            "-inf"
+        };
+        f.bytes[..text.len()].copy_from_slice(text.as_bytes());
+        f.len = text.len() as u8;
+        f
+    }
+}
+
+/// Whether a text cell needs quotes (`QuoteStyle::Necessary` with the default delimiter,
+/// quote and terminator).
+fn needs_quotes(s: &[u8]) -> bool {
+    s.iter().any(|&b| matches!(b, b',' | b'"' | b'\r' | b'\n'))
+}
+
+/// Size of a table's buffer \[bytes\].
+const BUFFER: usize = 1 << 16;
+/// Room kept free in the buffer before each number: the longest number cell (24 bytes) and
+/// its comma, copied as a fixed 24-byte block and cut to length.
+const SLACK: usize = 32;
+
 /// A streaming CSV table: a header, then rows, buffered; [`Table::finish`] flushes.
 pub struct Table<W: Write> {
-    out: csv::Writer<W>,
+    out: W,
+    /// Bytes not yet handed to `out` (flushed when fewer than [`SLACK`] bytes are free).
+    buf: Vec<u8>,
+    /// Per column, the last float written there.
+    last: Vec<Option<Formatted>>,
+    /// Fields of the first row written: every later row must have as many.
+    fields: Option<usize>,
 }
 
 impl<W: Write> Table<W> {
     /// A table whose header is already written (continuing an interrupted file).
     pub fn append(w: W) -> Self {
         Table {
-            out: csv::WriterBuilder::new()
-                .buffer_capacity(1 << 16)
-                .from_writer(w),
+            out: w,
+            buf: Vec::with_capacity(BUFFER),
+            last: Vec::new(),
+            fields: None,
         }
     }
 
     /// A new table: writes the header now.
     pub fn new<S: AsRef<str>>(w: W, header: &[S]) -> std::io::Result<Self> {
         let mut t = Table::append(w);
-        t.out
-            .write_record(header.iter().map(|h| h.as_ref()))
-            .map_err(std::io::Error::other)?;
+        t.row(header.iter().map(|h| Cell::Text(h.as_ref().to_string())))?;
         Ok(t)
     }
 
     /// Write one row.
     pub fn row(&mut self, cells: impl IntoIterator<Item = Cell>) -> std::io::Result<()> {
-        self.out
-            .write_record(cells.into_iter().map(|c| c.text()))
-            .map_err(std::io::Error::other)
+        let mut n = 0usize;
+        let mut wrote = false;
+        for cell in cells {
+            if self.buf.capacity() - self.buf.len() < SLACK {
+                self.flush_buf()?;
+            }
+            if n > 0 {
+                self.buf.push(b',');
+            }
+            let before = self.buf.len();
+            self.cell(n, &cell);
+            wrote |= n > 0 || self.buf.len() > before;
+            n += 1;
+        }
+        if !wrote {
+            // An empty record (or one empty field) reads back only quoted.
+            self.buf.extend_from_slice(b"\"\"");
+        }
+        self.buf.push(b'\n');
+        match self.fields {
+            None => self.fields = Some(n),
+            Some(f) if f != n => {
+                return Err(std::io::Error::other(format!(
+                "CSV error: found record with {n} fields, but the previous record has {f} fields"
+            )))
+            }
+            Some(_) => {}
+        }
+        Ok(())
+    }
+
+    /// Hand the buffered bytes to the writer.
+    fn flush_buf(&mut self) -> std::io::Result<()> {
+        self.out.write_all(&self.buf)?;
+        self.buf.clear();
+        Ok(())
+    }
+
+    /// Write cell `cell` of column `col` (at least [`SLACK`] bytes are free).
+    fn cell(&mut self, col: usize, cell: &Cell) {
+        match cell {
+            Cell::F64(x) => {
+                if self.last.len() <= col {
+                    self.last.resize(col + 1, None);
+                }
+                let f = match &self.last[col] {
+                    Some(f) if f.bits == x.to_bits() => f,
+                    _ => self.last[col].insert(Formatted::new(*x)),
+                };
+                let at = self.buf.len();
+                self.buf.extend_from_slice(&f.bytes);
+                self.buf.truncate(at + f.len as usize);
+            }
+            Cell::U64(v) => {
+                let mut digits = [0u8; 24];
+                let mut i = 20;
+                let mut v = *v;
+                loop {
+                    i -= 1;
+                    digits[i] = b'0' + (v % 10) as u8;
+                    v /= 10;
+                    if v == 0 {
+                        break;
+                    }
+                }
+                let at = self.buf.len();
+                self.buf.extend_from_slice(&digits);
+                self.buf.copy_within(at + i..at + 20, at);
+                self.buf.truncate(at + 20 - i);
+            }
+            Cell::Text(s) => self.text(s),
+            Cell::Str(s) => self.text(s),
+            Cell::Empty => {}
+        }
+    }
+
+    fn text(&mut self, s: &str) {
+        let b = s.as_bytes();
+        if !needs_quotes(b) {
+            self.buf.extend_from_slice(b);
+            return;
+        }
+        self.buf.push(b'"');
+        for part in b.split_inclusive(|&c| c == b'"') {
+            self.buf.extend_from_slice(part);
+            if part.last() == Some(&b'"') {
+                self.buf.push(b'"');
+            }
+        }
+        self.buf.push(b'"');
     }
 
     /// Flush everything and hand back the writer.
-    pub fn finish(self) -> std::io::Result<W> {
-        self.out
-            .into_inner()
-            .map_err(|e| std::io::Error::other(e.to_string()))
+    pub fn finish(mut self) -> std::io::Result<W> {
+        self.flush_buf()?;
+        self.out.flush()?;
+        Ok(self.out)
     }
 }
 
@@ -144,7 +277,14 @@ pub fn curve_columns(c: CurveColumns) -> Vec<&'static str> {
 
 /// One curve.csv row with the optional groups of `c`.
 pub fn curve_row_with(r: &FrameRecord, c: CurveColumns) -> Vec<Cell> {
-    let mut row = curve_row(r, c.exact, c.efficacy_lm_w);
+    let mut row = Vec::with_capacity(24);
+    push_curve_row_with(&mut row, r, c);
+    row
+}
+
+/// [`curve_row_with`] appended to `row` (a buffer reused from row to row).
+fn push_curve_row_with(row: &mut Vec<Cell>, r: &FrameRecord, c: CurveColumns) {
+    push_curve_row(row, r, c.exact, c.efficacy_lm_w);
     if c.sensor {
         match &r.sensor {
             Some(s) => {
@@ -163,7 +303,6 @@ pub fn curve_row_with(r: &FrameRecord, c: CurveColumns) -> Vec<Cell> {
             None => row.extend(std::iter::repeat_n(Cell::Empty, SENSOR_COLUMNS.len())),
         }
     }
-    row
 }
 
 /// curve.csv's columns without the sensor (see [`curve_columns`]): `exact_w_m2_sr` only where
@@ -193,15 +332,27 @@ pub fn curve_header(with_exact: bool, photometry: bool) -> Vec<&'static str> {
 /// One curve.csv row; `efficacy_lm_w` (K) turns radiance into luminance and irradiance into
 /// illuminance.
 pub fn curve_row(r: &FrameRecord, with_exact: bool, efficacy_lm_w: Option<f64>) -> Vec<Cell> {
-    let mut s: Vec<Cell> = vec![
+    let mut row = Vec::with_capacity(16);
+    push_curve_row(&mut row, r, with_exact, efficacy_lm_w);
+    row
+}
+
+/// [`curve_row`] appended to `s`.
+fn push_curve_row(
+    s: &mut Vec<Cell>,
+    r: &FrameRecord,
+    with_exact: bool,
+    efficacy_lm_w: Option<f64>,
+) {
+    s.extend([
         r.frame.into(),
         r.time_s.into(),
         r.distance_m.into(),
         r.angular_radius_rad.into(),
-        r.regime.as_str().into(),
+        Cell::Str(r.regime.as_str()),
         r.pixel.value.into(),
         r.pixel.error.into(),
-    ];
+    ]);
     if with_exact {
         s.push(r.exact.into());
     }
@@ -212,13 +363,14 @@ pub fn curve_row(r: &FrameRecord, with_exact: bool, efficacy_lm_w: Option<f64>) 
         s.push((k * r.body_irradiance.value).into());
     }
     s.push(r.body_irradiance.error.into());
-    s
 }
 
 /// A buffered streaming writer of curve.csv.
 pub struct CurveWriter<W: Write> {
     table: Table<W>,
     columns: CurveColumns,
+    /// The row being written (reused: no allocation per row).
+    row: Vec<Cell>,
 }
 
 impl<W: Write> CurveWriter<W> {
@@ -227,6 +379,7 @@ impl<W: Write> CurveWriter<W> {
         CurveWriter {
             table: Table::append(w),
             columns,
+            row: Vec::new(),
         }
     }
 
@@ -236,12 +389,15 @@ impl<W: Write> CurveWriter<W> {
         Ok(CurveWriter {
             table: Table::new(w, &header)?,
             columns,
+            row: Vec::new(),
         })
     }
 
     /// Write one frame's row.
     pub fn write(&mut self, r: &FrameRecord) -> std::io::Result<()> {
-        self.table.row(curve_row_with(r, self.columns))
+        self.row.clear();
+        push_curve_row_with(&mut self.row, r, self.columns);
+        self.table.row(self.row.drain(..))
     }
 
     /// Flush the rows and the writer beneath.
@@ -313,4 +469,104 @@ pub fn parse_row(header: &[&str], line: &str, tolerance: f64) -> Option<FrameRec
             _ => None,
         },
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The `csv` crate's bytes for the same rows (the writer this one replaced).
+    fn by_csv_crate(rows: &[Vec<Cell>]) -> Vec<u8> {
+        let mut w = csv::WriterBuilder::new()
+            .flexible(true)
+            .from_writer(Vec::new());
+        for r in rows {
+            w.write_record(r.iter().map(|c| match c {
+                Cell::F64(x) => crate::numeric::fmt::fmt_f64(*x),
+                Cell::U64(n) => n.to_string(),
+                Cell::Text(s) => s.clone(),
+                Cell::Str(s) => s.to_string(),
+                Cell::Empty => String::new(),
+            }))
+            .unwrap();
+        }
+        w.into_inner().unwrap()
+    }
+
+    #[test]
+    fn rows_are_byte_identical_to_the_csv_crate() {
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            52.0,
+            1e-300,
+            5e-324,
+            f64::MAX,
+            -1.25e21,
+            0.1 + 0.2,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            17670.283530319506,
+        ];
+        let texts = [
+            "plain",
+            "a,b",
+            "say \"hi\"",
+            "\"",
+            "line\nbreak",
+            "cr\rhere",
+            "",
+            "µ·±",
+        ];
+        let mut rows: Vec<Vec<Cell>> = Vec::new();
+        for (i, &x) in specials.iter().enumerate() {
+            for t in &texts {
+                rows.push(vec![
+                    Cell::U64(i as u64 * 1_000_000_007),
+                    Cell::F64(x),
+                    Cell::F64(x), // the same value twice: the column's cache
+                    Cell::Text(t.to_string()),
+                    Cell::Str("plateau"),
+                    Cell::Empty,
+                    Cell::U64(u64::MAX),
+                ]);
+            }
+        }
+        // a record that is one empty field, and one of a single text
+        let mut t = Table::append(Vec::new());
+        let mut want_rows = rows.clone();
+        for r in &rows {
+            t.row(r.clone()).unwrap();
+        }
+        assert_eq!(t.finish().unwrap(), by_csv_crate(&want_rows));
+        // rows longer than the buffer: many numbers, one long text
+        let long: Vec<Cell> = (0..6000).map(|i| Cell::F64(i as f64 / 7.0)).collect();
+        let text = vec![Cell::Text("ab\"c,".repeat(30_000)), Cell::F64(1.5)];
+        for r in [long, text] {
+            let mut t = Table::append(Vec::new());
+            t.row(r.clone()).unwrap();
+            t.row(r.clone()).unwrap();
+            assert_eq!(t.finish().unwrap(), by_csv_crate(&[r.clone(), r]));
+        }
+        for single in [
+            vec![Cell::Empty],
+            vec![Cell::Text("x,y".into())],
+            vec![Cell::Str("")],
+        ] {
+            let mut t = Table::append(Vec::new());
+            t.row(single.clone()).unwrap();
+            want_rows = vec![single];
+            assert_eq!(t.finish().unwrap(), by_csv_crate(&want_rows));
+        }
+    }
+
+    #[test]
+    fn a_row_of_another_length_is_refused() {
+        let mut t = Table::new(Vec::new(), &["a", "b"]).unwrap();
+        t.row([Cell::U64(1), Cell::U64(2)]).unwrap();
+        let e = t.row([Cell::U64(1)]).unwrap_err();
+        assert!(e.to_string().contains("1 fields"), "{e}");
+    }
 }

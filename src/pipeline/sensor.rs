@@ -45,6 +45,21 @@ pub struct SensorEvaluator<'a> {
     /// Airy: the centre pixel's share of a point source at its centre.
     airy_centre: f64,
     renderer: Option<FrameRenderer<'a>>,
+    /// The per-run constants of the common case (fixed exposure, no PSF, no motion blur),
+    /// computed once: each frame is then a few multiplications, one square root and (with
+    /// noise) its draws.
+    fixed: Option<FixedExposure>,
+}
+
+/// Photon-transfer constants of a run with a fixed exposure, no PSF and no motion blur.
+#[derive(Debug, Clone, Copy)]
+struct FixedExposure {
+    /// The exposure \[s\].
+    exposure_s: f64,
+    /// Dark electrons D = I_d·t \[e⁻\].
+    dark_e: f64,
+    /// D + σ_r² + g²/12 \[e⁻²\].
+    floor_var_e2: f64,
 }
 
 impl<'a> SensorEvaluator<'a> {
@@ -73,7 +88,21 @@ impl<'a> SensorEvaluator<'a> {
             }
             _ => 1.0,
         };
+        let fixed = match sensor.exposure {
+            crate::camera::sensor::Exposure::Fixed { exposure_s }
+                if kernel.is_none() && !sensor.motion_blur =>
+            {
+                let dark_e = sensor.dark_current_e_s * exposure_s;
+                Some(FixedExposure {
+                    exposure_s,
+                    dark_e,
+                    floor_var_e2: sensor.noise_floor_var_e2(dark_e),
+                })
+            }
+            _ => None,
+        };
         Some(SensorEvaluator {
+            fixed,
             plan,
             sensor,
             rate_per_radiance: sensor.electrons_per_s_per_radiance(cam.focal_length_m, g_pix),
@@ -196,14 +225,18 @@ impl<'a> SensorEvaluator<'a> {
         distance_m: f64,
         pixel_value: f64,
     ) -> SensorRecord {
-        let now = self.collected(eval, distance_m, pixel_value);
-        let t = exposure::exposure_s(&self.sensor, self.rate_per_radiance * now);
-        let value = if self.sensor.motion_blur {
-            self.blurred(eval, time_s, t)
-        } else {
-            now
+        let expected = match &self.fixed {
+            // The same arithmetic as below with the run's constants (bit for bit: the
+            // `sensor_cli` tests compare both paths).
+            Some(f) => Expected::with_floor(
+                &self.sensor,
+                self.rate_per_radiance * pixel_value * f.exposure_s,
+                f.exposure_s,
+                f.dark_e,
+                f.floor_var_e2,
+            ),
+            None => self.record_expected(eval, time_s, distance_m, pixel_value),
         };
-        let expected = Expected::new(&self.sensor, self.rate_per_radiance * value * t, t);
         let dn = if self.sensor.noise {
             sample_dn(
                 &self.sensor,
@@ -405,4 +438,49 @@ pub struct SensorReport {
     pub psf_truncated_energy: Option<f64>,
     /// Saturation and SNR-1 distances.
     pub limits: Limits,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::parse_plan;
+    use std::path::Path;
+
+    fn bits(e: &Expected) -> [u64; 7] {
+        [
+            e.signal_e.to_bits(),
+            e.dark_e.to_bits(),
+            e.noise_e.to_bits(),
+            e.snr.to_bits(),
+            e.dn_mean.to_bits(),
+            e.saturated as u64,
+            e.exposure_s.to_bits(),
+        ]
+    }
+
+    #[test]
+    fn the_per_run_constants_give_the_general_path_bit_for_bit() {
+        // The shipped lander camera (fixed exposure, no PSF, no blur): `record` takes the
+        // precomputed path; `record_expected` is the general one. Every field must agree to the
+        // bit over the whole curve, saturated, in the noise and in between.
+        let text = std::fs::read_to_string("configs/lander-camera.toml").unwrap();
+        let plan = parse_plan(&text, Path::new("configs/lander-camera.toml")).unwrap();
+        let s = SensorEvaluator::new(&plan).unwrap();
+        assert!(s.fixed.is_some(), "the lander camera takes the fast path");
+        let eval = PixelEvaluator::new(&plan);
+        let (mut saturated, mut faint) = (0, 0);
+        for k in 0..400 {
+            let d = plan.radius_m * 1.0005 * 10f64.powf(k as f64 * 6.5 / 400.0);
+            let v = eval.pixel(&eval.view(d)).value;
+            let fast = s.record(&eval, k, 0.0, d, v);
+            let general = s.record_expected(&eval, 0.0, d, v);
+            assert_eq!(bits(&fast.expected), bits(&general), "d = {d:e}");
+            saturated += fast.expected.saturated as u32;
+            faint += (fast.expected.snr < 10.0) as u32;
+        }
+        assert!(
+            saturated > 10 && faint > 10,
+            "{saturated} saturated, {faint} faint"
+        );
+    }
 }

@@ -36,7 +36,27 @@ impl Expected {
     /// gives the exact expectation).
     pub fn new(sensor: &SensorPlan, signal_e: f64, exposure_s: f64) -> Expected {
         let dark_e = sensor.dark_current_e_s * exposure_s;
-        let noise_e = (signal_e + sensor.noise_floor_var_e2(dark_e)).sqrt();
+        Expected::with_floor(
+            sensor,
+            signal_e,
+            exposure_s,
+            dark_e,
+            sensor.noise_floor_var_e2(dark_e),
+        )
+    }
+
+    /// As [`Expected::new`], with the exposure's constants computed once per run: the dark
+    /// electrons `dark_e` = I_d·t and the signal-independent variance `floor_var_e2` =
+    /// [`SensorPlan::noise_floor_var_e2`]`(dark_e)`.
+    #[inline]
+    pub fn with_floor(
+        sensor: &SensorPlan,
+        signal_e: f64,
+        exposure_s: f64,
+        dark_e: f64,
+        floor_var_e2: f64,
+    ) -> Expected {
+        let noise_e = (signal_e + floor_var_e2).sqrt();
         let electrons = signal_e + dark_e;
         let dn = sensor.bias_dn as f64 + electrons.min(sensor.full_well_e) / sensor.gain_e_per_dn;
         Expected {

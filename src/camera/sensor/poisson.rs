@@ -63,7 +63,6 @@ fn ptrs(lambda: f64, rng: &mut PixelStream) -> f64 {
     let slam = lambda.sqrt();
     let b = 0.931 + 2.53 * slam;
     let a = -0.059 + 0.02483 * b;
-    let ln_inv_alpha = (1.1239 + 1.1328 / (b - 3.4)).ln();
     let vr = 0.9277 - 3.6224 / (b - 2.0);
     loop {
         let u = rng.uniform() - 0.5;
@@ -76,6 +75,8 @@ fn ptrs(lambda: f64, rng: &mut PixelStream) -> f64 {
         if k < 0.0 || (us < 0.013 && v > us) {
             continue;
         }
+        // ln(1/α) only here, off the squeeze's fast path (~86 % of draws return above).
+        let ln_inv_alpha = (1.1239 + 1.1328 / (b - 3.4)).ln();
         if v.ln() + ln_inv_alpha - (a / (us * us) + b).ln() <= ln_pmf(k, lambda) {
             return k;
         }
