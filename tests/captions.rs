@@ -94,6 +94,7 @@ fn curve_band_labels_are_true_of_the_curve() {
             value_label: String::new(),
             secondary: None,
             altitude_axis: false,
+            plateau_inset: false,
         };
         let words = lunacam::output::plot::curve_band_words(&p);
         let present: Vec<Regime> = {

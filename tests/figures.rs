@@ -47,3 +47,15 @@ fn auto_switches_at_a_tenth_of_the_radius() {
     assert!(XAxis::Altitude.altitude(100.0 * r, r));
     assert!(!XAxis::Distance.altitude(r, r));
 }
+
+#[test]
+fn sunlit_plateaus_get_a_linear_inset() {
+    const INSET: &str = "plateau, linear: ÷ first frame";
+    // the full Moon droops by about 19 % over its plateau: the inset shows it
+    let svg = curve_svg(&ConfigBuilder::from_shipped("full-moon-lambert"), "sunlit");
+    assert!(svg.contains(INSET));
+    // a uniform Moon's plateau is constant (no inset); the half Moon's rises by decades,
+    // which the log axis shows itself
+    assert!(!curve_svg(&ConfigBuilder::from_shipped("lecture"), "uniform").contains(INSET));
+    assert!(!curve_svg(&ConfigBuilder::from_shipped("half-moon"), "half").contains(INSET));
+}

@@ -748,6 +748,7 @@ fn write_plots(plan: &Plan, report: &RunReport, s: &PlotSample, out: &OutputDir)
             s.distance.iter().copied().fold(f64::INFINITY, f64::min),
             plan.radius_m,
         ),
+        plateau_inset: plan.sun.is_some(),
     };
     out.write("curve.png", &plot::curve_png(&p, 1600, 1000)?)?;
     if let (Some(sp), Some(sr)) = (&plan.sensor, &report.sensor) {

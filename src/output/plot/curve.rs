@@ -4,6 +4,7 @@ use super::axes::{
     label_area_sizes, lg, log_range, secondary_axis, valid_secondary, y_label_budget, LogChart,
 };
 use super::geom::{box_hits, polylines, to_pixels, visible_points};
+use super::inset::{draw_inset, inset_min_width, place_inset, Inset};
 use super::legend::{draw_header, push_band_items, LegendItem, Swatch};
 use super::panel::{
     body_below, boundary_vlines, draw_panel, draw_vlines, label_boundaries, regime_bands_x,
@@ -52,6 +53,9 @@ pub struct CurvePlot<'a> {
     /// Panel (a) against the altitude d − R \[km\] (log) instead of d/R: near-surface
     /// frames then spread over the decades of altitude instead of a spike at d/R = 1.
     pub altitude_axis: bool,
+    /// A linear-scale inset of the plateau frames on panel (a) (sunlit runs: their droop
+    /// of 10–20 % is invisible on the log axis), placed where it covers no data.
+    pub plateau_inset: bool,
 }
 
 /// Renders the curve figure as PNG bytes.
@@ -72,6 +76,8 @@ struct CurvePanel {
     pub(super) guide: Vec<Option<(f64, f64)>>,
     /// Shown when no frame is visible on the log axes.
     pub(super) empty_note: &'static str,
+    /// A linear-scale inset, drawn where it covers no curve or label.
+    pub(super) inset: Option<Inset>,
 }
 
 struct CurveData {
@@ -402,6 +408,7 @@ where
         exact: (0..n).map(|i| pt(xa[i], c.ex[i])).collect(),
         guide: guide_a,
         empty_note: "no frame with d > 0 and a positive value",
+        inset: p.plateau_inset.then(|| plateau_inset(&c, &xa)).flatten(),
     };
 
     // Panel (b): time.
@@ -431,6 +438,7 @@ where
         exact: (0..n).map(|i| pt(xb[i], c.ex[i])).collect(),
         guide: guide_b,
         empty_note: "no frame with t > 0 and a positive value",
+        inset: None,
     };
 
     // Header: titles and one legend for both panels.
@@ -547,7 +555,58 @@ where
         st,
     )?);
 
-    label_boundaries(root, chart, &pl.frame.vlines, rect, &px_lines, placed, st)
+    let placed = label_boundaries(root, chart, &pl.frame.vlines, rect, &px_lines, placed, st)?;
+
+    if let Some(inset) = &pl.inset {
+        let plot = [
+            pxr.start,
+            pyr.start,
+            pxr.end - pxr.start,
+            pyr.end - pyr.start,
+        ];
+        let vl: Vec<Vec<(f64, f64)>> = pl
+            .frame
+            .vlines
+            .iter()
+            .map(|(x, _)| to_pixels(chart, &[(*x, rect.2), (*x, rect.3)]))
+            .collect();
+        let all: Vec<Vec<(f64, f64)>> = px_lines.iter().chain(vl.iter()).cloned().collect();
+        // off the curves and the boundary lines if it can be, else off the curves only
+        let min_w = inset_min_width(root, inset, st)?;
+        let at = place_inset(plot, &all, &placed, st.pad / 2, min_w)
+            .or_else(|| place_inset(plot, &px_lines, &placed, st.pad / 2, min_w));
+        if let Some(b) = at {
+            draw_inset(root, b, inset, st)?;
+        }
+    }
+    Ok(())
+}
+
+/// The inset of the plateau frames: panel (a)'s x, the value over the first plateau frame's
+/// on a linear scale. None with fewer than two plateau frames.
+fn plateau_inset(c: &CurveData, xa: &[Option<f64>]) -> Option<Inset> {
+    let idx: Vec<usize> = (0..c.v.len())
+        .filter(|&i| c.reg[i] == Regime::Plateau && xa[i].is_some() && c.v[i].is_finite())
+        .collect();
+    let first = c.v[*idx.first()?];
+    if idx.len() < 2 || first.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+        return None;
+    }
+    // only where the log axis hides what the plateau does: a droop (a factor under 2); a
+    // rise by decades shows on the log axis itself
+    let (lo, hi) = idx.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &i| {
+        (a.min(c.v[i]), b.max(c.v[i]))
+    });
+    if !(lo > 0.0 && hi < 2.0 * lo) {
+        return None;
+    }
+    Some(Inset {
+        caption: "plateau, linear: ÷ first frame".to_string(),
+        points: idx
+            .iter()
+            .filter_map(|&i| xa[i].map(|x| (x, c.v[i] / first)))
+            .collect(),
+    })
 }
 
 /// Places the guide's "∝ d⁻²" label beside the middle of the longest guide line, on its upper

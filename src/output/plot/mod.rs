@@ -43,6 +43,7 @@ mod convergence;
 mod curve;
 pub mod figure8;
 mod geom;
+mod inset;
 mod legend;
 mod panel;
 mod sensor;

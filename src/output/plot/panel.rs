@@ -212,7 +212,8 @@ where
     Ok(())
 }
 
-/// Labels the regime-boundary lines (when there are few enough to read).
+/// Labels the regime-boundary lines (when there are few enough to read); returns `placed`
+/// with the labels' boxes added.
 pub(super) fn label_boundaries<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     chart: &LogChart<DB>,
@@ -221,12 +222,12 @@ pub(super) fn label_boundaries<DB: DrawingBackend>(
     px_lines: &[Vec<(f64, f64)>],
     mut placed: Vec<[i32; 4]>,
     st: &Sty,
-) -> Result<()>
+) -> Result<Vec<[i32; 4]>>
 where
     DB::ErrorType: 'static,
 {
     if vlines.len() > 4 {
-        return Ok(());
+        return Ok(placed);
     }
     let note = st.font_c(st.note, INK);
     let (pxr, pyr) = chart.plotting_area().get_pixel_range();
@@ -275,5 +276,5 @@ where
             placed.push(b);
         }
     }
-    Ok(())
+    Ok(placed)
 }

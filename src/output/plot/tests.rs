@@ -74,6 +74,7 @@ fn plot<'a>(s: &'a Synth, exact: Option<&'a [f64]>) -> CurvePlot<'a> {
         value_label: "pixel radiance [W m⁻² sr⁻¹]".into(),
         secondary: Some(("luminance [cd m⁻²]".into(), 93.0)),
         altitude_axis: false,
+        plateau_inset: false,
     }
 }
 
@@ -288,4 +289,28 @@ fn altitude_keeps_every_digit_near_the_surface() {
         );
     }
     assert_eq!(altitude_km(3.0 * R, R), 2.0 * R / 1e3);
+}
+
+#[test]
+fn the_inset_goes_where_it_covers_no_curve() {
+    use super::geom::{box_hits, boxes_overlap};
+    use super::inset::place_inset;
+    let plot = [100, 50, 600, 500];
+    // a plateau along the top and a fall down the right: the lower left is free
+    let lines = vec![vec![(100.0, 80.0), (500.0, 80.0), (700.0, 550.0)]];
+    let label = [300, 500, 150, 40];
+    let b = place_inset(plot, &lines, &[label], 8, 0).expect("a free place");
+    assert_eq!(box_hits(&b, &lines, 8), 0, "{b:?}");
+    assert!(!boxes_overlap(&b, &label, 8), "{b:?} over the label");
+    assert!(b[0] >= plot[0] && b[1] >= plot[1]);
+    assert!(b[0] + b[2] <= plot[0] + plot[2] && b[1] + b[3] <= plot[1] + plot[3]);
+    // a caption wider than the plot allows no inset; a plot crossed everywhere neither
+    assert!(place_inset(plot, &lines, &[], 8, 700).is_none());
+    let zigzag: Vec<Vec<(f64, f64)>> = (0..60)
+        .map(|k| {
+            let x = 100.0 + 10.0 * f64::from(k);
+            vec![(x, 50.0), (x + 5.0, 550.0)]
+        })
+        .collect();
+    assert!(place_inset(plot, &zigzag, &[], 8, 0).is_none());
 }
