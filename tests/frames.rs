@@ -283,7 +283,7 @@ fn demo_writes_the_gif_and_figure8_for_the_lecture_config() {
 #[test]
 fn outputs_table_mistakes_are_refused_with_the_key() {
     type Edit = fn(ConfigBuilder) -> ConfigBuilder;
-    let cases: [(&str, &str, Edit, &str); 7] = [
+    let cases: [(&str, &str, Edit, &str); 10] = [
         (
             "[1, 1]",
             "frames for one pixel",
@@ -313,6 +313,34 @@ fn outputs_table_mistakes_are_refused_with_the_key() {
                     .set("outputs.exposure_w_m2_sr", "50.0")
             },
             "`exposure_w_m2_sr` is not used by EXR frames",
+        ),
+        (
+            "[101, 101]",
+            "unknown png exposure",
+            |b| {
+                b.set("outputs.frames", "[\"png\"]")
+                    .set("outputs.png_exposure", "\"median\"")
+            },
+            "key `outputs.png_exposure`: unknown PNG exposure \"median\"; allowed: \"auto\"",
+        ),
+        (
+            "[101, 101]",
+            "auto exposure with a fixed radiance",
+            |b| {
+                b.set("outputs.frames", "[\"png\"]")
+                    .set("outputs.png_exposure", "\"auto\"")
+                    .set("outputs.exposure_w_m2_sr", "50.0")
+            },
+            "key `outputs.exposure_w_m2_sr`: is not used by png_exposure = \"auto\"",
+        ),
+        (
+            "[101, 101]",
+            "png exposure for EXR",
+            |b| {
+                b.set("outputs.frames", "[\"exr\"]")
+                    .set("outputs.png_exposure", "\"fixed\"")
+            },
+            "`png_exposure` is not used by EXR frames",
         ),
         (
             "[101, 101]",
@@ -408,4 +436,96 @@ fn an_interrupted_run_with_frames_resumes_to_the_same_frame_files() {
             "{n:?}: a resumed frame differs"
         );
     }
+}
+
+/// sRGB encoding of a linear grey in [0, 1] to 8 bits (IEC 61966-2-1), written out here.
+fn srgb(v: f64) -> u8 {
+    let v = v.clamp(0.0, 1.0);
+    let s = if v <= 0.003_130_8 {
+        12.92 * v
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    };
+    (s * 255.0).round() as u8
+}
+
+/// The grey of camera pixel (i, j) in a PNG frame of `n`×`n` camera pixels: the middle of
+/// its block (the centre pixel's outline lies outside its block).
+fn png_grey(png: &image::RgbImage, n: u32, i: u32, j: u32) -> u8 {
+    let s = png.width() / n;
+    let p = png.get_pixel(i * s + s / 2, j * s + s / 2).0;
+    assert!(p[0] == p[1] && p[1] == p[2], "grey");
+    p[0]
+}
+
+fn exr_y(p: &Path) -> Vec<f64> {
+    let img = read_exr(p);
+    match (channel(&img, "Y"), channel(&img, "Y_residual")) {
+        (FlatSamples::F32(y), FlatSamples::F32(r)) => y
+            .iter()
+            .zip(r)
+            .map(|(&a, &b)| a as f64 + b as f64)
+            .collect(),
+        _ => panic!("Y and Y_residual are f32"),
+    }
+}
+
+#[test]
+fn png_frames_are_exposed_per_frame_by_default_and_fixed_on_request() {
+    // sunlit-frames (101², every 40th of 400 frames, plateau to deep falloff). Default "auto":
+    // each frame's brightest pixel is white, so no frame is black and the falloff's one lit
+    // pixel is white. With exposure_w_m2_sr = 20 the key keeps its meaning: 20 W m⁻² sr⁻¹ is
+    // white in every frame. Every camera pixel's grey is checked against the EXR's radiance
+    // (f64 from Y + Y_residual) through the sRGB curve written out above; ±1 of 255 for the
+    // rounding of a value that lands on a half step.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("auto");
+    run(&sunlit_frames(), &out, &[]);
+    let fixed_cfg = ConfigBuilder::from_shipped("sunlit-frames")
+        .set("outputs.exposure_w_m2_sr", "20.0")
+        .write(dir.path(), "fixed.toml");
+    let fixed = dir.path().join("fixed");
+    run(&fixed_cfg, &fixed, &[]);
+    let mut falloff_seen = 0;
+    for (frame, ..) in curve(&out).into_iter().filter(|r| r.0 % 40 == 0) {
+        let name = format!("frames/frame_{frame:06}");
+        let y = exr_y(&out.join(format!("{name}.exr")));
+        let white = y.iter().copied().fold(0.0f64, f64::max);
+        assert!(white > 0.0, "frame {frame} has light");
+        for (dir, white) in [(&out, white), (&fixed, 20.0)] {
+            let png = image::open(dir.join(format!("{name}.png")))
+                .unwrap()
+                .to_rgb8();
+            for j in 0..101 {
+                for i in 0..101 {
+                    let want = srgb(y[(j * 101 + i) as usize] / white) as i32;
+                    let got = png_grey(&png, 101, i, j) as i32;
+                    assert!(
+                        (got - want).abs() <= 1,
+                        "{} frame {frame} pixel ({i}, {j}): {got} vs {want}",
+                        dir.display()
+                    );
+                }
+            }
+        }
+        let auto = image::open(out.join(format!("{name}.png")))
+            .unwrap()
+            .to_rgb8();
+        assert!(
+            (0..101).any(|j| (0..101).any(|i| png_grey(&auto, 101, i, j) == 255)),
+            "frame {frame}: the brightest pixel is white"
+        );
+        if y[50 * 101 + 50] == white && y.iter().filter(|&&v| v > 0.0).count() <= 9 {
+            falloff_seen += 1;
+            assert_eq!(png_grey(&auto, 101, 50, 50), 255, "frame {frame}");
+        }
+    }
+    assert!(falloff_seen >= 2, "falloff frames: {falloff_seen}");
+    let j = read_json(&out.join("run.json"));
+    assert_eq!(j["frame_files"]["png_exposure"], "auto");
+    let range = &j["frame_files"]["auto_white_range_w_m2_sr"];
+    assert!(range[0].as_f64().unwrap() < range[1].as_f64().unwrap());
+    let j = read_json(&fixed.join("run.json"));
+    assert_eq!(j["frame_files"]["png_exposure"], "fixed");
+    assert_eq!(j["frame_files"]["exposure_w_m2_sr"], 20.0);
 }

@@ -228,7 +228,7 @@ fn dn_is_identical_after_an_interrupted_and_resumed_run() {
 #[test]
 fn bad_sensor_tables_are_refused_with_their_reason() {
     let dir = tempfile::tempdir().unwrap();
-    let cases: [(&str, ConfigBuilder, &str); 8] = [
+    let cases: [(&str, ConfigBuilder, &str); 9] = [
         (
             "film-area",
             ConfigBuilder::from_shipped("lander-camera").set("camera.weighting", "\"film-area\""),
@@ -277,6 +277,14 @@ fn bad_sensor_tables_are_refused_with_their_reason() {
             "linear",
         ),
         (
+            "a radiance exposure for DN frames",
+            ConfigBuilder::from_shipped("lander-camera")
+                .set("camera.resolution", "[21, 21]")
+                .set("outputs.frames", "[\"png\"]")
+                .set("outputs.png_exposure", "\"auto\""),
+            "key `outputs.png_exposure`: `png_exposure` is not used by PNG frames with `[sensor]`",
+        ),
+        (
             "missing exposure",
             ConfigBuilder::from_shipped("lander-camera").remove("sensor.exposure_s"),
             "exposure_s",
@@ -286,6 +294,10 @@ fn bad_sensor_tables_are_refused_with_their_reason() {
         let cfg = b.write(dir.path(), "bad.toml");
         let (_, stderr) = expect_exit(lunacam().args(["check", cfg.to_str().unwrap()]), 2);
         assert!(stderr.contains(needle), "{what}: {stderr}");
+        assert!(
+            stderr.contains("bad.toml"),
+            "{what} names the file: {stderr}"
+        );
     }
 }
 
@@ -321,8 +333,9 @@ fn exr_frames_carry_dn_and_signal_e() {
     for (name, psf) in [("lander-camera", false), ("lander-camera-auto", true)] {
         let cfg = ConfigBuilder::from_shipped(name)
             .set("camera.resolution", "[21, 21]")
-            .set("outputs.frames", "[\"exr\"]")
+            .set("outputs.frames", "[\"exr\", \"png\"]")
             .set("outputs.every", "40")
+            .set("outputs.caption", "true")
             .write(dir.path(), &format!("{name}.toml"));
         let out = dir.path().join(name);
         run(&cfg, &out, &[]);
@@ -346,6 +359,25 @@ fn exr_frames_carry_dn_and_signal_e() {
                 );
             }
             assert!(dn.iter().all(|&d| d <= 4095));
+            // The PNG shows the DN: grey = (DN − bias)/(4095 − bias), clipped, sRGB-encoded,
+            // for every camera pixel (block centres), exactly.
+            let png = image::open(out.join(format!("frames/frame_{k:06}.png")))
+                .unwrap()
+                .to_rgb8();
+            let s = png.width() / 21;
+            assert!(png.height() > 21 * s, "a caption strip under the picture");
+            for (p, &d) in dn.iter().enumerate() {
+                let (i, j) = ((p % 21) as u32, (p / 21) as u32);
+                let v = ((d as f64 - 100.0) / (4095.0 - 100.0)).clamp(0.0, 1.0);
+                let e = if v <= 0.003_130_8 {
+                    12.92 * v
+                } else {
+                    1.055 * v.powf(1.0 / 2.4) - 0.055
+                };
+                let want = (e * 255.0).round() as i32;
+                let got = png.get_pixel(i * s + s / 2, j * s + s / 2).0[0] as i32;
+                assert_eq!(got, want, "frame {k} pixel {p} (DN {d})");
+            }
             seen += 1;
         }
         assert!(seen >= 5);

@@ -10,5 +10,5 @@ mod validate;
 
 pub use crate::integrate::method::{IntegratorMethod, IntegratorPlan};
 pub use crate::trajectory::TrajectoryPlan;
-pub use plan::{FrameFormat, FrameRange, FrameSchedule, OutputsPlan, Plan, Spacing};
+pub use plan::{FrameFormat, FrameRange, FrameSchedule, OutputsPlan, Plan, PngExposure, Spacing};
 pub use validate::{line_of, load_plan, parse_plan, MAX_FRAMES, MAX_FRAME_PIXELS};

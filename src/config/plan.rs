@@ -122,7 +122,8 @@ pub struct Plan {
 pub enum FrameFormat {
     /// 32-bit float OpenEXR: radiance in W m⁻² sr⁻¹ (channel `Y`).
     Exr,
-    /// Tone-mapped 8-bit sRGB view, one exposure for the whole sequence.
+    /// Tone-mapped 8-bit sRGB view, with the exposure of `outputs.png_exposure` (with
+    /// `[sensor]`: the sensor's DN).
     Png,
 }
 
@@ -136,6 +137,30 @@ impl FrameFormat {
     }
 }
 
+/// How the grey levels of a PNG frame are chosen (`outputs.png_exposure`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PngExposure {
+    /// Per frame: the frame's brightest pixel is white (the default without `[sensor]`).
+    Auto,
+    /// One radiance, `outputs.exposure_w_m2_sr`, is white in every frame.
+    Fixed,
+    /// With `[sensor]`: the DN the sensor recorded with its own exposure,
+    /// grey = (DN − bias)/(2^bits − 1 − bias).
+    Dn,
+}
+
+impl PngExposure {
+    /// The key's value as written in a config.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PngExposure::Auto => "auto",
+            PngExposure::Fixed => "fixed",
+            PngExposure::Dn => "dn",
+        }
+    }
+}
+
 /// The `[outputs]` table: which full frames to render and write.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct OutputsPlan {
@@ -143,8 +168,12 @@ pub struct OutputsPlan {
     pub frames: Vec<FrameFormat>,
     /// Keep frames 0, every, 2·every, …
     pub every: u64,
-    /// Radiance drawn as white in the PNG frames [W m⁻² sr⁻¹].
+    /// Radiance drawn as white in the PNG frames with `png_exposure = "fixed"`
+    /// [W m⁻² sr⁻¹].
     pub exposure_w_m2_sr: f64,
+    /// How each PNG frame's exposure is chosen (None without PNG frames).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub png_exposure: Option<PngExposure>,
     /// A caption strip under each PNG frame: t, d/R, regime and the exposure (in run.json
     /// only when on, so runs without it keep their run.json).
     #[serde(skip_serializing_if = "std::ops::Not::not")]

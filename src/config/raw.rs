@@ -96,6 +96,7 @@ pub struct RawOutputs {
     pub frames: Option<Vec<String>>,
     pub every: Option<i64>,
     pub exposure_w_m2_sr: Option<f64>,
+    pub png_exposure: Option<String>,
     pub caption: Option<bool>,
 }
 

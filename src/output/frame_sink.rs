@@ -1,13 +1,16 @@
 //! The kept frames of a run (`[outputs] frames`): each frame of the curve's stream that
 //! `every` keeps is rendered in full ([`crate::pipeline::render`]), its centre checked against the
 //! curve's value bit for bit, and written to `frames/frame_000123.exr` / `.png` as it
-//! streams. The PNG exposure is fixed before the run (`outputs.exposure_w_m2_sr`, by default
-//! the surface's largest radiance), so one exposure serves the whole sequence.
+//! streams. The PNG's grey levels (`outputs.png_exposure`, docs/config.md): by default each
+//! frame's brightest pixel is white ("auto"), so a dim falloff frame still shows its Moon;
+//! "fixed" draws `outputs.exposure_w_m2_sr` white in every frame; with `[sensor]` the frame is
+//! the DN the sensor recorded with the curve's exposure, grey = (DN − bias)/(2^bits − 1 − bias).
+//! The caption strip states which.
 
-use crate::config::{FrameFormat, Plan};
+use crate::config::{FrameFormat, Plan, PngExposure};
 use crate::output::exr::{exr_bytes_with_sensor, FrameMeta, SensorChannels};
 use crate::output::frame_file_name;
-use crate::output::png::png_bytes;
+use crate::output::png::png_bytes_grey;
 use crate::output::OutputDir;
 use crate::pipeline::check::CheckResult;
 use crate::pipeline::render::{FrameRenderer, FrameStats};
@@ -30,8 +33,17 @@ pub struct FramesReport {
     pub frames_written: u64,
     /// Frame size in pixels, [width, height].
     pub resolution: [u32; 2],
-    /// Radiance drawn as white in the PNG frames [W m⁻² sr⁻¹].
-    pub exposure_w_m2_sr: f64,
+    /// How the PNG frames' grey levels were chosen (None without PNG frames).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub png_exposure: Option<PngExposure>,
+    /// With `png_exposure = "fixed"`: the radiance drawn white in every PNG frame
+    /// [W m⁻² sr⁻¹].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exposure_w_m2_sr: Option<f64>,
+    /// With `png_exposure = "auto"`: the least and the largest radiance drawn white over the
+    /// frames written [W m⁻² sr⁻¹] (a frame with no light in view is black and not counted).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub auto_white_range_w_m2_sr: Option<[f64; 2]>,
     /// Wall time spent rendering, all threads \[s\].
     pub render_wall_s: f64,
     /// Wall time spent encoding and writing \[s\].
@@ -65,7 +77,9 @@ impl<'a> FrameSink<'a> {
                 formats: o.frames.clone(),
                 every: o.every,
                 resolution: plan.camera.resolution,
-                exposure_w_m2_sr: o.exposure_w_m2_sr,
+                png_exposure: o.png_exposure,
+                exposure_w_m2_sr: (o.png_exposure == Some(PngExposure::Fixed))
+                    .then_some(o.exposure_w_m2_sr),
                 ..Default::default()
             },
             integrator: plan
@@ -74,16 +88,68 @@ impl<'a> FrameSink<'a> {
         })
     }
 
-    /// The PNG caption strip: time, d/R, regime and the exposure.
-    fn caption(&self, r: &FrameRecord) -> String {
+    /// The PNG caption strip: time, d/R, regime and how the grey levels were chosen.
+    fn caption(&self, r: &FrameRecord, exposure: &str) -> String {
         use crate::pipeline::describe::sig;
         format!(
-            "t = {} s   d/R = {}   {}   white = {} W m⁻² sr⁻¹",
+            "t = {} s   d/R = {}   {}   {exposure}",
             sig(r.time_s, 4),
             sig(r.distance_m / self.plan.radius_m, 5),
             r.regime.as_str(),
-            sig(self.report.exposure_w_m2_sr, 3)
         )
+    }
+
+    /// The PNG frame's linear grey levels and the caption's words for its exposure.
+    fn png_grey(
+        &mut self,
+        img: &crate::pipeline::render::FrameImage,
+        sensed: Option<&crate::pipeline::sensor::SensorFrame>,
+    ) -> (Vec<f64>, String) {
+        use crate::pipeline::describe::sig;
+        if let (Some(s), Some(sensor)) = (sensed, &self.sensor) {
+            let p = &sensor.sensor;
+            let grey = dn_grey(p.bias_dn as f64, p.full_scale_dn(), &s.dn);
+            let words = format!(
+                "DN, exposure {} (black = bias {} DN, white = {} DN)",
+                exposure_text(s.exposure_s),
+                p.bias_dn,
+                p.full_scale_dn()
+            );
+            return (grey, words);
+        }
+        match self.report.png_exposure {
+            Some(PngExposure::Fixed) => {
+                let white = self.plan.outputs.exposure_w_m2_sr;
+                let grey = img.radiance.iter().map(|v| v / white).collect();
+                (
+                    grey,
+                    format!("white = {} W m⁻² sr⁻¹ (fixed)", sig(white, 3)),
+                )
+            }
+            _ => {
+                let white = auto_white(&img.radiance);
+                let Some(white) = white else {
+                    return (
+                        vec![0.0; img.radiance.len()],
+                        "no light in view: black (auto exposure)".into(),
+                    );
+                };
+                let range = self
+                    .report
+                    .auto_white_range_w_m2_sr
+                    .get_or_insert([white; 2]);
+                range[0] = range[0].min(white);
+                range[1] = range[1].max(white);
+                let grey = img.radiance.iter().map(|v| v / white).collect();
+                (
+                    grey,
+                    format!(
+                        "white = {} W m⁻² sr⁻¹ (auto: the frame's brightest pixel)",
+                        sig(white, 3)
+                    ),
+                )
+            }
+        }
     }
 
     fn meta(&self, r: &FrameRecord) -> FrameMeta {
@@ -148,18 +214,15 @@ impl<'a> FrameSink<'a> {
             dn: &s.dn,
             exposure_s: s.exposure_s,
         });
-        for (f, name) in self.report.formats.iter().zip(&names) {
+        let formats = self.report.formats.clone();
+        for (f, name) in formats.iter().zip(&names) {
             let bytes = match f {
                 FrameFormat::Exr => exr_bytes_with_sensor(&img, &self.meta(r), channels.as_ref())?,
-                FrameFormat::Png => png_bytes(
-                    &img,
-                    self.report.exposure_w_m2_sr,
-                    self.plan
-                        .outputs
-                        .caption
-                        .then(|| self.caption(r))
-                        .as_deref(),
-                )?,
+                FrameFormat::Png => {
+                    let (grey, words) = self.png_grey(&img, sensed.as_ref());
+                    let caption = self.plan.outputs.caption.then(|| self.caption(r, &words));
+                    png_bytes_grey(img.width, img.height, &grey, caption.as_deref())?
+                }
             };
             // written under a temporary name and renamed: a frame file is whole or absent
             out.write_atomic(name, &bytes)?;
@@ -194,5 +257,88 @@ impl<'a> FrameSink<'a> {
             ..Default::default()
         };
         (r, check)
+    }
+}
+
+/// Auto exposure: the frame's brightest pixel value, None when nothing in view is lit (no
+/// positive finite value).
+pub fn auto_white(radiance: &[f64]) -> Option<f64> {
+    let m = radiance
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, f64::max);
+    (m > 0.0).then_some(m)
+}
+
+/// The grey levels of a DN frame: (DN − bias)/(full scale − bias), clipped to [0, 1] (a DN
+/// below the bias, read noise on a dark pixel, is black). With the bias at full scale, only
+/// full scale is white.
+pub fn dn_grey(bias_dn: f64, full_scale_dn: f64, dn: &[f64]) -> Vec<f64> {
+    let range = full_scale_dn - bias_dn;
+    dn.iter()
+        .map(|&d| {
+            if range > 0.0 {
+                ((d - bias_dn) / range).clamp(0.0, 1.0)
+            } else if d >= full_scale_dn {
+                1.0
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+/// An exposure time for people: "1 ms", "0.3 ms", "250 µs", "2 s".
+pub fn exposure_text(t_s: f64) -> String {
+    let (v, unit) = if t_s >= 1.0 {
+        (t_s, "s")
+    } else if t_s >= 1e-4 {
+        (t_s * 1e3, "ms")
+    } else if t_s >= 1e-7 {
+        (t_s * 1e6, "µs")
+    } else {
+        (t_s * 1e9, "ns")
+    };
+    let digits = if v >= 100.0 {
+        0
+    } else if v >= 10.0 {
+        1
+    } else {
+        2
+    };
+    let mut s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s = s.trim_end_matches('0').trim_end_matches('.').to_string();
+    }
+    format!("{s} {unit}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dn_grey_maps_bias_to_black_and_full_scale_to_white() {
+        let g = dn_grey(100.0, 4095.0, &[0.0, 100.0, 2097.5, 4095.0, 101.0]);
+        assert_eq!(&g[..4], &[0.0, 0.0, 0.5, 1.0]);
+        assert!((g[4] - 1.0 / 3995.0).abs() < 1e-18);
+        assert_eq!(dn_grey(4095.0, 4095.0, &[4094.0, 4095.0]), vec![0.0, 1.0]);
+    }
+
+    #[test]
+    fn auto_white_is_the_brightest_lit_pixel() {
+        assert_eq!(auto_white(&[0.0, 3.0, f64::NAN, 2.0]), Some(3.0));
+        assert_eq!(auto_white(&[0.0, 0.0]), None);
+        assert_eq!(auto_white(&[1e-300, 0.0]), Some(1e-300));
+    }
+
+    #[test]
+    fn exposure_text_names_the_unit() {
+        assert_eq!(exposure_text(1e-3), "1 ms");
+        assert_eq!(exposure_text(3e-4), "0.3 ms");
+        assert_eq!(exposure_text(2.5e-5), "25 µs");
+        assert_eq!(exposure_text(2.0), "2 s");
+        assert_eq!(exposure_text(0.0123), "12.3 ms");
     }
 }

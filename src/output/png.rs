@@ -1,6 +1,6 @@
-//! PNG frames: an 8-bit sRGB view of `Y` with one exposure for the whole sequence (the
-//! radiance drawn as white), each camera pixel drawn as a block of screen pixels, the centre
-//! pixel outlined in orange. A pure serialiser: bytes out, no file system.
+//! PNG frames: an 8-bit sRGB view of a frame's grey levels (radiance over the radiance drawn
+//! white, or the sensor's DN over its range), each camera pixel drawn as a block of screen
+//! pixels, the centre pixel outlined in orange. A pure serialiser: bytes out, no file system.
 
 use crate::pipeline::render::FrameImage;
 use anyhow::Result;
@@ -29,12 +29,30 @@ pub const OUTLINE: [u8; 3] = [255, 140, 0];
 /// The PNG view of a frame: radiance `white_w_m2_sr` is drawn white; with `caption`, a strip
 /// of text under the picture.
 pub fn png_bytes(img: &FrameImage, white_w_m2_sr: f64, caption: Option<&str>) -> Result<Vec<u8>> {
-    let s = png_scale(img.width, img.height);
-    let (w, h) = (img.width * s, img.height * s);
+    let grey: Vec<f64> = img.radiance.iter().map(|v| v / white_w_m2_sr).collect();
+    png_bytes_grey(img.width, img.height, &grey, caption)
+}
+
+/// The PNG view of a `width`×`height` frame of linear grey levels (row-major, 0 black, 1 white,
+/// clipped outside), sRGB-encoded; with `caption`, a strip of text under the picture.
+pub fn png_bytes_grey(
+    width: u32,
+    height: u32,
+    grey: &[f64],
+    caption: Option<&str>,
+) -> Result<Vec<u8>> {
+    anyhow::ensure!(
+        grey.len() == (width as usize) * (height as usize),
+        "a {width}×{height} frame needs {} grey levels, got {}",
+        width as usize * height as usize,
+        grey.len()
+    );
+    let s = png_scale(width, height);
+    let (w, h) = (width * s, height * s);
     let mut buf = image::RgbImage::new(w, h);
-    for j in 0..img.height {
-        for i in 0..img.width {
-            let g = srgb8(img.at(i, j) / white_w_m2_sr);
+    for j in 0..height {
+        for i in 0..width {
+            let g = srgb8(grey[(j * width + i) as usize]);
             for dy in 0..s {
                 for dx in 0..s {
                     buf.put_pixel(i * s + dx, j * s + dy, image::Rgb([g, g, g]));
@@ -44,10 +62,7 @@ pub fn png_bytes(img: &FrameImage, white_w_m2_sr: f64, caption: Option<&str>) ->
     }
     // the outline: a ring just outside the centre pixel's block
     let t = (s / 4).max(1) as i64;
-    let (ci, cj) = (
-        ((img.width - 1) / 2 * s) as i64,
-        ((img.height - 1) / 2 * s) as i64,
-    );
+    let (ci, cj) = (((width - 1) / 2 * s) as i64, ((height - 1) / 2 * s) as i64);
     let s = s as i64;
     for y in cj - t..cj + s + t {
         for x in ci - t..ci + s + t {

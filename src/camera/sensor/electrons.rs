@@ -118,6 +118,41 @@ mod tests {
     }
 
     #[test]
+    fn dn_mean_is_the_issues_formula_where_the_adc_clips_before_the_well() {
+        // Issue #13: dn_mean = min(bias + (S + D)/g, 2^bits − 1), saturated = S + D ≥ FW, the
+        // electron count clipped at the full well. The code clips the electrons at FW before
+        // the ADC; where bias + FW/g ≥ 2^bits − 1 (the example and both shipped cameras) the two
+        // are the same number bit for bit at every signal. Where the well clips first they
+        // differ above the well, and the code gives bias + FW/g.
+        let lander = SensorPlan {
+            full_well_e: 13500.0,
+            gain_e_per_dn: 3.3,
+            dark_current_e_s: 125.0,
+            ..SensorPlan::example()
+        };
+        for sensor in [SensorPlan::example(), lander] {
+            let fs = sensor.full_scale_dn();
+            assert!(sensor.bias_dn as f64 + sensor.full_well_e / sensor.gain_e_per_dn >= fs);
+            let mut s = 0.0;
+            while s < 1e8 {
+                let e = Expected::new(&sensor, s, 3e-4);
+                let issue = (sensor.bias_dn as f64 + (s + e.dark_e) / sensor.gain_e_per_dn).min(fs);
+                assert_eq!(e.dn_mean.to_bits(), issue.to_bits(), "S = {s}");
+                assert_eq!(e.saturated, s + e.dark_e >= sensor.full_well_e, "S = {s}");
+                s = s * 1.01 + 0.37;
+            }
+        }
+        let well_first = SensorPlan {
+            full_well_e: 4000.0,
+            ..SensorPlan::example()
+        };
+        let e = Expected::new(&well_first, 6000.0, 0.0);
+        let issue = (100.0 + 6000.0 / 2.0f64).min(4095.0);
+        assert_eq!((e.dn_mean, issue), (100.0 + 4000.0 / 2.0, 3100.0));
+        assert!(e.saturated);
+    }
+
+    #[test]
     fn saturation_and_full_scale_clip_the_mean() {
         let s = SensorPlan::example();
         let e = Expected::new(&s, 1e9, 1e-3);

@@ -163,6 +163,7 @@ pub fn parse_plan(text: &str, file: &Path) -> Result<Plan, ConfigError> {
         &frames,
         &surface,
         &integrator,
+        raw.sensor.is_some(),
     )?;
     let sensor = sensor::sensor(&ctx, raw.sensor.as_ref(), &camera, &trajectory)?;
     let plan = Plan {

@@ -2,13 +2,14 @@
 
 use super::{Ctx, MAX_FRAME_PIXELS, MAX_FRAME_RAYS};
 use crate::camera::Camera;
-use crate::config::plan::{FrameFormat, FrameSchedule, OutputsPlan};
+use crate::config::plan::{FrameFormat, FrameSchedule, OutputsPlan, PngExposure};
 use crate::config::raw::RawOutputs;
 use crate::error::ConfigError;
 use crate::integrate::method::IntegratorPlan;
 use crate::scene::surface::Surface;
 
-/// Validate `[outputs]`; refuse frame budgets that would take hours or fill a disk.
+/// Validate `[outputs]`; refuse frame budgets that would take hours or fill a disk. With a
+/// `[sensor]` (`has_sensor`) PNG frames show its DN, and the radiance exposure keys are refused.
 pub(super) fn outputs(
     ctx: &Ctx,
     raw: Option<&RawOutputs>,
@@ -16,6 +17,7 @@ pub(super) fn outputs(
     frames: &FrameSchedule,
     surface: &Surface,
     integrator: &IntegratorPlan,
+    has_sensor: bool,
 ) -> Result<OutputsPlan, ConfigError> {
     let default_exposure = surface.max_radiance();
     let Some(raw) = raw else {
@@ -23,6 +25,7 @@ pub(super) fn outputs(
             frames: Vec::new(),
             every: 1,
             exposure_w_m2_sr: default_exposure,
+            png_exposure: None,
             caption: false,
         });
     };
@@ -57,11 +60,17 @@ pub(super) fn outputs(
             raw.exposure_w_m2_sr.is_some(),
             by,
         )?;
+        ctx.unused("outputs.png_exposure", raw.png_exposure.is_some(), by)?;
     }
     if !formats.contains(&FrameFormat::Png) {
         ctx.unused(
             "outputs.exposure_w_m2_sr",
             raw.exposure_w_m2_sr.is_some(),
+            "EXR frames (they hold radiance; the exposure is for \"png\")",
+        )?;
+        ctx.unused(
+            "outputs.png_exposure",
+            raw.png_exposure.is_some(),
             "EXR frames (they hold radiance; the exposure is for \"png\")",
         )?;
         ctx.unused(
@@ -81,10 +90,47 @@ pub(super) fn outputs(
         Some(e) => ctx.positive("outputs.exposure_w_m2_sr", e, "W m⁻² sr⁻¹")?,
         None => default_exposure,
     };
+    let png_exposure = if !formats.contains(&FrameFormat::Png) {
+        None
+    } else if has_sensor {
+        let by = "PNG frames with `[sensor]` (they show the DN the sensor recorded, with its own exposure: grey = (DN − bias)/(2^bits − 1 − bias)); remove it, or remove [sensor] for radiance frames";
+        for key in ["outputs.png_exposure", "outputs.exposure_w_m2_sr"] {
+            let present = match key {
+                "outputs.png_exposure" => raw.png_exposure.is_some(),
+                _ => raw.exposure_w_m2_sr.is_some(),
+            };
+            if present {
+                let leaf = key.rsplit('.').next().unwrap_or(key);
+                return Err(ctx.err(key, format!("`{leaf}` is not used by {by}")));
+            }
+        }
+        Some(PngExposure::Dn)
+    } else {
+        Some(match raw.png_exposure.as_deref() {
+            None if raw.exposure_w_m2_sr.is_some() => PngExposure::Fixed,
+            None | Some("auto") => {
+                if raw.exposure_w_m2_sr.is_some() {
+                    return Err(ctx.err(
+                        "outputs.exposure_w_m2_sr",
+                        "is not used by png_exposure = \"auto\" (each frame's brightest pixel is white); remove it, or set png_exposure = \"fixed\" to draw this radiance white in every frame",
+                    ));
+                }
+                PngExposure::Auto
+            }
+            Some("fixed") => PngExposure::Fixed,
+            Some(other) => {
+                return Err(ctx.err(
+                    "outputs.png_exposure",
+                    format!("unknown PNG exposure {other:?}; allowed: \"auto\" (each frame's brightest pixel is white; the default), \"fixed\" (outputs.exposure_w_m2_sr, by default the surface's largest radiance, is white in every frame)"),
+                ))
+            }
+        })
+    };
     let plan = OutputsPlan {
         frames: formats,
         every: every as u64,
         exposure_w_m2_sr: exposure,
+        png_exposure,
         caption: raw.caption.unwrap_or(false),
     };
     if !plan.renders_frames() {

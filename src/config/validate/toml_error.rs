@@ -123,6 +123,7 @@ pub(super) fn allowed(key: &str) -> Option<&'static str> {
         "outputs.frames" => "a list of \"exr\", \"png\"",
         "outputs.every" => "a whole number ≥ 1",
         "outputs.exposure_w_m2_sr" => "a finite number > 0 (W m⁻² sr⁻¹)",
+        "outputs.png_exposure" => "\"auto\", \"fixed\"",
         _ => return None,
     })
 }
