@@ -10,5 +10,7 @@ mod validate;
 
 pub use crate::integrate::method::{IntegratorMethod, IntegratorPlan};
 pub use crate::trajectory::TrajectoryPlan;
-pub use plan::{FrameFormat, FrameRange, FrameSchedule, OutputsPlan, Plan, Spacing, XAxis};
+pub use plan::{
+    FrameFormat, FrameRange, FrameSchedule, OutputsPlan, Plan, PngExposure, Spacing, XAxis,
+};
 pub use validate::{line_of, load_plan, parse_plan, MAX_FRAMES, MAX_FRAME_PIXELS};
