@@ -95,6 +95,7 @@ fn curve_band_labels_are_true_of_the_curve() {
             secondary: None,
             altitude_axis: false,
             plateau_inset: false,
+            sensor: None,
         };
         let words = lunacam::output::plot::curve_band_words(&p);
         let present: Vec<Regime> = {

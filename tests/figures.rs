@@ -59,3 +59,37 @@ fn sunlit_plateaus_get_a_linear_inset() {
     assert!(!curve_svg(&ConfigBuilder::from_shipped("lecture"), "uniform").contains(INSET));
     assert!(!curve_svg(&ConfigBuilder::from_shipped("half-moon"), "half").contains(INSET));
 }
+
+#[test]
+fn sensor_runs_get_a_dn_panel_with_their_limits() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("lander");
+    run(&common::config("lander-camera"), &out, &[]);
+    let svg = std::fs::read_to_string(out.join("curve.svg")).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let pt = &json["sensor"]["photon_transfer"];
+    let full = pt["full_scale_dn"].as_f64().unwrap();
+    assert!(svg.contains("recorded value [DN]"));
+    assert!(svg.contains(&format!("full scale {full} DN")), "full scale");
+    assert!(svg.contains("expected DN ± 1σ") && svg.contains("noise floor"));
+    // the saturation and SNR = 1 distances of run.json, as altitudes on the panel's axis
+    let r = json["plan"]["radius_m"].as_f64().unwrap();
+    let lim = &json["sensor"]["limits"];
+    for (key, words) in [
+        ("saturation_distance_m", "saturated until h = "),
+        ("snr1_distance_m", "SNR = 1 at h = "),
+    ] {
+        let h_km = (lim[key].as_f64().unwrap() - r) / 1e3;
+        let e = h_km.log10().floor() as i32;
+        let mantissa = format!("{:.2}", h_km / 10f64.powi(e));
+        let at = svg.find(words).unwrap_or_else(|| panic!("{words}"));
+        let shown: String = svg[at..].chars().take(40).collect();
+        assert!(shown.contains(&mantissa), "{words}: {shown} for {h_km} km");
+    }
+    // a run without a sensor has no DN panel
+    let out2 = dir.path().join("lecture");
+    run(&common::config("lecture"), &out2, &[]);
+    let svg = std::fs::read_to_string(out2.join("curve.svg")).unwrap();
+    assert!(!svg.contains("[DN]"));
+}

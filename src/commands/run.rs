@@ -718,6 +718,27 @@ fn write_plots(plan: &Plan, report: &RunReport, s: &PlotSample, out: &OutputDir)
             plan.sun.map_or(0.0, |s| s.phase_angle_deg)
         ),
     };
+    let dn: Vec<f64> = s.sensor.iter().map(|x| x.0).collect();
+    let mean: Vec<f64> = s.sensor.iter().map(|x| x.1).collect();
+    let sigma: Vec<f64> = s.sensor.iter().map(|x| x.2).collect();
+    let series = match (&plan.sensor, &report.sensor) {
+        (Some(sp), Some(sr)) => {
+            let floor = sr
+                .photon_transfer
+                .noise_floor_e
+                .unwrap_or_else(|| sp.noise_floor_var_e2(0.0).sqrt());
+            Some(plot::DnSeries {
+                dn: &dn,
+                dn_mean: &mean,
+                sigma_dn: &sigma,
+                full_scale_dn: sp.full_scale_dn(),
+                noise_floor_dn: sp.bias_dn as f64 + floor / sp.gain_e_per_dn,
+                saturation_distance_m: sr.limits.saturation_distance_m,
+                snr1_distance_m: sr.limits.snr1_distance_m,
+            })
+        }
+        _ => None,
+    };
     let p = CurvePlot {
         title: format!(
             "{}: {}, {} weighting",
@@ -740,7 +761,12 @@ fn write_plots(plan: &Plan, report: &RunReport, s: &PlotSample, out: &OutputDir)
         radius_m: plan.radius_m,
         plateau_end_distance_m: report.plateau_end_distance_m,
         falloff_start_distance_m: report.falloff_start_distance_m,
-        value_label: "centre-pixel radiance [W m⁻² sr⁻¹]".into(),
+        // shorter above a DN panel, where the panel is lower (the title names the pixel)
+        value_label: if series.is_some() {
+            "radiance [W m⁻² sr⁻¹]".into()
+        } else {
+            "centre-pixel radiance [W m⁻² sr⁻¹]".into()
+        },
         secondary: plan
             .photometry
             .map(|p| ("luminance [cd m⁻²]".to_string(), p.luminous_efficacy_lm_w)),
@@ -749,26 +775,14 @@ fn write_plots(plan: &Plan, report: &RunReport, s: &PlotSample, out: &OutputDir)
             plan.radius_m,
         ),
         plateau_inset: plan.sun.is_some(),
+        sensor: series,
     };
     out.write("curve.png", &plot::curve_png(&p, 1600, 1000)?)?;
-    if let (Some(sp), Some(sr)) = (&plan.sensor, &report.sensor) {
-        let dn: Vec<f64> = s.sensor.iter().map(|x| x.0).collect();
-        let mean: Vec<f64> = s.sensor.iter().map(|x| x.1).collect();
-        let sigma: Vec<f64> = s.sensor.iter().map(|x| x.2).collect();
-        let floor = sr
-            .photon_transfer
-            .noise_floor_e
-            .unwrap_or_else(|| sp.noise_floor_var_e2(0.0).sqrt());
+    if let Some(series) = series {
         let sp_plot = plot::SensorPlot {
             title: format!("{}: what the camera records", plan.name),
             distance_m: &s.distance,
-            dn: &dn,
-            dn_mean: &mean,
-            sigma_dn: &sigma,
-            full_scale_dn: sp.full_scale_dn(),
-            noise_floor_dn: sp.bias_dn as f64 + floor / sp.gain_e_per_dn,
-            saturation_distance_m: sr.limits.saturation_distance_m,
-            snr1_distance_m: sr.limits.snr1_distance_m,
+            dn: series,
         };
         out.write("sensor.png", &plot::sensor_png(&sp_plot, 1600, 1000)?)?;
     }

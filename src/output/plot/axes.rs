@@ -281,21 +281,29 @@ where
     let yd = chart.as_coord_spec().y_spec().decades;
     let xfmt = |v: &f64| log_tick_label(*v, xd);
     let yfmt = |v: &f64| log_tick_label(*v, yd);
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(x_label)
         .y_desc(y_label)
         .x_label_formatter(&xfmt)
         .y_label_formatter(&yfmt)
-        .label_style(st.font_c(st.tick, INK))
+        .x_label_offset(0);
+    house_mesh(&mut mesh, desc, st).draw()?;
+    Ok(())
+}
+
+/// The house style of a mesh: tick and description fonts (`desc` px), grid opacities, axis
+/// line and tick marks; every figure's axes use it.
+pub(super) fn house_mesh<'m, 'a, 'b, X: Ranged, Y: Ranged, DB: DrawingBackend>(
+    mesh: &'m mut plotters::chart::MeshStyle<'a, 'b, X, Y, DB>,
+    desc: f64,
+    st: &Sty,
+) -> &'m mut plotters::chart::MeshStyle<'a, 'b, X, Y, DB> {
+    mesh.label_style(st.font_c(st.tick, INK))
         .axis_desc_style(st.font_c(desc, INK))
         .bold_line_style(BLACK.mix(GRID_BOLD).stroke_width(1))
         .light_line_style(BLACK.mix(GRID_LIGHT).stroke_width(1))
         .axis_style(INK.stroke_width(st.thin))
         .set_all_tick_mark_size((st.tick * 0.3) as i32)
-        .x_label_offset(0)
-        .draw()?;
-    Ok(())
 }
 
 pub(super) fn rect_of<DB: DrawingBackend>(chart: &LogChart<DB>) -> (f64, f64, f64, f64) {

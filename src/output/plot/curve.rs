@@ -5,11 +5,12 @@ use super::axes::{
 };
 use super::geom::{box_hits, polylines, to_pixels, visible_points};
 use super::inset::{draw_inset, inset_min_width, place_inset, Inset};
-use super::legend::{draw_header, push_band_items, LegendItem, Swatch};
+use super::legend::{draw_header, draw_legend, legend_layout, push_band_items, LegendItem, Swatch};
 use super::panel::{
     body_below, boundary_vlines, draw_panel, draw_vlines, label_boundaries, regime_bands_x,
     split_panels, unit_radius, Band, PanelFrame, VLine,
 };
+use super::sensor::{dn_legend_items, draw_dn_panel, DnAxis, DnSeries};
 use super::style::{draw_marker, Sty, DATA, EXACT, GREY, GUIDE};
 use super::text::{boxed_text, draw_boxed_at, short_number, text_box};
 use super::{render_png, render_svg};
@@ -56,6 +57,9 @@ pub struct CurvePlot<'a> {
     /// A linear-scale inset of the plateau frames on panel (a) (sunlit runs: their droop
     /// of 10–20 % is invisible on the log axis), placed where it covers no data.
     pub plateau_inset: bool,
+    /// With a sensor: what the camera records, drawn as a DN panel below panel (a) with its
+    /// key beside it.
+    pub sensor: Option<DnSeries<'a>>,
 }
 
 /// Renders the curve figure as PNG bytes.
@@ -453,7 +457,48 @@ where
     );
     let y = draw_header(root, &p.title, &p.subtitle, &items, st)?;
 
-    draw_curve_panels(root, &body_below(root, y, st), &panel_a, &panel_b, st)
+    let body = body_below(root, y, st);
+    let Some(sensor) = &p.sensor else {
+        return draw_curve_panels(root, &body, &panel_a, &panel_b, st);
+    };
+    // with a sensor: the radiance panels above, the DN panel below panel (a) on its x axis,
+    // and the DN panel's key beside it
+    let (bw, bh) = body.dim_in_pixel();
+    let (top, bottom) = body.split_vertically((f64::from(bh) * 0.6) as i32);
+    draw_curve_panels(root, &top, &panel_a, &panel_b, st)?;
+    let (left, right) = bottom.split_horizontally(bw as i32 / 2);
+    let of_distance = |d: f64| {
+        to_x(d / r, d).map(|x| {
+            let words = if p.altitude_axis {
+                format!("h = {} km", short_number(alt_km(d)))
+            } else {
+                format!("d/R = {}", short_number(d / r))
+            };
+            (x, words)
+        })
+    };
+    let axis = DnAxis {
+        x: xa.clone(),
+        xr: xr_a,
+        label: panel_a.frame.x_label.clone(),
+        of_distance: &of_distance,
+    };
+    draw_dn_panel(root, &left, sensor, &axis, st)?;
+    let items = dn_legend_items(sensor, &axis, st);
+    let (rows, row_h) = legend_layout(root, &items, 1, st)?;
+    let (x0, y0) = right.get_base_pixel();
+    for (k, row) in rows.iter().enumerate() {
+        let w = row.iter().map(|(_, w)| *w).sum::<i32>();
+        let top = y0 + st.pad + k as i32 * row_h;
+        draw_legend(
+            root,
+            std::slice::from_ref(row),
+            row_h,
+            (x0 + st.pad, top, w),
+            st,
+        )?;
+    }
+    Ok(())
 }
 
 fn draw_curve_panel<DB: DrawingBackend>(

@@ -55,7 +55,7 @@ pub(crate) mod text;
 pub use compare::{compare_png, compare_svg, ComparePlot, CompareSeries};
 pub use convergence::{convergence_png, convergence_svg, ConvergencePanel, ConvergenceSeries};
 pub use curve::{curve_band_words, curve_png, curve_svg, CurvePlot};
-pub use sensor::{sensor_png, SensorPlot};
+pub use sensor::{sensor_png, DnSeries, SensorPlot};
 
 use std::io::Cursor;
 

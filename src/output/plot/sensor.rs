@@ -1,11 +1,51 @@
-//! The sensor figure (`sensor.png`): the recorded DN against distance, the expected DN with a
-//! ±1σ band, the ADC full scale, the noise floor, and where saturation ends and SNR = 1.
+//! What the camera records, in DN: the expected DN with a ±1σ band, one noisy sample per
+//! frame, the ADC full scale, the noise floor, and where saturation ends and SNR = 1. One
+//! panel ([`draw_dn_panel`]) and its key ([`dn_legend_items`]), drawn alone as `sensor.png`
+//! and below the radiance panel of curve.png.
 
+use super::axes::{house_mesh, with_keys};
+use super::legend::{draw_header, LegendItem, Swatch};
+use super::panel::body_below;
 use super::render_png;
-use super::style::Sty;
+use super::style::{Sty, INK};
+use super::text::{fit_size, log_tick_label, short_number};
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+/// The band of ±1σ around the expected DN.
+const BAND: RGBColor = RGBColor(180, 200, 240);
+/// The expected DN.
+const MEAN: RGBColor = RGBColor(30, 60, 160);
+/// The ADC's full scale.
+const FULL: RGBColor = RGBColor(200, 30, 30);
+/// The noise floor.
+const FLOOR: RGBColor = RGBColor(120, 120, 120);
+/// Where saturation ends.
+const SATURATION: RGBColor = RGBColor(200, 120, 0);
+/// Where the SNR falls to 1.
+const SNR1: RGBColor = RGBColor(0, 140, 60);
+
+/// The recorded values of a run with a sensor, per frame (the slices are as long as the
+/// frames they go with; the shortest wins).
+#[derive(Debug, Clone, Copy)]
+pub struct DnSeries<'a> {
+    /// One noisy sample per frame \[DN\].
+    pub dn: &'a [f64],
+    /// The expected DN per frame.
+    pub dn_mean: &'a [f64],
+    /// σ per frame in DN (noise_e / gain).
+    pub sigma_dn: &'a [f64],
+    /// The ADC's full scale, 2^bits − 1 \[DN\].
+    pub full_scale_dn: f64,
+    /// bias + the noise floor σ in DN.
+    pub noise_floor_dn: f64,
+    /// Distance where the centre pixel stops saturating \[m\], if reached.
+    pub saturation_distance_m: Option<f64>,
+    /// Distance where the SNR falls to 1 \[m\], if reached.
+    pub snr1_distance_m: Option<f64>,
+}
 
 /// What the sensor figure shows.
 #[derive(Debug, Clone)]
@@ -14,20 +54,8 @@ pub struct SensorPlot<'a> {
     pub title: String,
     /// Camera distance to the body's centre per frame \[m\].
     pub distance_m: &'a [f64],
-    /// One noisy sample per frame \[DN\].
-    pub dn: &'a [f64],
-    /// The expected DN per frame.
-    pub dn_mean: &'a [f64],
-    /// σ per frame in DN (noise_e / gain).
-    pub sigma_dn: &'a [f64],
-    /// The ADC's full scale \[DN\].
-    pub full_scale_dn: f64,
-    /// bias + the noise floor σ in DN.
-    pub noise_floor_dn: f64,
-    /// Distance where the centre pixel saturates \[m\], if reached.
-    pub saturation_distance_m: Option<f64>,
-    /// Distance where the SNR falls to 1 \[m\], if reached.
-    pub snr1_distance_m: Option<f64>,
+    /// The recorded values.
+    pub dn: DnSeries<'a>,
 }
 
 /// Renders the sensor figure as PNG bytes.
@@ -35,6 +63,166 @@ pub fn sensor_png(p: &SensorPlot, width: u32, height: u32) -> Result<Vec<u8>> {
     render_png(width, height, |root, st| draw_sensor(root, p, st))
 }
 
+/// The x axis of a DN panel: log10 x per frame, its range and label, and how a distance
+/// maps onto it (for the saturation and SNR = 1 lines).
+pub(super) struct DnAxis<'f> {
+    /// log10 x per frame (None: not drawn).
+    pub(super) x: Vec<Option<f64>>,
+    /// The range in log10 x.
+    pub(super) xr: (f64, f64),
+    /// The axis label.
+    pub(super) label: String,
+    /// log10 x of a distance \[m\], and the distance in the axis's words ("d = 2.2×10¹⁰ m").
+    pub(super) of_distance: &'f dyn Fn(f64) -> Option<(f64, String)>,
+}
+
+/// The DN panel's key: band, mean, samples, full scale and noise floor with their values,
+/// and where saturation ends and SNR = 1 (in the axis's words) when inside the axis.
+pub(super) fn dn_legend_items(s: &DnSeries, axis: &DnAxis, st: &Sty) -> Vec<LegendItem> {
+    let line = |colour, label: String| LegendItem {
+        swatch: Swatch::Line {
+            colour,
+            width: st.line,
+            dashed: false,
+            marker: None,
+        },
+        label,
+    };
+    let mut items = vec![
+        LegendItem {
+            swatch: Swatch::Band(BAND),
+            label: "expected DN ± 1σ".into(),
+        },
+        LegendItem {
+            swatch: Swatch::Line {
+                colour: INK,
+                width: 0,
+                dashed: false,
+                marker: Some(0),
+            },
+            label: "recorded dn (one noisy sample a frame)".into(),
+        },
+        line(
+            FULL,
+            format!("full scale {} DN", short_number(s.full_scale_dn)),
+        ),
+        line(
+            FLOOR,
+            format!(
+                "noise floor {} DN (bias + 1σ)",
+                short_number(s.noise_floor_dn)
+            ),
+        ),
+    ];
+    for (d, what, colour) in [
+        (s.saturation_distance_m, "saturated until", SATURATION),
+        (s.snr1_distance_m, "SNR = 1 at", SNR1),
+    ] {
+        if let Some((x, words)) = d.and_then(|d| (axis.of_distance)(d)) {
+            if x > axis.xr.0 && x < axis.xr.1 {
+                items.push(line(colour, format!("{what} {words}")));
+            }
+        }
+    }
+    items
+}
+
+/// One DN panel on `area`: log x (the figure's own axis), linear DN from 0 to just above
+/// full scale.
+pub(super) fn draw_dn_panel<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    area: &DrawingArea<DB, Shift>,
+    s: &DnSeries,
+    axis: &DnAxis,
+    st: &Sty,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let n = axis
+        .x
+        .len()
+        .min(s.dn.len())
+        .min(s.dn_mean.len())
+        .min(s.sigma_dn.len());
+    let ymax = s.full_scale_dn * 1.06;
+    let (xlo, xhi) = axis.xr;
+    let (aw, ah) = area.dim_in_pixel();
+    let y_desc = "recorded value [DN]";
+    let desc = fit_size(
+        root,
+        y_desc,
+        st.axis,
+        FontStyle::Normal,
+        (f64::from(ah) * 0.8) as i32,
+    )?;
+    let max_x = (f64::from(aw) / (st.tick * 4.0)).clamp(2.0, 12.0) as usize;
+    let mut chart = ChartBuilder::on(area)
+        .margin_top(st.pad / 2)
+        .margin_bottom(st.pad / 2)
+        .margin_left(st.pad)
+        .margin_right(st.pad)
+        .x_label_area_size((st.tick * 1.5 + st.axis * 1.6) as i32)
+        .y_label_area_size((st.tick * 2.6 + desc * 1.6) as i32)
+        .build_cartesian_2d(with_keys(xlo, xhi, max_x), 0.0..ymax)?;
+    let xd = chart.as_coord_spec().x_spec().decades;
+    let xfmt = |v: &f64| log_tick_label(*v, xd);
+    let yfmt = |v: &f64| format!("{v:.0}");
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(axis.label.as_str())
+        .y_desc(y_desc)
+        .x_label_formatter(&xfmt)
+        .y_label_formatter(&yfmt)
+        .y_labels(((f64::from(ah) / (st.tick * 2.2)) as usize).clamp(3, 8));
+    house_mesh(&mut mesh, desc, st).draw()?;
+    let idx: Vec<(usize, f64)> = (0..n).filter_map(|i| axis.x[i].map(|x| (i, x))).collect();
+    if idx.is_empty() {
+        return Ok(());
+    }
+    let band: Vec<(f64, f64)> = idx
+        .iter()
+        .map(|&(i, x)| (x, (s.dn_mean[i] + s.sigma_dn[i]).clamp(0.0, ymax)))
+        .chain(
+            idx.iter()
+                .rev()
+                .map(|&(i, x)| (x, (s.dn_mean[i] - s.sigma_dn[i]).clamp(0.0, ymax))),
+        )
+        .collect();
+    chart.draw_series(std::iter::once(Polygon::new(band, BAND.mix(0.7).filled())))?;
+    for (y, colour) in [(s.full_scale_dn, FULL), (s.noise_floor_dn, FLOOR)] {
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(xlo, y), (xhi, y)],
+            colour.stroke_width(st.thin),
+        )))?;
+    }
+    for (d, colour) in [
+        (s.saturation_distance_m, SATURATION),
+        (s.snr1_distance_m, SNR1),
+    ] {
+        if let Some((x, _)) = d.and_then(|d| (axis.of_distance)(d)) {
+            if x > xlo && x < xhi {
+                chart.draw_series(std::iter::once(PathElement::new(
+                    vec![(x, 0.0), (x, ymax)],
+                    colour.stroke_width(st.thin),
+                )))?;
+            }
+        }
+    }
+    chart.draw_series(std::iter::once(PathElement::new(
+        idx.iter()
+            .map(|&(i, x)| (x, s.dn_mean[i].min(ymax)))
+            .collect::<Vec<_>>(),
+        MEAN.stroke_width(st.line),
+    )))?;
+    let r = (st.marker / 2).max(2);
+    chart.draw_series(
+        idx.iter()
+            .map(|&(i, x)| Circle::new((x, s.dn[i].clamp(0.0, ymax)), r, INK.filled())),
+    )?;
+    Ok(())
+}
+
+/// `sensor.png`: the title and the key, then the DN panel against the distance.
 fn draw_sensor<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     p: &SensorPlot,
@@ -43,115 +231,17 @@ fn draw_sensor<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let n = p
-        .distance_m
-        .len()
-        .min(p.dn.len())
-        .min(p.dn_mean.len())
-        .min(p.sigma_dn.len());
-    let (mut dlo, mut dhi) = (f64::INFINITY, 0.0f64);
-    for &d in &p.distance_m[..n] {
-        if d > 0.0 {
-            dlo = dlo.min(d);
-            dhi = dhi.max(d);
-        }
-    }
-    if n == 0 || dlo >= dhi {
-        return Ok(());
-    }
-    let ymax = p.full_scale_dn * 1.05;
-    let mut chart = ChartBuilder::on(root)
-        .caption(&p.title, st.font(st.title))
-        .margin(st.pad)
-        .x_label_area_size(st.axis as i32 * 3)
-        .y_label_area_size(st.axis as i32 * 4)
-        .build_cartesian_2d((dlo..dhi).log_scale(), 0.0..ymax)?;
-    chart
-        .configure_mesh()
-        .x_desc("camera distance from the Moon's centre [m]")
-        .y_desc("recorded value [DN]")
-        .x_label_formatter(&|x| format!("{x:.0e}"))
-        .y_label_formatter(&|y| format!("{y:.0}"))
-        .axis_desc_style(st.font(st.axis))
-        .label_style(st.font(st.tick))
-        .draw()?;
-    let band: Vec<(f64, f64)> = (0..n)
-        .map(|i| (p.distance_m[i], (p.dn_mean[i] + p.sigma_dn[i]).min(ymax)))
-        .chain(
-            (0..n)
-                .rev()
-                .map(|i| (p.distance_m[i], (p.dn_mean[i] - p.sigma_dn[i]).max(0.0))),
-        )
-        .collect();
-    chart
-        .draw_series(std::iter::once(Polygon::new(
-            band,
-            RGBColor(180, 200, 240).mix(0.6).filled(),
-        )))?
-        .label("expected DN ± 1σ")
-        .legend(|(x, y)| {
-            Rectangle::new(
-                [(x, y - 6), (x + 20, y + 6)],
-                RGBColor(180, 200, 240).filled(),
-            )
-        });
-    chart
-        .draw_series(LineSeries::new(
-            (0..n).map(|i| (p.distance_m[i], p.dn_mean[i])),
-            RGBColor(30, 60, 160).stroke_width(st.line),
-        ))?
-        .label("expected DN (noise-free, clipped)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(30, 60, 160)));
-    chart
-        .draw_series((0..n).map(|i| {
-            Circle::new(
-                (p.distance_m[i], p.dn[i]),
-                st.marker / 2 + 1,
-                BLACK.filled(),
-            )
-        }))?
-        .label("recorded dn (one noisy sample per frame)")
-        .legend(|(x, y)| Circle::new((x + 10, y), 3, BLACK.filled()));
-    for (y, label, colour) in [
-        (p.full_scale_dn, "ADC full scale", RGBColor(200, 30, 30)),
-        (
-            p.noise_floor_dn,
-            "noise floor: bias + 1σ at zero signal",
-            RGBColor(120, 120, 120),
-        ),
-    ] {
-        chart
-            .draw_series(LineSeries::new(
-                vec![(dlo, y), (dhi, y)],
-                colour.stroke_width(st.thin),
-            ))?
-            .label(label)
-            .legend(move |(x, yy)| PathElement::new(vec![(x, yy), (x + 20, yy)], colour));
-    }
-    for (d, label, colour) in [
-        (
-            p.saturation_distance_m,
-            "saturation ends",
-            RGBColor(200, 120, 0),
-        ),
-        (p.snr1_distance_m, "SNR = 1", RGBColor(0, 140, 60)),
-    ] {
-        if let Some(d) = d.filter(|d| *d > dlo && *d < dhi) {
-            chart
-                .draw_series(LineSeries::new(
-                    vec![(d, 0.0), (d, ymax)],
-                    colour.stroke_width(st.thin),
-                ))?
-                .label(label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
-        }
-    }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerLeft)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font(st.font(st.legend))
-        .draw()?;
-    Ok(())
+    let lg = super::axes::lg;
+    let x: Vec<Option<f64>> = p.distance_m.iter().map(|d| lg(*d)).collect();
+    let xr = super::axes::log_range(x.iter().flatten().copied(), 0.02, 1.0);
+    let of_distance = |d: f64| lg(d).map(|x| (x, format!("d = {} m", short_number(d))));
+    let axis = DnAxis {
+        x,
+        xr,
+        label: "camera distance from the Moon's centre d [m]".into(),
+        of_distance: &of_distance,
+    };
+    let items = dn_legend_items(&p.dn, &axis, st);
+    let y = draw_header(root, &p.title, "", &items, st)?;
+    draw_dn_panel(root, &body_below(root, y, st), &p.dn, &axis, st)
 }

@@ -75,6 +75,7 @@ fn plot<'a>(s: &'a Synth, exact: Option<&'a [f64]>) -> CurvePlot<'a> {
         secondary: Some(("luminance [cd m⁻²]".into(), 93.0)),
         altitude_axis: false,
         plateau_inset: false,
+        sensor: None,
     }
 }
 
