@@ -820,19 +820,118 @@ pub fn header(plan: &Plan) -> String {
     let full = p.outputs.kept_frames(p.frames.count);
     let full_frames = if full > 0 {
         let [w, h] = p.camera.resolution;
-        format!(
-            " and {full} full frames of {w}×{h} pixels ({:.2e} pixels)",
-            full as f64 * w as f64 * h as f64
-        )
+        format!(" and {full} full frames of {w}×{h} pixels")
     } else {
         String::new()
     };
+    let est = estimate(plan);
+    let seconds = est.frames_s + est.full_frames_s.unwrap_or(0.0);
     s.push_str(&format!(
-        "  cost      {} centre-pixel frames{full_frames}, integrator {}\n",
+        "  cost      estimated {} ({} centre-pixel frames{full_frames}, integrator {}; from timing {} sample frames{} on {} threads)\n",
+        human_seconds(seconds),
         p.frames.count,
-        p.integrator.label(p.surface.uniform_radiance().is_some())
+        p.integrator.label(p.surface.uniform_radiance().is_some()),
+        est.sampled,
+        if est.full_frames_s.is_some() {
+            " and a window of a full frame"
+        } else {
+            ""
+        },
+        rayon::current_num_threads()
     ));
     s
+}
+
+/// What the header says the run will cost: from timing a few of its frames before the work.
+struct Estimate {
+    /// Frames timed.
+    sampled: u64,
+    /// The centre-pixel frames \[s\] (the sequence runs them in parallel).
+    frames_s: f64,
+    /// The full frames, when asked for \[s\].
+    full_frames_s: Option<f64>,
+}
+
+/// A quick calibration: the frames spread evenly over the schedule (at most 12) timed one by
+/// one, their mean cost times the frame count over the threads; with full frames, a window
+/// of up to 24×24 pixels around the centre (where the limb is) rendered at the first, middle
+/// and last kept frame, per pixel times every pixel of every kept frame. An estimate: the
+/// checks, the references and the writing are not in it.
+fn estimate(plan: &Plan) -> Estimate {
+    use crate::pipeline::evaluator::PixelEvaluator;
+    let n = plan.frames.count;
+    let eval = PixelEvaluator::new(plan);
+    let Ok(mut traj) = crate::trajectory::Trajectory::new(&plan.trajectory, plan.radius_m) else {
+        return Estimate {
+            sampled: 0,
+            frames_s: 0.0,
+            full_frames_s: None,
+        };
+    };
+    let k = n.min(12);
+    let picks: Vec<u64> = (0..k).map(|j| j * (n - 1) / (k - 1).max(1)).collect();
+    let sampled: Vec<(u64, f64, f64)> = picks
+        .iter()
+        .filter_map(|&i| {
+            plan.frames
+                .position(&mut traj, i)
+                .ok()
+                .map(|p| (i, p.0, p.1))
+        })
+        .collect();
+    let sensor = crate::pipeline::sensor::SensorEvaluator::new(plan);
+    let start = Instant::now();
+    for &(i, t, d) in &sampled {
+        // what the sequence does for a frame
+        let v = eval.view(d);
+        let pixel = eval.pixel(&v);
+        let body = eval.body_irradiance(&v);
+        let rec = sensor
+            .as_ref()
+            .map(|s| s.record(&eval, i, t, d, pixel.value));
+        std::hint::black_box((pixel, body, rec));
+    }
+    let positions: Vec<f64> = sampled.iter().map(|p| p.2).collect();
+    let per_frame = start.elapsed().as_secs_f64() / positions.len().max(1) as f64;
+    let threads = rayon::current_num_threads().max(1) as f64;
+    let full = plan.outputs.kept_frames(n);
+    let full_frames_s = (full > 0 && !positions.is_empty()).then(|| {
+        let renderer = crate::pipeline::render::FrameRenderer::new(plan);
+        let [w, h] = plan.camera.resolution;
+        let (ww, wh) = (w.min(24), h.min(24));
+        let grid = crate::pipeline::render::Grid::camera_window(
+            &plan.camera,
+            (w - ww) / 2,
+            (h - wh) / 2,
+            ww,
+            wh,
+        );
+        let at = [0, positions.len() / 2, positions.len() - 1];
+        let start = Instant::now();
+        for &j in &at {
+            std::hint::black_box(renderer.grid(positions[j], &grid));
+        }
+        let per_pixel = start.elapsed().as_secs_f64() / (at.len() as f64 * f64::from(ww * wh));
+        per_pixel * full as f64 * f64::from(w) * f64::from(h)
+    });
+    Estimate {
+        sampled: positions.len() as u64,
+        frames_s: per_frame * n as f64 / threads,
+        full_frames_s,
+    }
+}
+
+/// A duration for people: "under a second", "3 s", "2.5 min", "1.2 h".
+fn human_seconds(s: f64) -> String {
+    if s < 1.0 {
+        "under a second".into()
+    } else if s < 100.0 {
+        format!("about {s:.0} s")
+    } else if s < 6000.0 {
+        format!("about {:.1} min", s / 60.0)
+    } else {
+        format!("about {:.1} h", s / 3600.0)
+    }
 }
 
 /// The terminal summary of a run, printed after the work (below [`header`]).
@@ -1096,4 +1195,32 @@ pub fn execute(args: Args) -> Result<i32> {
         crate::output::term::print(&summary(&report, Some(&written)))?;
     }
     Ok(super::verdict(report.all_checks_passed))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_header_states_an_estimated_time() {
+        let plan = crate::config::load_plan(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/sunlit-frames.toml"),
+        )
+        .unwrap();
+        let h = header(&plan);
+        let cost = h.lines().find(|l| l.starts_with("  cost")).unwrap();
+        assert!(cost.starts_with("  cost      estimated "), "{cost}");
+        assert!(cost.contains("from timing 12 sample frames and a window of a full frame"));
+        let e = estimate(&plan);
+        assert_eq!(e.sampled, 12);
+        assert!(e.frames_s > 0.0 && e.full_frames_s.is_some_and(|s| s > 0.0));
+    }
+
+    #[test]
+    fn durations_read_as_people_say_them() {
+        assert_eq!(human_seconds(0.2), "under a second");
+        assert_eq!(human_seconds(42.4), "about 42 s");
+        assert_eq!(human_seconds(150.0), "about 2.5 min");
+        assert_eq!(human_seconds(7200.0), "about 2.0 h");
+    }
 }
