@@ -20,6 +20,13 @@ fn every_demo_caption_is_true_of_its_frames() {
         let plan = lunacam::config::load_plan(&path).unwrap();
         let d = demo(&plan, &AtomicBool::new(false)).unwrap();
         assert!(!d.captions.is_empty(), "{}", path.display());
+        // figure8.svg stays small enough to open and to mail (issue #14: at most 1 MB)
+        assert!(
+            d.figure8_svg.len() <= 1_000_000,
+            "{}: figure8.svg is {} bytes",
+            path.display(),
+            d.figure8_svg.len()
+        );
         let mut bands = 0;
         for c in &d.captions {
             assert!(

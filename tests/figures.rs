@@ -93,3 +93,59 @@ fn sensor_runs_get_a_dn_panel_with_their_limits() {
     let svg = std::fs::read_to_string(out2.join("curve.svg")).unwrap();
     assert!(!svg.contains("[DN]"));
 }
+
+/// Every SVG the commands write, for every shipped config, is at most 1 MB (paths are
+/// decimated to what the figure's resolution shows): curve.svg (run), compare.svg (compare,
+/// where the config is sunlit) and convergence.svg (convergence, on a shortened ladder:
+/// its paths have one point a budget). figure8.svg (demo) is checked in tests/captions.rs,
+/// which builds every config's demo anyway.
+#[test]
+fn every_svg_is_at_most_a_megabyte() {
+    const MAX: u64 = 1_000_000;
+    let dir = tempfile::tempdir().unwrap();
+    let mut checked = 0;
+    for (k, cfg) in common::shipped_configs().iter().enumerate() {
+        let c = cfg.to_str().unwrap();
+        let out = |what: &str| dir.path().join(format!("{k}-{what}"));
+        run(cfg, &out("run"), &[]);
+        let mut svgs = vec![out("run").join("curve.svg")];
+        let compare = common::lunacam()
+            .args([
+                "compare",
+                c,
+                "--models",
+                "lambertian,lommel-seeliger,lunar-lambert",
+            ])
+            .args(["--out", out("compare").to_str().unwrap(), "-q"])
+            .output()
+            .unwrap();
+        if compare.status.success() {
+            svgs.push(out("compare").join("compare.svg"));
+        }
+        common::expect_exit(
+            common::lunacam()
+                .args([
+                    "convergence",
+                    c,
+                    "--max-log2-samples",
+                    "10",
+                    "--min-time",
+                    "0",
+                ])
+                .args(["--out", out("convergence").to_str().unwrap(), "-q"]),
+            0,
+        );
+        svgs.push(out("convergence").join("convergence.svg"));
+        for svg in svgs {
+            let len = std::fs::metadata(&svg).unwrap().len();
+            assert!(
+                len <= MAX,
+                "{}: {} is {len} bytes",
+                cfg.display(),
+                svg.display()
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 20, "{checked} SVGs");
+}
