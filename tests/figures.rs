@@ -59,3 +59,93 @@ fn sunlit_plateaus_get_a_linear_inset() {
     assert!(!curve_svg(&ConfigBuilder::from_shipped("lecture"), "uniform").contains(INSET));
     assert!(!curve_svg(&ConfigBuilder::from_shipped("half-moon"), "half").contains(INSET));
 }
+
+#[test]
+fn sensor_runs_get_a_dn_panel_with_their_limits() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("lander");
+    run(&common::config("lander-camera"), &out, &[]);
+    let svg = std::fs::read_to_string(out.join("curve.svg")).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let pt = &json["sensor"]["photon_transfer"];
+    let full = pt["full_scale_dn"].as_f64().unwrap();
+    assert!(svg.contains("recorded value [DN]"));
+    assert!(svg.contains(&format!("full scale {full} DN")), "full scale");
+    assert!(svg.contains("expected DN ± 1σ") && svg.contains("noise floor"));
+    // the saturation and SNR = 1 distances of run.json, as altitudes on the panel's axis
+    let r = json["plan"]["radius_m"].as_f64().unwrap();
+    let lim = &json["sensor"]["limits"];
+    for (key, words) in [
+        ("saturation_distance_m", "saturated until h = "),
+        ("snr1_distance_m", "SNR = 1 at h = "),
+    ] {
+        let h_km = (lim[key].as_f64().unwrap() - r) / 1e3;
+        let e = h_km.log10().floor() as i32;
+        let mantissa = format!("{:.2}", h_km / 10f64.powi(e));
+        let at = svg.find(words).unwrap_or_else(|| panic!("{words}"));
+        let shown: String = svg[at..].chars().take(40).collect();
+        assert!(shown.contains(&mantissa), "{words}: {shown} for {h_km} km");
+    }
+    // a run without a sensor has no DN panel
+    let out2 = dir.path().join("lecture");
+    run(&common::config("lecture"), &out2, &[]);
+    let svg = std::fs::read_to_string(out2.join("curve.svg")).unwrap();
+    assert!(!svg.contains("[DN]"));
+}
+
+/// Every SVG the commands write, for every shipped config, is at most 1 MB (paths are
+/// decimated to what the figure's resolution shows): curve.svg (run), compare.svg (compare,
+/// where the config is sunlit) and convergence.svg (convergence, on a shortened ladder:
+/// its paths have one point a budget). figure8.svg (demo) is checked in tests/captions.rs,
+/// which builds every config's demo anyway.
+#[test]
+fn every_svg_is_at_most_a_megabyte() {
+    const MAX: u64 = 1_000_000;
+    let dir = tempfile::tempdir().unwrap();
+    let mut checked = 0;
+    for (k, cfg) in common::shipped_configs().iter().enumerate() {
+        let c = cfg.to_str().unwrap();
+        let out = |what: &str| dir.path().join(format!("{k}-{what}"));
+        run(cfg, &out("run"), &[]);
+        let mut svgs = vec![out("run").join("curve.svg")];
+        let compare = common::lunacam()
+            .args([
+                "compare",
+                c,
+                "--models",
+                "lambertian,lommel-seeliger,lunar-lambert",
+            ])
+            .args(["--out", out("compare").to_str().unwrap(), "-q"])
+            .output()
+            .unwrap();
+        if compare.status.success() {
+            svgs.push(out("compare").join("compare.svg"));
+        }
+        common::expect_exit(
+            common::lunacam()
+                .args([
+                    "convergence",
+                    c,
+                    "--max-log2-samples",
+                    "10",
+                    "--min-time",
+                    "0",
+                ])
+                .args(["--out", out("convergence").to_str().unwrap(), "-q"]),
+            0,
+        );
+        svgs.push(out("convergence").join("convergence.svg"));
+        for svg in svgs {
+            let len = std::fs::metadata(&svg).unwrap().len();
+            assert!(
+                len <= MAX,
+                "{}: {} is {len} bytes",
+                cfg.display(),
+                svg.display()
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 20, "{checked} SVGs");
+}
