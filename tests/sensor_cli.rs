@@ -383,3 +383,81 @@ fn exr_frames_carry_dn_and_signal_e() {
         assert!(seen >= 5);
     }
 }
+
+#[test]
+fn demo_shows_the_dn_curve_and_dn_views_with_a_sensor_and_nothing_new_without() {
+    use lunacam::config::load_plan;
+    use lunacam::pipeline::evaluator::PixelEvaluator;
+    let dir = tempfile::tempdir().unwrap();
+    // Noise-free lander camera: every DN is the quantised expectation, checked here from the
+    // config's numbers (rate() above) and the centre pixel's radiance.
+    let cfg = ConfigBuilder::from_shipped("lander-camera")
+        .set("sensor.noise", "false")
+        .remove("sensor.seed")
+        .write(dir.path(), "quiet.toml");
+    let plan = load_plan(&cfg).unwrap();
+    let demo = lunacam::commands::demo::demo(&plan, &Default::default()).unwrap();
+    let sd = demo.sensor.expect("the demo records with the sensor");
+    assert!(image::load_from_memory(&sd.curve_png).is_ok());
+    assert_eq!(sd.views.len(), 6);
+    let c = toml_json(&cfg);
+    let k = rate(&c);
+    let eval = PixelEvaluator::new(&plan);
+    let (mut saturated, mut faint) = (0, 0);
+    for (n, v) in sd.views.iter().enumerate() {
+        assert_eq!(v.exposure_s, 3.0e-4);
+        let l = eval.pixel(&eval.view(v.distance_m)).value;
+        let electrons = (k * l * 3.0e-4 + 125.0 * 3.0e-4).min(13500.0);
+        let want = ((electrons / 3.3).floor() + 100.0).min(4095.0);
+        assert_eq!(v.dn[40], want, "view {n}: centre DN");
+        saturated += (want == 4095.0) as u32;
+        faint += (want < 4095.0) as u32;
+        let png = image::load_from_memory(&v.png).unwrap().to_rgb8();
+        let s = lunacam::commands::demo::DN_VIEW_SCALE;
+        assert_eq!(png.width(), 9 * s);
+        assert!(png.height() > 9 * s, "a caption strip");
+        for (p, &d) in v.dn.iter().enumerate() {
+            let (i, j) = ((p % 9) as u32, (p / 9) as u32);
+            let g = ((d - 100.0) / 3995.0).clamp(0.0, 1.0);
+            let e = if g <= 0.003_130_8 {
+                12.92 * g
+            } else {
+                1.055 * g.powf(1.0 / 2.4) - 0.055
+            };
+            let got = png.get_pixel(i * s + s / 2, j * s + s / 2).0[0];
+            assert_eq!(got, (e * 255.0).round() as u8, "view {n} pixel {p}");
+        }
+    }
+    assert!(
+        saturated >= 1 && faint >= 1,
+        "{saturated} saturated, {faint} not"
+    );
+    // Through the binary: the sensor's files beside the lecture's.
+    let out = dir.path().join("demo");
+    let shipped = common::config("lander-camera");
+    let mut cmd = lunacam();
+    cmd.args([
+        "demo",
+        shipped.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+    ]);
+    expect_exit(&mut cmd, 0);
+    for f in [
+        "demo.gif",
+        "figure8.png",
+        "sensor.png",
+        "dn_view_1.png",
+        "dn_view_6.png",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    // Without a sensor nothing is added.
+    let plain = load_plan(&common::config("lecture")).unwrap();
+    let cancel = Default::default();
+    assert!(lunacam::commands::demo::demo(&plain, &cancel)
+        .unwrap()
+        .sensor
+        .is_none());
+}

@@ -45,7 +45,34 @@ pub struct Demo {
     pub notes: Vec<String>,
     /// Every caption the pictures show, with the data it describes.
     pub captions: Vec<Caption>,
+    /// With `[sensor]`: what the camera records (the DN curve and DN views); None without.
+    pub sensor: Option<SensorDemo>,
 }
+
+/// The demo's sensor products (only with `[sensor]`).
+pub struct SensorDemo {
+    /// `sensor.png`: the DN curve over the plan's frames (as `lunacam run` draws it).
+    pub curve_png: Vec<u8>,
+    /// `dn_view_1.png` … : the 9×9 camera pixels around the centre as the sensor records them,
+    /// at Figure 8's distances.
+    pub views: Vec<DnView>,
+}
+
+/// The 9×9 camera pixels around the centre at one distance, as DN.
+pub struct DnView {
+    /// Camera distance from the body's centre \[m\].
+    pub distance_m: f64,
+    /// The exposure the sensor chose for the centre pixel \[s\].
+    pub exposure_s: f64,
+    /// One DN sample per pixel, row-major, keyed by (seed, view index, pixel index in the
+    /// 9×9 window).
+    pub dn: Vec<f64>,
+    /// The PNG: grey = (DN − bias)/(2^bits − 1 − bias), with its caption.
+    pub png: Vec<u8>,
+}
+
+/// Screen pixels per camera pixel in the DN views.
+pub const DN_VIEW_SCALE: u32 = 64;
 
 /// A caption shown in a picture and what it claims.
 pub struct Caption {
@@ -174,16 +201,25 @@ impl<'a> Demonstrator<'a> {
 }
 
 /// The centre pixel's curve over the plan's frames, thinned to at most 4000 points.
-fn curve_of(plan: &Plan, cancel: &AtomicBool) -> Result<DemoCurve> {
+fn curve_of(plan: &Plan, cancel: &AtomicBool) -> Result<Curve> {
     let stride = plan.frames.count.div_ceil(4000).max(1);
     let mut d_over_r = Vec::new();
     let mut value = Vec::new();
     let mut regime = Vec::new();
+    let mut sensed = Vec::new();
     let stats = run_frames::<TrajectoryError>(plan, cancel, |r| {
         if r.frame % stride == 0 || r.frame + 1 == plan.frames.count {
             d_over_r.push(r.distance_m / plan.radius_m);
             value.push(r.pixel.value);
             regime.push(r.regime);
+            if let (Some(sr), Some(sp)) = (&r.sensor, &plan.sensor) {
+                sensed.push((
+                    r.distance_m,
+                    sr.dn,
+                    sr.expected.dn_mean,
+                    sr.expected.noise_e / sp.gain_e_per_dn,
+                ));
+            }
         }
         Ok(())
     })?;
@@ -192,7 +228,7 @@ fn curve_of(plan: &Plan, cancel: &AtomicBool) -> Result<DemoCurve> {
     }
     let white = plan.surface.max_radiance();
     let u = plan.camera.half_pitch();
-    Ok(DemoCurve {
+    let curve = DemoCurve {
         plateau_end: plateau_end_distance(plan.radius_m, u) / plan.radius_m,
         falloff_start: falloff_start_distance(plan.radius_m, u) / plan.radius_m,
         first: value.first().copied().unwrap_or(white),
@@ -200,7 +236,97 @@ fn curve_of(plan: &Plan, cancel: &AtomicBool) -> Result<DemoCurve> {
         d_over_r,
         value,
         white,
-    })
+    };
+    Ok(Curve { curve, sensed })
+}
+
+/// The curve with what the sensor recorded at its points: (d \[m\], dn, dn_mean, σ \[DN\]).
+struct Curve {
+    curve: DemoCurve,
+    sensed: Vec<(f64, f64, f64, f64)>,
+}
+
+/// `sensor.png` of the demo: the DN curve with the limits of run.json's `sensor`.
+fn sensor_curve_png(plan: &Plan, sensed: &[(f64, f64, f64, f64)]) -> Result<Vec<u8>> {
+    let sp = plan.sensor.expect("called with a sensor");
+    let s = crate::pipeline::sensor::SensorEvaluator::new(plan).expect("a sensor");
+    let eval = PixelEvaluator::new(plan);
+    let d: Vec<f64> = sensed.iter().map(|x| x.0).collect();
+    let (d_min, d_max) = d
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+    let report = s.report(&eval, d_min, d_max);
+    let floor = report
+        .photon_transfer
+        .noise_floor_e
+        .unwrap_or_else(|| sp.noise_floor_var_e2(0.0).sqrt());
+    let dn: Vec<f64> = sensed.iter().map(|x| x.1).collect();
+    let mean: Vec<f64> = sensed.iter().map(|x| x.2).collect();
+    let sigma: Vec<f64> = sensed.iter().map(|x| x.3).collect();
+    crate::output::plot::sensor_png(
+        &crate::output::plot::SensorPlot {
+            title: format!("{}: what the camera records", plan.name),
+            distance_m: &d,
+            dn: &dn,
+            dn_mean: &mean,
+            sigma_dn: &sigma,
+            full_scale_dn: sp.full_scale_dn(),
+            noise_floor_dn: sp.bias_dn as f64 + floor / sp.gain_e_per_dn,
+            saturation_distance_m: report.limits.saturation_distance_m,
+            snr1_distance_m: report.limits.snr1_distance_m,
+        },
+        1600,
+        1000,
+    )
+}
+
+/// The DN views at `distances`: the 9×9 camera pixels around the centre rendered (the same
+/// pixels as Figure 8's "recorded" panels), then recorded by the sensor with the exposure it
+/// chooses for the centre pixel there; view k draws its noise as frame k.
+fn dn_views(plan: &Plan, distances: &[f64]) -> Result<Vec<DnView>> {
+    use crate::output::frame_sink::{dn_grey, exposure_text};
+    let mut nine_plan = plan.clone();
+    nine_plan.camera.resolution = [ZOOM_PIXELS, ZOOM_PIXELS];
+    let s = crate::pipeline::sensor::SensorEvaluator::new(&nine_plan).expect("a sensor");
+    let eval = PixelEvaluator::new(&nine_plan);
+    let renderer = FrameRenderer::new(&nine_plan);
+    let sp = s.sensor;
+    let traj = Trajectory::new(&plan.trajectory, plan.radius_m).ok();
+    distances
+        .iter()
+        .enumerate()
+        .map(|(k, &d)| {
+            let img = renderer.grid(d, &Grid::camera(&nine_plan.camera));
+            let t = traj
+                .as_ref()
+                .and_then(|tr| tr.time_at_distance(d))
+                .unwrap_or(0.0);
+            let centre = eval.pixel(&eval.view(d)).value;
+            let rec = s.record(&eval, k as u64, t, d, centre);
+            let frame = s.frame(&img, k as u64, &rec);
+            let grey = dn_grey(sp.bias_dn as f64, sp.full_scale_dn(), &frame.dn);
+            let c = (ZOOM_PIXELS * ZOOM_PIXELS / 2) as usize;
+            let caption = format!(
+                "d/R = {}   DN, exposure {}   centre {} DN",
+                crate::pipeline::describe::sig(d / plan.radius_m, 4),
+                exposure_text(frame.exposure_s),
+                frame.dn[c]
+            );
+            let png = crate::output::png::png_bytes_grey_scaled(
+                ZOOM_PIXELS,
+                ZOOM_PIXELS,
+                &grey,
+                DN_VIEW_SCALE,
+                Some(&caption),
+            )?;
+            Ok(DnView {
+                distance_m: d,
+                exposure_s: frame.exposure_s,
+                dn: frame.dn,
+                png,
+            })
+        })
+        .collect()
 }
 
 /// The GIF's distances in `[d_first, d_last]`: a few frames to the outline entering the view,
@@ -280,7 +406,7 @@ pub fn demo_with_progress(
     cancel: &AtomicBool,
     bar: &indicatif::ProgressBar,
 ) -> Result<Demo> {
-    let curve = curve_of(plan, cancel)?;
+    let Curve { curve, sensed } = curve_of(plan, cancel)?;
     let (d_first, d_last) = curve
         .d_over_r
         .iter()
@@ -324,10 +450,15 @@ pub fn demo_with_progress(
     let gif = gif::encode(FRAME_W as u16, FRAME_H as u16, &animation_palette(), frames)?;
     captions.extend(gif_captions);
 
-    let views: Vec<ZoomView> = figure8_picks(plan, d_first, d_last)
-        .into_iter()
-        .map(|d| demo.view(d, THUMB_SUB))
-        .collect();
+    let picks = figure8_picks(plan, d_first, d_last);
+    let views: Vec<ZoomView> = picks.iter().map(|&d| demo.view(d, THUMB_SUB)).collect();
+    let sensor = match plan.sensor {
+        Some(_) => Some(SensorDemo {
+            curve_png: sensor_curve_png(plan, &sensed)?,
+            views: dn_views(plan, &picks)?,
+        }),
+        None => None,
+    };
     for (k, v) in views.iter().enumerate() {
         captions.push(view_caption(plan, v, format!("figure8 view {}", k + 1)));
     }
@@ -338,6 +469,7 @@ pub fn demo_with_progress(
         gif_frames: n,
         notes: range_note(plan, d_last).into_iter().collect(),
         captions,
+        sensor,
     })
 }
 
@@ -438,7 +570,15 @@ pub fn execute(args: Args) -> Result<i32> {
         )?,
     };
     let target = args.out.unwrap_or_else(|| super::default_out(&plan));
-    let files = ["demo.gif", "figure8.png", "figure8.svg"];
+    let mut files: Vec<String> = ["demo.gif", "figure8.png", "figure8.svg"]
+        .map(String::from)
+        .to_vec();
+    if plan.sensor.is_some() {
+        // what the camera records: the DN curve and the DN views at Figure 8's distances
+        files.push("sensor.png".into());
+        files.extend((1..=6).map(|k| format!("dn_view_{k}.png")));
+    }
+    let files: Vec<&str> = files.iter().map(String::as_str).collect();
     let dir = crate::output::OutputDir::prepare(&target, "demo", args.force, false, &files)?;
     let cancel = super::cancel_flag();
     let bar = crate::output::term::progress(0, "animation frames", !args.quiet);
@@ -449,13 +589,26 @@ pub fn execute(args: Args) -> Result<i32> {
     dir.write("demo.gif", &demo.gif)?;
     dir.write("figure8.png", &demo.figure8_png)?;
     dir.write("figure8.svg", demo.figure8_svg.as_bytes())?;
+    if let Some(sd) = &demo.sensor {
+        dir.write("sensor.png", &sd.curve_png)?;
+        for (k, v) in sd.views.iter().enumerate() {
+            dir.write(&format!("dn_view_{}.png", k + 1), &v.png)?;
+        }
+    }
     let written = dir.commit()?;
     let mut text: String = demo.notes.iter().map(|n| format!("note: {n}\n")).collect();
     text.push_str(&format!(
-        "wrote {}/ (demo.gif: {} frames, {:.1} MB; figure8.png, figure8.svg)\n",
+        "wrote {}/ (demo.gif: {} frames, {:.1} MB; figure8.png, figure8.svg{})\n",
         written.display(),
         demo.gif_frames,
-        demo.gif.len() as f64 / 1e6
+        demo.gif.len() as f64 / 1e6,
+        match &demo.sensor {
+            Some(sd) => format!(
+                "; with the sensor: sensor.png (the DN curve), dn_view_1.png … dn_view_{}.png (the 9×9 pixels in DN at Figure 8's distances)",
+                sd.views.len()
+            ),
+            None => String::new(),
+        }
     ));
     if !args.quiet {
         crate::output::term::print(&text)?;

@@ -41,13 +41,25 @@ pub fn png_bytes_grey(
     grey: &[f64],
     caption: Option<&str>,
 ) -> Result<Vec<u8>> {
+    png_bytes_grey_scaled(width, height, grey, png_scale(width, height), caption)
+}
+
+/// [`png_bytes_grey`] with each camera pixel drawn as `scale`×`scale` screen pixels.
+pub fn png_bytes_grey_scaled(
+    width: u32,
+    height: u32,
+    grey: &[f64],
+    scale: u32,
+    caption: Option<&str>,
+) -> Result<Vec<u8>> {
+    anyhow::ensure!(scale >= 1, "the scale is at least 1");
     anyhow::ensure!(
         grey.len() == (width as usize) * (height as usize),
         "a {width}×{height} frame needs {} grey levels, got {}",
         width as usize * height as usize,
         grey.len()
     );
-    let s = png_scale(width, height);
+    let s = scale;
     let (w, h) = (width * s, height * s);
     let mut buf = image::RgbImage::new(w, h);
     for j in 0..height {
