@@ -337,12 +337,11 @@ impl<'a> Footprint<'a> {
         pts
     }
 
-    /// Where the terminator (the great circle s·X = 0) crosses the rectangle's edges and
-    /// meets the limb. Unit sphere, camera at (0, 0, D), D = 1/sin α; a point X on the sphere
-    /// images to (X_x, X_y)/(D − X_z).
-    fn terminator_breakpoints(&self, s: DVec3, push: &mut impl FnMut(f64)) {
+    /// Every image point (x, y) where the visible terminator (the great circle s·X = 0)
+    /// crosses an edge of the rectangle, ends included. Unit sphere, camera at (0, 0, D),
+    /// D = 1/sin α; a point X on the sphere images to (X_x, X_y)/(D − X_z).
+    pub(super) fn terminator_edge_crossings(&self, s: DVec3, found: &mut impl FnMut(f64, f64)) {
         let sa = self.view.sin_alpha;
-        let ca = self.view.cos_alpha;
         let d = 1.0 / sa;
         let r = &self.rect;
         // edges x = e: X_x + e X_z = e D;  edges y = e: X_y + e X_z = e D
@@ -377,10 +376,19 @@ impl<'a> Footprint<'a> {
                 let (ix, iy) = (x.x / den, x.y / den);
                 let t = if vertical { iy } else { ix };
                 if t >= a && t <= b {
-                    push(iy.atan2(ix));
+                    found(ix, iy);
                 }
             }
         }
+    }
+
+    /// Where the terminator (the great circle s·X = 0) crosses the rectangle's edges and
+    /// meets the limb. Unit sphere, camera at (0, 0, D), D = 1/sin α; a point X on the sphere
+    /// images to (X_x, X_y)/(D − X_z).
+    fn terminator_breakpoints(&self, s: DVec3, push: &mut impl FnMut(f64)) {
+        let sa = self.view.sin_alpha;
+        let ca = self.view.cos_alpha;
+        self.terminator_edge_crossings(s, &mut |ix, iy| push(iy.atan2(ix)));
         // terminator meets the limb: cos α (s_x cos φ + s_y sin φ) = −s_z sin α
         let (aa, bb, cc) = (s.x * ca, s.y * ca, -s.z * sa);
         let m = aa.hypot(bb);
@@ -583,7 +591,8 @@ impl<'a> Footprint<'a> {
 
     /// The pixel value: the integral divided by ∫_pixel W dA, with the cases that need no
     /// quadrature left out (pixel off the disk: 0, no rays; uniform surface wholly on the
-    /// disk: L₀).
+    /// disk: L₀), and a sunlit pixel wholly on the disk's day side by the interior rule in
+    /// image-plane coordinates (`integrate::footprint_interior`).
     pub fn pixel_value(&self, rel_tol: f64) -> PixelValue {
         let (r_min, r_max) = self.rect.radius_range();
         let rho = self.rho();
@@ -595,7 +604,15 @@ impl<'a> Footprint<'a> {
                 return PixelValue::exact(l0);
             }
         }
-        self.quadrature_value(rel_tol)
+        // a sunlit pixel wholly on the disk and on the day side: the interior rule in (x, y)
+        // (integrate::footprint_interior), else the polar path with its evaluations counted
+        let spent = match self.interior_value(rel_tol) {
+            Ok(p) => return p,
+            Err(spent) => spent,
+        };
+        let mut p = self.quadrature_value(rel_tol);
+        p.evaluations += spent;
+        p
     }
 }
 

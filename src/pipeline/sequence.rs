@@ -114,8 +114,7 @@ pub fn run_frames_from<E: From<TrajectoryError>>(
                     return None;
                 }
                 let view = eval.view(d);
-                let mut pixel = eval.pixel(&view);
-                let mut body_irradiance = eval.body_irradiance(&view);
+                let (mut pixel, mut body_irradiance) = eval.pixel_and_body(&view);
                 crate::fault::frame(i, &mut pixel, &mut body_irradiance);
                 let r = FrameRecord {
                     frame: i,
