@@ -81,19 +81,47 @@ impl PixelValue {
 pub(super) struct Emission {
     pub(super) psi: f64,
     pub(super) chi: f64,
+    /// tan(ψ/2) and tan(χ/2), the fixed rules' inner variables (`integrand_half_tan`), from
+    /// (sin ψ, cos ψ) without a trigonometric call: s/(r + c) and c/(r + s), r = √(s² + c²).
+    pub(super) u_psi: f64,
+    pub(super) u_chi: f64,
 }
+
+/// tan(π/8) = √2 − 1: where the ψ and χ pieces meet (ψ = χ = π/4) in u = tan(x/2).
+pub(super) const TAN_PI_8: f64 = std::f64::consts::SQRT_2 - 1.0;
 
 impl Emission {
     const LIMB: Emission = Emission {
         psi: FRAC_PI_2,
         chi: 0.0,
+        u_psi: 1.0,
+        u_chi: 0.0,
     };
 
-    /// From (sin ψ, cos ψ), or any positive multiples of them.
+    /// From (sin ψ, cos ψ), or any positive multiples of them. The smaller of ψ and χ is
+    /// taken by atan2 and the other as π/2 minus it: the larger (≥ π/4) keeps its relative
+    /// digits so (one rounding of π/2), and each is used only where it is the precise one
+    /// (`less`, `emission_pieces`); one atan2 instead of two (they were a fifth of a sunlit
+    /// frame's time).
     fn new(sin_psi: f64, cos_psi: f64) -> Emission {
-        Emission {
-            psi: sin_psi.atan2(cos_psi),
-            chi: cos_psi.atan2(sin_psi),
+        let r = sin_psi.hypot(cos_psi);
+        let (u_psi, u_chi) = (sin_psi / (r + cos_psi), cos_psi / (r + sin_psi));
+        if sin_psi <= cos_psi {
+            let psi = sin_psi.atan2(cos_psi);
+            Emission {
+                psi,
+                chi: FRAC_PI_2 - psi,
+                u_psi,
+                u_chi,
+            }
+        } else {
+            let chi = cos_psi.atan2(sin_psi);
+            Emission {
+                psi: FRAC_PI_2 - chi,
+                chi,
+                u_psi,
+                u_chi,
+            }
         }
     }
 
@@ -136,6 +164,16 @@ pub(super) struct Ray {
 pub(super) fn emission_pieces(a: Emission, b: Emission) -> impl Iterator<Item = (f64, f64, bool)> {
     let below = (a.psi < FRAC_PI_4).then(|| (a.psi, b.psi.min(FRAC_PI_4), false));
     let above = (b.psi > FRAC_PI_4).then(|| (b.chi, a.chi.min(FRAC_PI_4), true));
+    below.into_iter().chain(above)
+}
+
+/// As [`emission_pieces`], each piece's ends in u = tan(x/2) (the fixed rules' variable).
+pub(super) fn emission_pieces_u(
+    a: Emission,
+    b: Emission,
+) -> impl Iterator<Item = (f64, f64, bool)> {
+    let below = (a.psi < FRAC_PI_4).then(|| (a.u_psi, b.u_psi.min(TAN_PI_8), false));
+    let above = (b.psi > FRAC_PI_4).then(|| (b.u_chi, a.u_chi.min(TAN_PI_8), true));
     below.into_iter().chain(above)
 }
 
@@ -460,6 +498,23 @@ impl<'a> Footprint<'a> {
         } else {
             self.integrand(s, c, b, sz)
         }
+    }
+
+    /// The integrand in u = tan(x/2), x = ψ (`in_chi` false) or x = χ (`in_chi` true), times
+    /// dx/du = 2/(1 + u²): sin x = 2u/(1 + u²) and cos x = (1 − u²)/(1 + u²) need no
+    /// trigonometric call (the fixed rules' inner variable; x ≤ π/4, so u ≤ tan(π/8) and
+    /// neither form cancels). The map's poles u = ±i lie far from [0, tan(π/8)] (Bernstein
+    /// parameter ≈ 9.8 for the whole range), so the rule's convergence is kept.
+    #[inline]
+    pub(super) fn integrand_half_tan(&self, u: f64, in_chi: bool, b: f64, sz: f64) -> f64 {
+        let den = 1.0 / (1.0 + u * u);
+        let (s, c) = (2.0 * u * den, (1.0 - u * u) * den);
+        let f = if in_chi {
+            self.integrand(c, s, b, sz)
+        } else {
+            self.integrand(s, c, b, sz)
+        };
+        f * (2.0 * den)
     }
 
     /// The inner integral along one azimuth: ∫ (L/scale)(W dA/dψ dφ)/sin²α dψ over the lit part

@@ -16,7 +16,7 @@
 //! the rounding floor), the caller falls back to the adaptive Gauss–Kronrod quadrature, and
 //! the evaluations spent on the ladder are counted in its cost.
 
-use super::footprint::{emission_pieces, Footprint, PixelValue, Ray};
+use super::footprint::{emission_pieces, emission_pieces_u, Footprint, PixelValue, Ray};
 use super::gauss_kronrod::{integrate_with_error, Estimate, Tolerance};
 use crate::camera::{Rect, Weighting};
 use crate::numeric::gauss_legendre::gauss_legendre;
@@ -203,21 +203,27 @@ impl<'f, 'a> Prepared<'f, 'a> {
             return 0.0;
         };
         let mut total = 0.0;
-        let mut rule_on = |lo: f64, hi: f64, in_chi: bool| {
-            let (c, h) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+        // each piece in u = tan(x/2) (`Footprint::integrand_half_tan`): two tangents per
+        // piece instead of a sine and cosine per node
+        let mut rule_on = |u_lo: f64, u_hi: f64, in_chi: bool| {
+            let (c, h) = (0.5 * (u_lo + u_hi), 0.5 * (u_hi - u_lo));
             let mut s = 0.0;
             for (x, w) in inner.x.iter().zip(&inner.w) {
-                s += w * self.fp.integrand_at(c + h * x, in_chi, ray.b, self.sz);
+                s += w * self
+                    .fp
+                    .integrand_half_tan(c + h * x, in_chi, ray.b, self.sz);
             }
             *evaluations += inner.x.len() as u64;
             s * h
         };
-        for (lo, hi, in_chi) in emission_pieces(a, b) {
+        for ((lo, hi, in_chi), (u_lo, u_hi, _)) in
+            emission_pieces(a, b).zip(emission_pieces_u(a, b))
+        {
             if (which == Pieces::Psi && in_chi) || (which == Pieces::Chi && !in_chi) {
                 continue;
             }
             if !(in_chi && self.ratio_law) {
-                total += rule_on(lo, hi, in_chi);
+                total += rule_on(u_lo, u_hi, in_chi);
                 continue;
             }
             // μ₀/(μ₀ + μ) has a pole where μ₀ + μ = 0, a distance ≈ (μ₀ + μ)/2 or more beyond
@@ -236,7 +242,7 @@ impl<'f, 'a> Prepared<'f, 'a> {
                 (d_hi, false)
             };
             if delta >= len {
-                total += rule_on(lo, hi, in_chi);
+                total += rule_on(u_lo, u_hi, in_chi);
                 continue;
             }
             // sub-pieces of lengths δ, δ, 2δ, 4δ, … (ends at δ·2^k) from the small end
@@ -250,7 +256,7 @@ impl<'f, 'a> Prepared<'f, 'a> {
                 } else {
                     (hi - far, hi - near)
                 };
-                total += rule_on(x0, x1, in_chi);
+                total += rule_on((0.5 * x0).tan(), (0.5 * x1).tan(), in_chi);
                 near = far;
                 step *= 2.0;
             }
@@ -450,27 +456,31 @@ impl Prepared<'_, '_> {
     fn duffy(&self, phi_b: f64, w: f64, n: usize, evaluations: &mut u64) -> f64 {
         let g = rule(n);
         let node = |x: f64| 0.5 * (1.0 + x);
-        // the χ integrand at (Δ, x), times the χ piece's length; 0 where the ray has none
-        let value = |ray: &Ray, x: f64| -> f64 {
-            let Some((a, b)) = ray.piece else {
-                return 0.0;
-            };
-            let Some((lo, hi, _)) = emission_pieces(a, b).find(|p| p.2) else {
-                return 0.0;
-            };
-            (hi - lo)
+        // a ray's χ piece in u = tan(χ/2) (as the inner rule has it): (u_lo, u_hi, b), None
+        // where the ray has none
+        let piece = |phi: f64| -> Option<(f64, f64, f64)> {
+            let ray = self.fp.ray(phi);
+            let (a, b) = ray.piece?;
+            let (u_lo, u_hi, _) = emission_pieces_u(a, b).find(|p| p.2)?;
+            Some((u_lo, u_hi, ray.b))
+        };
+        // the χ integrand at x ∈ [0, 1] along the piece, times the piece's length in u
+        let value = |(u_lo, u_hi, b): (f64, f64, f64), x: f64| -> f64 {
+            (u_hi - u_lo)
                 * self
                     .fp
-                    .integrand_at(lo + x * (hi - lo), true, ray.b, self.sz)
+                    .integrand_half_tan(u_lo + x * (u_hi - u_lo), true, b, self.sz)
         };
         let mut total = 0.0;
         // triangle x ≤ Δ: Δ = s, x = s·t (the ray depends on s alone)
         for (&si, &wi) in g.x.iter().zip(&g.w) {
             let sv = node(si);
-            let ray = self.fp.ray(phi_b + w * sv);
+            let Some(p) = piece(phi_b + w * sv) else {
+                continue;
+            };
             let mut col = 0.0;
             for (&tj, &wj) in g.x.iter().zip(&g.w) {
-                col += wj * value(&ray, sv * node(tj));
+                col += wj * value(p, sv * node(tj));
             }
             total += wi * sv * col;
         }
@@ -479,8 +489,9 @@ impl Prepared<'_, '_> {
             let sv = node(si);
             let mut col = 0.0;
             for (&tj, &wj) in g.x.iter().zip(&g.w) {
-                let ray = self.fp.ray(phi_b + w * sv * node(tj));
-                col += wj * value(&ray, sv);
+                if let Some(p) = piece(phi_b + w * sv * node(tj)) {
+                    col += wj * value(p, sv);
+                }
             }
             total += wi * sv * col;
         }
