@@ -104,7 +104,14 @@ impl Emission {
     /// (`less`, `emission_pieces`); one atan2 instead of two (they were a fifth of a sunlit
     /// frame's time).
     fn new(sin_psi: f64, cos_psi: f64) -> Emission {
-        let r = sin_psi.hypot(cos_psi);
+        // √(s² + c²) (hypot was a tenth of a sunlit frame's time); hypot only where the
+        // squares could underflow (s² + c² = sin²α for the radii of `psi_of_r`)
+        let ss = sin_psi * sin_psi + cos_psi * cos_psi;
+        let r = if ss > 1e-280 {
+            ss.sqrt()
+        } else {
+            sin_psi.hypot(cos_psi)
+        };
         let (u_psi, u_chi) = (sin_psi / (r + cos_psi), cos_psi / (r + sin_psi));
         if sin_psi <= cos_psi {
             let psi = sin_psi.atan2(cos_psi);
