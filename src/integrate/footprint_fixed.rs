@@ -280,10 +280,20 @@ impl<'f, 'a> Prepared<'f, 'a> {
 /// integrated by the adaptive Gauss–Kronrod quadrature to the same share. The ladder's
 /// evaluations are counted whether kept or not.
 pub(super) fn scaled_integral(fp: &Footprint, rel_tol: f64, whole_disk: bool) -> Estimate {
+    // a sunlit Lambertian sphere: the radial integral in closed form where it applies
+    let mut evaluations = match super::footprint_lambert::scaled_integral(fp, rel_tol, whole_disk)
+    {
+        Some(Ok(e)) => return e,
+        Some(Err(spent)) => spent,
+        None => 0,
+    };
     let prep = Prepared::new(fp, whole_disk);
-    let mut evaluations = 0u64;
     if prep.axial {
-        return prep.axial_ray(rel_tol);
+        let e = prep.axial_ray(rel_tol);
+        return Estimate {
+            evaluations: e.evaluations + evaluations,
+            ..e
+        };
     }
     let panels = &prep.panels;
     let rungs = ladder(rel_tol);

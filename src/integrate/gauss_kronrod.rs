@@ -15,7 +15,7 @@ pub use crate::numeric::sum::compensated_sum;
 
 /// The 11 non-negative Kronrod nodes (QUADPACK dqk21 `xgk`); odd indices are Gauss nodes.
 #[allow(clippy::excessive_precision)] // QUADPACK's published digits, kept verbatim
-const XGK: [f64; 11] = [
+pub(crate) const XGK: [f64; 11] = [
     0.995_657_163_025_808_080_735_527_280_689_003,
     0.973_906_528_517_171_720_077_964_012_084_452,
     0.930_157_491_355_708_226_001_207_180_059_508,
@@ -30,7 +30,7 @@ const XGK: [f64; 11] = [
 ];
 /// Kronrod weights (`wgk`).
 #[allow(clippy::excessive_precision)] // QUADPACK's published digits, kept verbatim
-const WGK: [f64; 11] = [
+pub(crate) const WGK: [f64; 11] = [
     0.011_694_638_867_371_874_278_064_396_062_192,
     0.032_558_162_307_964_727_478_818_972_459_390,
     0.054_755_896_574_351_996_031_381_300_244_580,
@@ -45,7 +45,7 @@ const WGK: [f64; 11] = [
 ];
 /// Gauss weights (`wg`) for the nodes XGK[1], XGK[3], …, XGK[9].
 #[allow(clippy::excessive_precision)] // QUADPACK's published digits, kept verbatim
-const WG: [f64; 5] = [
+pub(crate) const WG: [f64; 5] = [
     0.066_671_344_308_688_137_593_568_809_893_332,
     0.149_451_349_150_580_593_145_776_339_657_697,
     0.219_086_362_515_982_043_995_534_934_228_163,

@@ -8,6 +8,7 @@ pub mod dd_reference;
 pub mod exact;
 pub mod footprint;
 pub mod footprint_fixed;
+mod footprint_lambert;
 pub mod gauss_kronrod;
 pub mod method;
 pub mod raycast;

@@ -1,0 +1,539 @@
+//! The sunlit Lambertian sphere with the irradiance weighting: the radial (ψ) integral of
+//! every azimuth in closed form, leaving a 1-D azimuth integral on exact breakpoints
+//! (docs/physics.md, "The Lambert radial integral in closed form").
+//!
+//! With s = sin ψ, m = cos ψ, k = sin α, c = cos α, ε = tan²α, cos θ = √(1 − k²s²) and the
+//! sun s = (s_x, 0, s_z), b = s_x cos φ, the scaled integrand of `Footprint::scaled_integral`
+//! is μ₀ sin ψ cos ψ dψ = μ₀ s ds, with
+//!
+//!   μ₀ = b·(s·cos θ − k·s·m) + s_z·(m·cos θ + k·s²),
+//!
+//! so that along one azimuth, from s₁ to s₂,
+//!
+//!   ∫ μ₀ s ds = b·[A − k·B] + s_z·[C + k·D],
+//!   A = ∫ s²√(1 − k²s²) ds = Σⱼ (½ choose j)(−k²)ʲ s^{2j+3}/(2j+3),
+//!   B = ∫ s²√(1 − s²) ds = ψ/8 − s·m·(m² − s²)/8,
+//!   C = ∫ s·m·cos θ ds = −c·Σⱼ (½ choose j) εʲ m^{2j+3}/(2j+3)   (m² = 1 − s², cos θ = c√(1 + εm²)),
+//!   D = s⁴/4.
+//!
+//! The series converge as εʲ (ε ≤ [`EPS_MAX`]; beyond it the caller keeps the fixed-rule path).
+//! `1 − m^{2j+3}` is formed from s² (1 − m = s²/(1 + m)) without cancellation, and B by its
+//! own series for small s.
+//!
+//! For s_z ≥ 0 the lit integral is split as max(0, μ₀) = μ₀ − min(0, μ₀):
+//!
+//! - **the uncut part** ∫_{pixel ∩ disk} μ₀: for a centred square the b term integrates to
+//!   zero over the full circle (the region is symmetric under φ → φ + π, b changes sign), and
+//!   the s_z term depends on the azimuth only through the ray's exit radius: 8 times one panel
+//!   [0, min(φ_c, π/4)] (φ_c where the limb crosses the edge x = a), plus the rays that reach
+//!   the limb in closed form; for the whole disk, 2π times the full ray, in closed form;
+//! - **the dark part** −∫ min(0, μ₀): only the azimuths from the terminator–limb point φ_tl
+//!   to π (twice, by the mirror y → −y), split at the breakpoints of
+//!   `Footprint::breakpoints`; each ray's dark piece runs from the terminator ψ_t to the
+//!   ray's exit.
+//!
+//! Both parts are non-negative, so their sum has no cancellation. Each panel is integrated by
+//! the 21-point Kronrod rule with |K₂₁ − G₁₀| as its error (the error of the 10-point Gauss
+//! rule: conservative for K₂₁), bisected globally (largest error first) until the sum of the
+//! errors and of the closed forms' rounding bounds is within the tolerance; a frame that
+//! needs more than [`MAX_SEGMENTS`] segments, or lies outside the domain above, returns None
+//! and the caller uses the general fixed-rule path.
+
+use super::footprint::Footprint;
+use super::gauss_kronrod::{Estimate, WG, WGK, XGK};
+use crate::camera::Weighting;
+use crate::scene::surface::Surface;
+use std::f64::consts::{FRAC_PI_4, PI};
+
+/// Largest ε = tan²α for which the series are used (17 terms reach 1e-17 at ε = 0.1).
+pub const EPS_MAX: f64 = 0.1;
+/// The most series terms kept.
+const MAX_TERMS: usize = 24;
+/// Below this s, B is taken from its series (s² ≤ 1/16: 15 terms reach 1e-18).
+const B_SERIES_BELOW: f64 = 0.25;
+const B_TERMS: usize = 15;
+/// The most Kronrod segments before the frame is handed back to the general path.
+pub const MAX_SEGMENTS: usize = 64;
+/// Rounding-error factor of one closed-form ray: a bound on the relative rounding error of
+/// each term (a few dozen operations, the inputs s and m good to a few ulps), times ε.
+const ROUND: f64 = 32.0 * f64::EPSILON;
+
+/// (½ choose j) for j = 0, 1, …
+fn half_binomial(j: usize) -> f64 {
+    let mut c = 1.0;
+    for i in 0..j {
+        c *= (0.5 - i as f64) / (i as f64 + 1.0);
+    }
+    c
+}
+
+/// Per-frame constants of the closed form.
+struct Lambert {
+    k: f64,
+    ca: f64,
+    rho: f64,
+    sx: f64,
+    sz: f64,
+    /// (½ choose j)(−k²)ʲ/(2j + 3): A's series in s²
+    a: [f64; MAX_TERMS],
+    na: usize,
+    /// (½ choose j) εʲ/(2j + 3): C's series in m²
+    c: [f64; MAX_TERMS],
+    nc: usize,
+    /// (½ choose j)(−1)ʲ/(2j + 3): B's series in s²
+    bser: [f64; B_TERMS],
+    /// The full ray's s_z term, C + k·D from the centre to the limb.
+    g_full: f64,
+}
+
+/// A closed-form value and a bound on its rounding error.
+#[derive(Clone, Copy, Default)]
+struct Val {
+    v: f64,
+    e: f64,
+}
+
+impl Lambert {
+    fn new(fp: &Footprint) -> Option<Lambert> {
+        let s = fp.sun?;
+        if !matches!(fp.surface, Surface::Lambertian { .. }) || s.y != 0.0 || s.x < 0.0 {
+            return None;
+        }
+        if s.z < 0.0 {
+            return None; // the dark part would exceed the uncut part: cancellation
+        }
+        let (k, ca, rho) = (fp.view.sin_alpha, fp.view.cos_alpha, fp.view.tan_alpha);
+        let eps = rho * rho;
+        if !(eps <= EPS_MAX) || !(k > 0.0) {
+            return None;
+        }
+        let k2 = k * k;
+        let mut l = Lambert {
+            k,
+            ca,
+            rho,
+            sx: s.x,
+            sz: s.z,
+            a: [0.0; MAX_TERMS],
+            na: 0,
+            c: [0.0; MAX_TERMS],
+            nc: 0,
+            bser: [0.0; B_TERMS],
+            g_full: 0.0,
+        };
+        // terms until the next one is below 1e-18 of the first (|(½ choose j)| ≤ 1/2)
+        let terms = |x: f64, out: &mut [f64; MAX_TERMS]| -> usize {
+            let mut p = 1.0;
+            for (j, o) in out.iter_mut().enumerate() {
+                *o = half_binomial(j) * p / (2 * j + 3) as f64;
+                if p.abs() < 1e-18 {
+                    return j + 1;
+                }
+                p *= x;
+            }
+            MAX_TERMS
+        };
+        l.na = terms(-k2, &mut l.a);
+        l.nc = terms(eps, &mut l.c);
+        if l.nc == MAX_TERMS && eps.powi(MAX_TERMS as i32) > 1e-18 {
+            return None;
+        }
+        for (j, o) in l.bser.iter_mut().enumerate() {
+            let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
+            *o = sign * half_binomial(j) / (2 * j + 3) as f64;
+        }
+        l.g_full = ca * l.c[..l.nc].iter().sum::<f64>() + 0.25 * k;
+        Some(l)
+    }
+
+    /// A(s) = ∫₀ˢ t²√(1 − k²t²) dt.
+    #[inline]
+    fn a_of(&self, s: f64) -> f64 {
+        let s2 = s * s;
+        let mut acc = 0.0;
+        for &c in self.a[..self.na].iter().rev() {
+            acc = acc * s2 + c;
+        }
+        acc * s2 * s
+    }
+
+    /// B(ψ) = ∫₀ˢ t²√(1 − t²) dt (s = sin ψ, m = cos ψ).
+    #[inline]
+    fn b_of(&self, s: f64, m: f64) -> f64 {
+        if s < B_SERIES_BELOW {
+            let s2 = s * s;
+            let mut acc = 0.0;
+            for &c in self.bser.iter().rev() {
+                acc = acc * s2 + c;
+            }
+            return acc * s2 * s;
+        }
+        let psi = s.atan2(m);
+        0.125 * (psi - s * m * ((m - s) * (m + s)))
+    }
+
+    /// C(s) + k·D(s) from the centre: c·Σⱼ cⱼ(1 − m^{2j+3}) + k s⁴/4, each 1 − mⁿ formed
+    /// from s² (no cancellation near the centre).
+    #[inline]
+    fn g_of(&self, s: f64, m: f64) -> f64 {
+        let s2 = s * s;
+        let m2 = m * m;
+        // 1 − m³ = (1 − m) + m(1 − m²), 1 − m = s²/(1 + m)
+        let mut om = s2 / (1.0 + m) + m * s2;
+        let mut p = m * m2;
+        let mut acc = 0.0;
+        for &c in &self.c[..self.nc] {
+            acc += c * om;
+            om += p * s2;
+            p *= m2;
+        }
+        self.ca * acc + 0.25 * self.k * s2 * s2
+    }
+
+    /// (s, m) of the ray's exit at image radius r (the limb if r ≥ ρ).
+    #[inline]
+    fn exit(&self, r: f64) -> (f64, f64) {
+        if r >= self.rho {
+            return (1.0, 0.0);
+        }
+        let q = (1.0 + r * r).sqrt();
+        let s = r / (q * self.k);
+        let m = self.ca * ((self.rho - r) * (self.rho + r)).sqrt() / (q * self.k);
+        (s.min(1.0), m)
+    }
+
+    /// The uncut ray to the exit (s, m): its s_z term.
+    #[inline]
+    fn uncut(&self, s: f64, m: f64) -> Val {
+        let v = self.g_of(s, m);
+        Val { v, e: ROUND * v }
+    }
+
+    /// The dark piece of the ray of azimuth cos φ = `cp` exiting at (s, m): −∫ min(0, μ₀) s ds
+    /// (≥ 0), 0 when the terminator is not on the ray before its exit.
+    #[inline]
+    fn dark(&self, cp: f64, s_out: f64, m_out: f64) -> Val {
+        let b = self.sx * cp;
+        let (k, ca, sz) = (self.k, self.ca, self.sz);
+        // the terminator is visible on this ray when −b·c > k·s_z (cos α·b = −s_z sin α at
+        // the terminator–limb point); tan ψ_t = s_z/(−b − k·h), h = |(b, s_z)|, the
+        // denominator as the product (−b c − k s_z)(−b c + k s_z)/(−b + k h)
+        let t = (-b).mul_add(ca, -k * sz);
+        if !(t > 0.0) {
+            return Val::default();
+        }
+        let h = b.hypot(sz);
+        let cpt = t * (-b).mul_add(ca, k * sz) / (-b + k * h);
+        let n = sz.hypot(cpt);
+        let (st, mt) = (sz / n, cpt / n);
+        // the dark piece is [ψ_t, ψ_out] if ψ_t < ψ_out
+        if !(st * m_out < s_out * mt) {
+            return Val::default();
+        }
+        let (a2, a1) = (self.a_of(s_out), self.a_of(st));
+        let (b2, b1) = (self.b_of(s_out, m_out), self.b_of(st, mt));
+        let (g2, g1) = (self.g_of(s_out, m_out), self.g_of(st, mt));
+        let v = b * ((a2 - a1) - k * (b2 - b1)) + sz * (g2 - g1);
+        let e = ROUND * ((-b) * (a2 + a1 + k * (b2.abs() + b1.abs())) + sz * (g2 + g1));
+        Val { v: -v, e }
+    }
+}
+
+/// How a panel's variable is mapped: y(t) on [−1, 1] with dy/dt vanishing at the ends that
+/// carry a √ (the limb meeting an edge), as in `footprint_fixed`.
+#[derive(Clone, Copy, PartialEq, Debug)]
+enum EndMap {
+    Plain,
+    Left,
+    Right,
+    Both,
+}
+
+impl EndMap {
+    #[inline]
+    fn map(self, t: f64) -> (f64, f64) {
+        match self {
+            EndMap::Plain => (t, 1.0),
+            EndMap::Left => (-1.0 + 0.5 * (1.0 + t) * (1.0 + t), 1.0 + t),
+            EndMap::Right => (1.0 - 0.5 * (1.0 - t) * (1.0 - t), 1.0 - t),
+            EndMap::Both => (0.5 * t * (3.0 - t * t), 1.5 * (1.0 - t * t)),
+        }
+    }
+}
+
+/// One azimuth panel [a, b] of an integrand, with its end map and its weight (multiplicity).
+#[derive(Clone, Copy)]
+struct Panel {
+    a: f64,
+    b: f64,
+    map: EndMap,
+    mult: f64,
+    /// which integrand: the uncut pixel ray (true) or the dark piece (false)
+    uncut: bool,
+}
+
+/// One Kronrod segment: t ∈ [t0, t1] of a panel.
+#[derive(Clone, Copy)]
+struct Segment {
+    panel: usize,
+    t0: f64,
+    t1: f64,
+    value: f64,
+    /// |K₂₁ − G₁₀|
+    quad: f64,
+    /// the closed forms' rounding bounds, weighted
+    round: f64,
+}
+
+struct Problem<'f, 'a> {
+    fp: &'f Footprint<'a>,
+    l: Lambert,
+    whole_disk: bool,
+    panels: Vec<Panel>,
+    evaluations: u64,
+}
+
+impl Problem<'_, '_> {
+    /// The integrand of panel `p` at azimuth φ.
+    #[inline]
+    fn eval(&mut self, p: Panel, phi: f64) -> Val {
+        self.evaluations += 1;
+        if p.uncut {
+            // the edge x = a of the centred square, φ ∈ [0, π/4]
+            let cp = phi.cos();
+            let r = self.fp.rect.x1 / cp;
+            let (s, m) = self.l.exit(r);
+            return self.l.uncut(s, m);
+        }
+        let cp = phi.cos();
+        let (s, m) = if self.whole_disk {
+            (1.0, 0.0)
+        } else {
+            match self.fp.clip(phi) {
+                Some((_, r_out)) => self.l.exit(r_out),
+                None => return Val::default(),
+            }
+        };
+        self.l.dark(cp, s, m)
+    }
+
+    fn segment(&mut self, panel: usize, t0: f64, t1: f64) -> Segment {
+        let p = self.panels[panel];
+        let (c, h) = (0.5 * (p.a + p.b), 0.5 * (p.b - p.a));
+        let (tc, th) = (0.5 * (t0 + t1), 0.5 * (t1 - t0));
+        let mut fv = [Val::default(); 21];
+        let at = |this: &mut Self, x: f64| {
+            let (y, dy) = p.map.map(tc + th * x);
+            let f = this.eval(p, c + h * y);
+            Val {
+                v: f.v * dy,
+                e: f.e * dy,
+            }
+        };
+        fv[10] = at(self, 0.0);
+        for j in 0..10 {
+            fv[j] = at(self, -XGK[j]);
+            fv[20 - j] = at(self, XGK[j]);
+        }
+        let (mut k, mut g, mut r) = (WGK[10] * fv[10].v, 0.0, WGK[10] * fv[10].e);
+        for j in 0..10 {
+            k += WGK[j] * (fv[j].v + fv[20 - j].v);
+            r += WGK[j] * (fv[j].e + fv[20 - j].e);
+            if j % 2 == 1 {
+                g += WG[j / 2] * (fv[j].v + fv[20 - j].v);
+            }
+        }
+        let w = (h * th).abs() * p.mult;
+        Segment {
+            panel,
+            t0,
+            t1,
+            value: k * w,
+            quad: (k - g).abs() * w,
+            round: r * w,
+        }
+    }
+}
+
+/// The scaled footprint integral (`Footprint::scaled_integral`'s quantity) of a sunlit
+/// Lambertian sphere by the closed-form radial integral: the centred pixel with the irradiance
+/// weighting (`whole_disk` false) or the whole disk (`whole_disk` true). None outside the
+/// domain of the module docs, and Some(Err(evaluations)) when the rule did not converge within
+/// [`MAX_SEGMENTS`] (the caller then uses the general path and counts those evaluations).
+pub(super) fn scaled_integral(
+    fp: &Footprint,
+    rel_tol: f64,
+    whole_disk: bool,
+) -> Option<Result<Estimate, u64>> {
+    if !whole_disk && (fp.weighting != Weighting::Irradiance || !fp.rect.is_centred()) {
+        return None;
+    }
+    let l = Lambert::new(fp)?;
+    let mut prob = Problem {
+        fp,
+        l,
+        whole_disk,
+        panels: Vec::new(),
+        evaluations: 0,
+    };
+    let (sx, sz, rho) = (prob.l.sx, prob.l.sz, prob.l.rho);
+    // the uncut part: closed form where the rays reach the limb, one panel where they exit
+    // through the edge x = a
+    let closed = if whole_disk {
+        2.0 * PI * sz * prob.l.g_full
+    } else {
+        let a = fp.rect.x1;
+        if !(a > 0.0) {
+            return None;
+        }
+        if rho <= a {
+            2.0 * PI * sz * prob.l.g_full
+        } else {
+            let (phi_c, map) = if rho * rho >= 2.0 * a * a {
+                (FRAC_PI_4, EndMap::Plain)
+            } else {
+                // the limb crosses x = a at y = √(ρ² − a²)
+                let w = ((rho - a) * (rho + a)).sqrt();
+                (w.atan2(a).min(FRAC_PI_4), EndMap::Right)
+            };
+            if sz > 0.0 {
+                prob.panels.push(Panel {
+                    a: 0.0,
+                    b: phi_c,
+                    map,
+                    mult: 8.0 * sz,
+                    uncut: true,
+                });
+            }
+            8.0 * sz * prob.l.g_full * (FRAC_PI_4 - phi_c)
+        }
+    };
+    // the dark part: azimuths from the terminator–limb point to π, twice
+    if sx > 0.0 && rho * sz < sx {
+        let phi_tl = ((sx - rho * sz) * (sx + rho * sz)).sqrt().atan2(-rho * sz);
+        let mut breaks = if whole_disk {
+            vec![phi_tl, PI]
+        } else {
+            let mut b = fp.breakpoints(phi_tl, PI, false);
+            // the general list carries its own copy of φ_tl (by acos): keep ours
+            b.retain(|&p| p == phi_tl || p - phi_tl > 1e-9);
+            b
+        };
+        breaks.dedup();
+        let limb_end = |phi: f64| {
+            !whole_disk
+                && fp
+                    .clip(phi)
+                    .is_some_and(|(_, r_out)| (r_out - rho).abs() <= 1e-9 * rho)
+        };
+        for w in breaks.windows(2) {
+            if !(w[1] > w[0]) {
+                continue;
+            }
+            let map = match (limb_end(w[0]), limb_end(w[1])) {
+                (false, false) => EndMap::Plain,
+                (true, false) => EndMap::Left,
+                (false, true) => EndMap::Right,
+                (true, true) => EndMap::Both,
+            };
+            prob.panels.push(Panel {
+                a: w[0],
+                b: w[1],
+                map,
+                mult: 2.0,
+                uncut: false,
+            });
+        }
+    }
+    // global adaptive Kronrod on the panels
+    let mut segs: Vec<Segment> = (0..prob.panels.len())
+        .map(|i| prob.segment(i, -1.0, 1.0))
+        .collect();
+    loop {
+        let value = closed + segs.iter().map(|s| s.value).sum::<f64>();
+        let quad: f64 = segs.iter().map(|s| s.quad).sum();
+        let round: f64 = segs.iter().map(|s| s.round).sum::<f64>() + ROUND * closed.abs();
+        let error = quad + round;
+        if error <= rel_tol * value.abs() {
+            return Some(Ok(Estimate {
+                value,
+                error,
+                evaluations: prob.evaluations,
+                converged: true,
+            }));
+        }
+        let worst = segs
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.quad.total_cmp(&b.1.quad));
+        let Some((i, _)) = worst.filter(|_| {
+            segs.len() < MAX_SEGMENTS && round <= 0.5 * rel_tol * value.abs()
+        }) else {
+            return Some(Err(prob.evaluations));
+        };
+        let s = segs.swap_remove(i);
+        let mid = 0.5 * (s.t0 + s.t1);
+        segs.push(prob.segment(s.panel, s.t0, mid));
+        segs.push(prob.segment(s.panel, mid, s.t1));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::regime::SphereView;
+    use crate::camera::Rect;
+    use crate::scene::Sun;
+
+    const LAMBERT: Surface = Surface::Lambertian {
+        albedo: 0.12,
+        irradiance_w_m2: 1361.0,
+    };
+
+    fn footprint(d: f64, u: f64, g: f64) -> Footprint<'static> {
+        Footprint {
+            view: SphereView::new(1.0, d),
+            rect: Rect::centred(u),
+            weighting: Weighting::Irradiance,
+            surface: &LAMBERT,
+            sun: Some(
+                Sun {
+                    irradiance_w_m2: 1361.0,
+                    phase_angle_deg: g,
+                }
+                .direction(),
+            ),
+        }
+    }
+
+    #[test]
+    fn study_print() {
+        for &g in &[0.0, 30.0, 60.0, 90.0] {
+            for &d in &[2.0, 50.0, 71.0, 80.0, 85.0, 95.0, 99.9, 200.0, 1e4] {
+                let fp = footprint(d, 1e-2, g);
+                for wd in [false, true] {
+                    let r = scaled_integral(&fp, 1e-12, wd);
+                    let truth = if wd {
+                        Footprint {
+                            rect: Rect::centred(2.0 * fp.view.tan_alpha),
+                            ..fp
+                        }
+                        .scaled_integral(1e-14, false)
+                    } else {
+                        fp.scaled_integral(1e-14, false)
+                    };
+                    match r {
+                        Some(Ok(e)) => println!(
+                            "g={g} d={d} disk={wd}: evals {} rel err {:.2e} est {:.2e}",
+                            e.evaluations,
+                            (e.value - truth.value).abs() / truth.value,
+                            e.error / truth.value
+                        ),
+                        Some(Err(n)) => println!("g={g} d={d} disk={wd}: FAILED after {n}"),
+                        None => println!("g={g} d={d} disk={wd}: not applicable"),
+                    }
+                }
+            }
+        }
+    }
+}
