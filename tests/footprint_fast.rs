@@ -157,3 +157,70 @@ fn whole_disk_fixed_rules_match_the_adaptive_path() {
         }
     }
 }
+
+#[test]
+fn lambert_closed_form_radial_integral_matches_the_adaptive_path_across_the_transition() {
+    // The closed-form radial integral (integrate::footprint_lambert: Lambert, irradiance
+    // weighting, centred pixel and whole disk) on a dense sweep of the transition window and
+    // its neighbours, phases 0–90° (its domain: s_z ≥ 0) and just beyond (where it hands
+    // over), against the adaptive path at 1e-14: the value within 1e-12 relative and the
+    // error estimate covering the true error.
+    let surface = Surface::Lambertian {
+        albedo: 0.12,
+        irradiance_w_m2: 1361.0,
+    };
+    let mut worst = (0.0f64, 0.0f64);
+    for &u in &[1e-4, 1e-2, 0.1] {
+        for &g in &[0.0, 0.3, 30.0, 60.0, 84.0, 84.3, 89.999, 90.0, 95.0] {
+            for i in 0..=10 {
+                // ρ/u from 0.95 (falloff) through the transition (1 … √2) to 1.6 (plateau)
+                let k = 0.95 + (1.6 - 0.95) * i as f64 / 10.0;
+                let rho = k * u;
+                let d = (1.0 + 1.0 / (rho * rho)).sqrt();
+                let view = SphereView::new(1.0, d);
+                let fp = Footprint {
+                    view,
+                    rect: Rect::centred(u),
+                    weighting: Weighting::Irradiance,
+                    surface: &surface,
+                    sun: Some(sun(g)),
+                };
+                let case = format!("g={g} u={u:e} ρ/u={k}");
+                let norm = Weighting::Irradiance.rect_integral(&fp.rect);
+                let new = fp.pixel_value(TOL);
+                let truth = fp.integral(1e-14);
+                let tv = truth.value / norm;
+                assert!(new.converged, "{case}");
+                let err = (new.value - tv).abs();
+                let floor = 8.0 * f64::EPSILON * tv.abs();
+                assert!(err <= TOL * tv.abs() + floor, "{case}: {err:e}");
+                assert!(
+                    err <= new.error + truth.error / norm + floor,
+                    "{case}: true error {err:e} > estimate {:e}",
+                    new.error
+                );
+                worst.0 = worst.0.max(err / tv.abs().max(1e-300));
+                // the whole disk
+                let disk = fp.disk_integral(TOL);
+                let dt = Footprint {
+                    rect: Rect::centred(2.0 * view.tan_alpha),
+                    ..fp
+                }
+                .integral(1e-14);
+                let err = (disk.value - dt.value).abs();
+                let floor = 8.0 * f64::EPSILON * dt.value.abs();
+                assert!(err <= TOL * dt.value.abs() + floor, "{case} disk: {err:e}");
+                assert!(
+                    err <= disk.error + dt.error + floor,
+                    "{case} disk: true error {err:e} > estimate {:e}",
+                    disk.error
+                );
+                worst.1 = worst.1.max(err / dt.value.abs().max(1e-300));
+            }
+        }
+    }
+    println!(
+        "worst relative error: pixel {:.2e}, disk {:.2e}",
+        worst.0, worst.1
+    );
+}

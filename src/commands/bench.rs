@@ -260,9 +260,17 @@ tolerance = {tol:e}
 /// evaluations per frame (pixel and whole-disk irradiance together) and the speed-up against
 /// today's main (`MAIN_US`).
 pub fn run_sunlit(min_total_s: f64) -> (Vec<BenchResult>, String) {
+    run_sunlit_law(min_total_s, None)
+}
+
+/// [`run_sunlit`] for the scenes of one law only (`Some("lambertian")`), or of every law.
+pub fn run_sunlit_law(min_total_s: f64, law: Option<&str>) -> (Vec<BenchResult>, String) {
     let mut results = Vec::new();
     let mut md = String::from("| scene | µs/frame (fastest) | µs/frame (median) | radiance evaluations/frame | main µs/frame | speed-up |\n|---|---|---|---|---|---|\n");
     for c in sunlit_cases() {
+        if law.is_some_and(|l| !c.name.starts_with(&format!("{l},"))) {
+            continue;
+        }
         let plan = parse_plan(&c.toml, Path::new("<bench>")).expect("benchmark config is valid");
         let r = time_plan(&c.name, &plan, 1, min_total_s);
         let fastest_us = r.min_s / r.frames as f64 * 1e6;
@@ -292,13 +300,16 @@ pub fn run_all(min_total_s: f64) -> (Vec<BenchResult>, String) {
 }
 
 /// [`run_all`], advancing `bar` by one per measurement of the sequence cases; with
-/// `LUNACAM_BENCH=sunlit` only the sunlit single-pixel scenes.
+/// `LUNACAM_BENCH=sunlit` only the sunlit single-pixel scenes (`sunlit:LAW`: those of one law).
 pub fn run_all_with_progress(
     min_total_s: f64,
     bar: &indicatif::ProgressBar,
 ) -> (Vec<BenchResult>, String) {
-    if std::env::var("LUNACAM_BENCH").is_ok_and(|v| v == "sunlit") {
-        return run_sunlit(min_total_s);
+    match std::env::var("LUNACAM_BENCH").as_deref() {
+        Ok("sunlit") => return run_sunlit(min_total_s),
+        // `sunlit:lambertian`: the sunlit scenes of one law
+        Ok(v) if v.starts_with("sunlit:") => return run_sunlit_law(min_total_s, Some(&v[7..])),
+        _ => {}
     }
     let (sunlit, sunlit_md) = run_sunlit(min_total_s);
     let (mut results, md) = run_sequence_cases(min_total_s, bar);

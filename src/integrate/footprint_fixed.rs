@@ -281,8 +281,7 @@ impl<'f, 'a> Prepared<'f, 'a> {
 /// evaluations are counted whether kept or not.
 pub(super) fn scaled_integral(fp: &Footprint, rel_tol: f64, whole_disk: bool) -> Estimate {
     // a sunlit Lambertian sphere: the radial integral in closed form where it applies
-    let mut evaluations = match super::footprint_lambert::scaled_integral(fp, rel_tol, whole_disk)
-    {
+    let mut evaluations = match super::footprint_lambert::scaled_integral(fp, rel_tol, whole_disk) {
         Some(Ok(e)) => return e,
         Some(Err(spent)) => spent,
         None => 0,

@@ -47,6 +47,8 @@ use std::f64::consts::{FRAC_PI_4, PI};
 
 /// Largest ε = tan²α for which the series are used (17 terms reach 1e-17 at ε = 0.1).
 pub const EPS_MAX: f64 = 0.1;
+/// Below this s_z/s_x (but for s_z = 0) the general path is used (see `Lambert::new`).
+pub const MIN_SZ_OVER_SX: f64 = 0.1;
 /// The most series terms kept.
 const MAX_TERMS: usize = 24;
 /// Below this s, B is taken from its series (s² ≤ 1/16: 15 terms reach 1e-18).
@@ -102,6 +104,14 @@ impl Lambert {
         if s.z < 0.0 {
             return None; // the dark part would exceed the uncut part: cancellation
         }
+        // the dark integrand has branch points where b² + s_z² = 0, cos φ = ±i·s_z/s_x: at
+        // small s_z/s_x (g near 90°) they lie that close to φ = π/2, next to the dark
+        // panels' end φ_tl, and no fixed rule there resolves them (found by
+        // `lambert_closed_form_radial_integral_matches_the_adaptive_path_across_the_transition`:
+        // 3e-10 at g = 89.999° with an estimate of 1e-14); g = 90° exactly has none (h = −b)
+        if s.z > 0.0 && s.z < MIN_SZ_OVER_SX * s.x {
+            return None;
+        }
         let (k, ca, rho) = (fp.view.sin_alpha, fp.view.cos_alpha, fp.view.tan_alpha);
         let eps = rho * rho;
         if !(eps <= EPS_MAX) || !(k > 0.0) {
@@ -121,12 +131,13 @@ impl Lambert {
             bser: [0.0; B_TERMS],
             g_full: 0.0,
         };
-        // terms until the next one is below 1e-18 of the first (|(½ choose j)| ≤ 1/2)
+        // terms while they exceed 2⁻⁶⁰ of the first (1/3): the rest sum to less than
+        // 2⁻⁵⁹ of it, since |x| ≤ 1/10 and |(½ choose j)| ≤ 1/2
         let terms = |x: f64, out: &mut [f64; MAX_TERMS]| -> usize {
             let mut p = 1.0;
             for (j, o) in out.iter_mut().enumerate() {
                 *o = half_binomial(j) * p / (2 * j + 3) as f64;
-                if p.abs() < 1e-18 {
+                if o.abs() < (1.0 / 3.0) * 2f64.powi(-60) {
                     return j + 1;
                 }
                 p *= x;
@@ -135,7 +146,7 @@ impl Lambert {
         };
         l.na = terms(-k2, &mut l.a);
         l.nc = terms(eps, &mut l.c);
-        if l.nc == MAX_TERMS && eps.powi(MAX_TERMS as i32) > 1e-18 {
+        if l.nc == MAX_TERMS || l.na == MAX_TERMS {
             return None;
         }
         for (j, o) in l.bser.iter_mut().enumerate() {
@@ -170,6 +181,19 @@ impl Lambert {
         }
         let psi = s.atan2(m);
         0.125 * (psi - s * m * ((m - s) * (m + s)))
+    }
+
+    /// (B(ψ₂), B(ψ₁)) up to a common constant, with one atan2: above [`B_SERIES_BELOW`] the
+    /// ψ/8 terms are kept as the difference ψ₂ − ψ₁ = atan2(s₂m₁ − m₂s₁, m₂m₁ + s₂s₁) (on
+    /// the second), the constant being ψ₁/8.
+    #[inline]
+    fn b_pair(&self, s2: f64, m2: f64, s1: f64, m1: f64) -> (f64, f64) {
+        if s1 < B_SERIES_BELOW || s2 < B_SERIES_BELOW {
+            return (self.b_of(s2, m2), self.b_of(s1, m1));
+        }
+        let d = (s2 * m1 - m2 * s1).atan2(m2 * m1 + s2 * s1);
+        let rest = |s: f64, m: f64| -0.125 * (s * m * ((m - s) * (m + s)));
+        (0.125 * d + rest(s2, m2), rest(s1, m1))
     }
 
     /// C(s) + k·D(s) from the centre: c·Σⱼ cⱼ(1 − m^{2j+3}) + k s⁴/4, each 1 − mⁿ formed
@@ -222,19 +246,19 @@ impl Lambert {
         if !(t > 0.0) {
             return Val::default();
         }
-        let h = b.hypot(sz);
+        let h = (b * b + sz * sz).sqrt();
         let cpt = t * (-b).mul_add(ca, k * sz) / (-b + k * h);
-        let n = sz.hypot(cpt);
+        let n = (sz * sz + cpt * cpt).sqrt();
         let (st, mt) = (sz / n, cpt / n);
         // the dark piece is [ψ_t, ψ_out] if ψ_t < ψ_out
         if !(st * m_out < s_out * mt) {
             return Val::default();
         }
         let (a2, a1) = (self.a_of(s_out), self.a_of(st));
-        let (b2, b1) = (self.b_of(s_out, m_out), self.b_of(st, mt));
+        let (b2, b1) = self.b_pair(s_out, m_out, st, mt);
         let (g2, g1) = (self.g_of(s_out, m_out), self.g_of(st, mt));
         let v = b * ((a2 - a1) - k * (b2 - b1)) + sz * (g2 - g1);
-        let e = ROUND * ((-b) * (a2 + a1 + k * (b2.abs() + b1.abs())) + sz * (g2 + g1));
+        let e = ROUND * ((-b) * (a2 + a1 + k * (b2.abs() + b1.abs() + 1.0)) + sz * (g2 + g1));
         Val { v: -v, e }
     }
 }
@@ -270,6 +294,8 @@ struct Panel {
     mult: f64,
     /// which integrand: the uncut pixel ray (true) or the dark piece (false)
     uncut: bool,
+    /// a dark panel of the whole disk (every ray to the limb)
+    whole: bool,
 }
 
 /// One Kronrod segment: t ∈ [t0, t1] of a panel.
@@ -300,28 +326,34 @@ impl Problem<'_, '_> {
         self.evaluations += 1;
         if p.uncut {
             // the edge x = a of the centred square, φ ∈ [0, π/4]
-            let cp = phi.cos();
-            let r = self.fp.rect.x1 / cp;
+            let r = self.fp.rect.x1 / phi.cos();
             let (s, m) = self.l.exit(r);
             return self.l.uncut(s, m);
         }
-        let cp = phi.cos();
-        let (s, m) = if self.whole_disk {
+        let (sp, cp) = phi.sin_cos();
+        let (s, m) = if p.whole {
             (1.0, 0.0)
         } else {
-            match self.fp.clip(phi) {
-                Some((_, r_out)) => self.l.exit(r_out),
-                None => return Val::default(),
-            }
+            // the centred square [−a, a]²: the ray leaves it at a/max(|cos φ|, |sin φ|) (the
+            // limb if that is beyond ρ)
+            self.l.exit(self.fp.rect.x1 / cp.abs().max(sp.abs()))
         };
         self.l.dark(cp, s, m)
     }
 
+    /// Segment [t0, t1] of panel `panel`: the pixel's dark panels (small beside the uncut
+    /// part, cut short by the pixel's edges) by the 15-point rule, the others by the
+    /// 21-point rule (measured: fewer evaluations each way).
     fn segment(&mut self, panel: usize, t0: f64, t1: f64) -> Segment {
+        let p = self.panels[panel];
+        let rule = if p.uncut || p.whole { &K21 } else { &K15 };
+        self.segment_with(rule, panel, t0, t1)
+    }
+
+    fn segment_with(&mut self, rule: &Kronrod, panel: usize, t0: f64, t1: f64) -> Segment {
         let p = self.panels[panel];
         let (c, h) = (0.5 * (p.a + p.b), 0.5 * (p.b - p.a));
         let (tc, th) = (0.5 * (t0 + t1), 0.5 * (t1 - t0));
-        let mut fv = [Val::default(); 21];
         let at = |this: &mut Self, x: f64| {
             let (y, dy) = p.map.map(tc + th * x);
             let f = this.eval(p, c + h * y);
@@ -330,18 +362,43 @@ impl Problem<'_, '_> {
                 e: f.e * dy,
             }
         };
-        fv[10] = at(self, 0.0);
-        for j in 0..10 {
-            fv[j] = at(self, -XGK[j]);
-            fv[20 - j] = at(self, XGK[j]);
-        }
-        let (mut k, mut g, mut r) = (WGK[10] * fv[10].v, 0.0, WGK[10] * fv[10].e);
-        for j in 0..10 {
-            k += WGK[j] * (fv[j].v + fv[20 - j].v);
-            r += WGK[j] * (fv[j].e + fv[20 - j].e);
+        let last = rule.x.len() - 1;
+        let (mut k, mut g, mut r) = (0.0, 0.0, 0.0);
+        // the values at −x and +x of node j at 2j and 2j + 1
+        let mut fv = [Val::default(); 22];
+        for (j, (&x, &wk)) in rule.x.iter().zip(rule.wk).enumerate() {
+            let (v, e) = if j == last {
+                let f = at(self, 0.0);
+                fv[2 * j] = f;
+                (f.v, f.e)
+            } else {
+                let (f1, f2) = (at(self, -x), at(self, x));
+                fv[2 * j] = f1;
+                fv[2 * j + 1] = f2;
+                (f1.v + f2.v, f1.e + f2.e)
+            };
+            k += wk * v;
+            r += wk * e;
             if j % 2 == 1 {
-                g += WG[j / 2] * (fv[j].v + fv[20 - j].v);
+                g += rule.wg[j / 2] * v;
             }
+        }
+        // QUADPACK's estimate of the Kronrod value's error from |K − G| (the Gauss value's
+        // error), relative to the integrand's variation about its mean (resasc)
+        let mean = 0.5 * k;
+        let mut resasc = 0.0;
+        for (j, (&x, &wk)) in rule.x.iter().zip(rule.wk).enumerate() {
+            let _ = x;
+            resasc += wk
+                * if j == last {
+                    (fv[2 * j].v - mean).abs()
+                } else {
+                    (fv[2 * j].v - mean).abs() + (fv[2 * j + 1].v - mean).abs()
+                };
+        }
+        let mut quad = (k - g).abs();
+        if resasc != 0.0 && quad != 0.0 {
+            quad = resasc * (200.0 * quad / resasc).powf(1.5).min(1.0);
         }
         let w = (h * th).abs() * p.mult;
         Segment {
@@ -349,33 +406,63 @@ impl Problem<'_, '_> {
             t0,
             t1,
             value: k * w,
-            quad: (k - g).abs() * w,
+            quad: quad * w,
             round: r * w,
         }
     }
 }
 
-/// The scaled footprint integral (`Footprint::scaled_integral`'s quantity) of a sunlit
-/// Lambertian sphere by the closed-form radial integral: the centred pixel with the irradiance
-/// weighting (`whole_disk` false) or the whole disk (`whole_disk` true). None outside the
-/// domain of the module docs, and Some(Err(evaluations)) when the rule did not converge within
-/// [`MAX_SEGMENTS`] (the caller then uses the general path and counts those evaluations).
-pub(super) fn scaled_integral(
-    fp: &Footprint,
-    rel_tol: f64,
-    whole_disk: bool,
-) -> Option<Result<Estimate, u64>> {
-    if !whole_disk && (fp.weighting != Weighting::Irradiance || !fp.rect.is_centred()) {
-        return None;
-    }
-    let l = Lambert::new(fp)?;
-    let mut prob = Problem {
-        fp,
-        l,
-        whole_disk,
-        panels: Vec::new(),
-        evaluations: 0,
-    };
+/// A Gauss–Kronrod pair: the non-negative Kronrod nodes (descending, 0 last), their weights,
+/// and the Gauss weights of the odd-indexed nodes.
+struct Kronrod {
+    x: &'static [f64],
+    wk: &'static [f64],
+    wg: &'static [f64],
+}
+
+/// The 10-point Gauss rule in the 21-point Kronrod rule (QUADPACK dqk21).
+const K21: Kronrod = Kronrod {
+    x: &XGK,
+    wk: &WGK,
+    wg: &WG,
+};
+
+/// The 7-point Gauss rule in the 15-point Kronrod rule (QUADPACK dqk15; exactness through
+/// degree 22 checked by `kronrod_15_is_exact_through_degree_22`).
+#[allow(clippy::excessive_precision)] // QUADPACK's published digits, kept verbatim
+const K15: Kronrod = Kronrod {
+    x: &[
+        0.991_455_371_120_812_639_206_854_697_526_329,
+        0.949_107_912_342_758_524_526_189_684_047_851,
+        0.864_864_423_359_769_072_789_712_788_640_926,
+        0.741_531_185_599_394_439_863_864_773_280_788,
+        0.586_087_235_467_691_130_294_144_845_693_013,
+        0.405_845_151_377_397_166_906_606_412_076_961,
+        0.207_784_955_007_898_467_600_689_403_773_245,
+        0.0,
+    ],
+    wk: &[
+        0.022_935_322_010_529_224_963_732_008_058_970,
+        0.063_092_092_629_978_553_290_700_663_189_204,
+        0.104_790_010_322_250_183_839_876_322_541_518,
+        0.140_653_259_715_525_918_745_189_590_510_238,
+        0.169_004_726_639_267_902_826_583_426_598_550,
+        0.190_350_578_064_785_409_913_256_402_421_014,
+        0.204_432_940_075_298_892_414_161_999_234_649,
+        0.209_482_141_084_727_828_012_999_174_891_714,
+    ],
+    wg: &[
+        0.129_484_966_168_869_693_270_611_432_679_082,
+        0.279_705_391_489_276_667_901_467_771_423_780,
+        0.381_830_050_505_118_944_950_369_775_488_975,
+        0.417_959_183_673_469_387_755_102_040_816_327,
+    ],
+};
+
+/// The panels of the azimuth integral (into `prob.panels`) and the part of the uncut
+/// integral that is a closed form (returned); None if the pixel is degenerate.
+fn build_panels(prob: &mut Problem) -> Option<f64> {
+    let (fp, whole_disk) = (prob.fp, prob.whole_disk);
     let (sx, sz, rho) = (prob.l.sx, prob.l.sz, prob.l.rho);
     // the uncut part: closed form where the rays reach the limb, one panel where they exit
     // through the edge x = a
@@ -403,6 +490,7 @@ pub(super) fn scaled_integral(
                     map,
                     mult: 8.0 * sz,
                     uncut: true,
+                    whole: false,
                 });
             }
             8.0 * sz * prob.l.g_full * (FRAC_PI_4 - phi_c)
@@ -411,17 +499,24 @@ pub(super) fn scaled_integral(
     // the dark part: azimuths from the terminator–limb point to π, twice
     if sx > 0.0 && rho * sz < sx {
         let phi_tl = ((sx - rho * sz) * (sx + rho * sz)).sqrt().atan2(-rho * sz);
-        let mut breaks = if whole_disk {
+        // a pixel that holds the whole disk (ρ ≤ a) is the whole disk
+        let inside = whole_disk || rho <= fp.rect.x1;
+        let mut breaks = if inside {
             vec![phi_tl, PI]
         } else {
             let mut b = fp.breakpoints(phi_tl, PI, false);
-            // the general list carries its own copy of φ_tl (by acos): keep ours
-            b.retain(|&p| p == phi_tl || p - phi_tl > 1e-9);
+            // the general list carries its own copy of φ_tl (by acos): keep ours; a corner
+            // outside the disk is no kink (the rays near it end at the limb)
+            let corner = (-fp.rect.x1).atan2(fp.rect.x1).abs();
+            let corner_out = 2.0 * fp.rect.x1 * fp.rect.x1 >= rho * rho;
+            b.retain(|&p| {
+                (p == phi_tl || p - phi_tl > 1e-9) && !(corner_out && p == corner && p != PI)
+            });
             b
         };
         breaks.dedup();
         let limb_end = |phi: f64| {
-            !whole_disk
+            !inside
                 && fp
                     .clip(phi)
                     .is_some_and(|(_, r_out)| (r_out - rho).abs() <= 1e-9 * rho)
@@ -442,13 +537,50 @@ pub(super) fn scaled_integral(
                 map,
                 mult: 2.0,
                 uncut: false,
+                whole: inside,
             });
         }
     }
+    Some(closed)
+}
+
+/// The scaled footprint integral (`Footprint::scaled_integral`'s quantity) of a sunlit
+/// Lambertian sphere by the closed-form radial integral: the centred pixel with the irradiance
+/// weighting (`whole_disk` false) or the whole disk (`whole_disk` true). None outside the
+/// domain of the module docs, and Some(Err(evaluations)) when the rule did not converge within
+/// [`MAX_SEGMENTS`] (the caller then uses the general path and counts those evaluations).
+pub(super) fn scaled_integral(
+    fp: &Footprint,
+    rel_tol: f64,
+    whole_disk: bool,
+) -> Option<Result<Estimate, u64>> {
+    if !whole_disk && (fp.weighting != Weighting::Irradiance || !fp.rect.is_centred()) {
+        return None;
+    }
+    let l = Lambert::new(fp)?;
+    let mut prob = Problem {
+        fp,
+        l,
+        whole_disk,
+        panels: Vec::new(),
+        evaluations: 0,
+    };
+    let closed = build_panels(&mut prob)?;
     // global adaptive Kronrod on the panels
-    let mut segs: Vec<Segment> = (0..prob.panels.len())
-        .map(|i| prob.segment(i, -1.0, 1.0))
-        .collect();
+    let mut segs: Vec<Segment> = Vec::with_capacity(prob.panels.len() + 8);
+    for i in 0..prob.panels.len() {
+        let p = prob.panels[i];
+        // between consecutive breakpoints the terminator crosses no edge and not the limb, so
+        // a ray's dark piece exists on the whole panel or on none of it: two interior rays
+        // tell which
+        if !p.uncut {
+            let (c, h) = (0.5 * (p.a + p.b), 0.5 * (p.b - p.a));
+            if prob.eval(p, c - 0.5 * h).v == 0.0 && prob.eval(p, c + 0.5 * h).v == 0.0 {
+                continue;
+            }
+        }
+        segs.push(prob.segment(i, -1.0, 1.0));
+    }
     loop {
         let value = closed + segs.iter().map(|s| s.value).sum::<f64>();
         let quad: f64 = segs.iter().map(|s| s.quad).sum();
@@ -466,9 +598,9 @@ pub(super) fn scaled_integral(
             .iter()
             .enumerate()
             .max_by(|a, b| a.1.quad.total_cmp(&b.1.quad));
-        let Some((i, _)) = worst.filter(|_| {
-            segs.len() < MAX_SEGMENTS && round <= 0.5 * rel_tol * value.abs()
-        }) else {
+        let Some((i, _)) =
+            worst.filter(|_| segs.len() < MAX_SEGMENTS && round <= 0.5 * rel_tol * value.abs())
+        else {
             return Some(Err(prob.evaluations));
         };
         let s = segs.swap_remove(i);
@@ -507,31 +639,158 @@ mod tests {
     }
 
     #[test]
-    fn study_print() {
-        for &g in &[0.0, 30.0, 60.0, 90.0] {
-            for &d in &[2.0, 50.0, 71.0, 80.0, 85.0, 95.0, 99.9, 200.0, 1e4] {
-                let fp = footprint(d, 1e-2, g);
-                for wd in [false, true] {
-                    let r = scaled_integral(&fp, 1e-12, wd);
-                    let truth = if wd {
-                        Footprint {
-                            rect: Rect::centred(2.0 * fp.view.tan_alpha),
-                            ..fp
-                        }
-                        .scaled_integral(1e-14, false)
+    fn kronrod_15_is_exact_through_degree_22() {
+        // the constants typed from QUADPACK: K15 integrates x^p exactly for p ≤ 22, its Gauss
+        // part (7 points) for p ≤ 13, and neither beyond (a wrong digit shows as a failure)
+        let rule = |f: &dyn Fn(f64) -> f64, gauss: bool| {
+            let last = K15.x.len() - 1;
+            let mut sum = 0.0;
+            for (j, &x) in K15.x.iter().enumerate() {
+                let v = if j == last { f(0.0) } else { f(-x) + f(x) };
+                sum += v * if gauss {
+                    if j % 2 == 1 {
+                        K15.wg[j / 2]
                     } else {
-                        fp.scaled_integral(1e-14, false)
-                    };
-                    match r {
-                        Some(Ok(e)) => println!(
-                            "g={g} d={d} disk={wd}: evals {} rel err {:.2e} est {:.2e}",
-                            e.evaluations,
-                            (e.value - truth.value).abs() / truth.value,
-                            e.error / truth.value
-                        ),
-                        Some(Err(n)) => println!("g={g} d={d} disk={wd}: FAILED after {n}"),
-                        None => println!("g={g} d={d} disk={wd}: not applicable"),
+                        0.0
                     }
+                } else {
+                    K15.wk[j]
+                };
+            }
+            sum
+        };
+        for p in (0..=24).step_by(2) {
+            let exact = 2.0 / (p as f64 + 1.0);
+            let f = |x: f64| x.powi(p);
+            let (k, g) = (rule(&f, false), rule(&f, true));
+            assert_eq!(
+                (k - exact).abs() < 1e-15,
+                p <= 22,
+                "K15, x^{p}: {k} vs {exact}"
+            );
+            assert_eq!(
+                (g - exact).abs() < 1e-15,
+                p <= 12,
+                "G7, x^{p}: {g} vs {exact}"
+            );
+        }
+    }
+
+    /// ∫ max(0, μ₀) sin ψ cos ψ dψ along azimuth φ by a 60-point Gauss rule on the general
+    /// integrand of `Footprint` (its own sin γ, cos γ and clip), on the lit and the dark
+    /// piece separately (each smooth): (lit, dark) with dark = −∫ min(0, μ₀).
+    fn ray_by_gauss(fp: &Footprint, phi: f64, whole_disk: bool) -> (f64, f64) {
+        let (x, w) = crate::numeric::gauss_legendre::gauss_legendre(60);
+        let fp = if whole_disk {
+            Footprint {
+                rect: Rect::centred(2.0 * fp.view.tan_alpha),
+                ..*fp
+            }
+        } else {
+            *fp
+        };
+        let ray = fp.ray(phi);
+        let s = fp.sun.unwrap();
+        let psi_out = match fp.clip(phi) {
+            Some((_, r)) if r < fp.view.tan_alpha => {
+                let q = 1.0 + r * r;
+                let sp = r / q.sqrt();
+                let cp = ((fp.view.tan_alpha - r) * (fp.view.tan_alpha + r)
+                    / (q * (1.0 + fp.view.tan_alpha * fp.view.tan_alpha)))
+                    .sqrt();
+                sp.atan2(cp)
+            }
+            _ => std::f64::consts::FRAC_PI_2,
+        };
+        let lit_hi = ray.piece.map_or(0.0, |(_, hi)| hi.psi);
+        let rule = |lo: f64, hi: f64, sign: f64| {
+            let (c, h) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+            let mut t = 0.0;
+            for (xi, wi) in x.iter().zip(&w) {
+                let psi = c + h * xi;
+                // the general integrand is (L/L_max)·sin ψ cos ψ with L/L_max = max(0, μ₀):
+                // for the dark piece use −μ₀ through the mirrored sun
+                let v = if sign > 0.0 {
+                    fp.integrand_at(psi, false, ray.b, s.z)
+                } else {
+                    fp.integrand_at(psi, false, -ray.b, -s.z)
+                };
+                t += wi * v;
+            }
+            t * h
+        };
+        let lit = if lit_hi > 0.0 {
+            rule(0.0, lit_hi, 1.0)
+        } else {
+            0.0
+        };
+        let dark = if lit_hi < psi_out {
+            rule(lit_hi, psi_out, -1.0)
+        } else {
+            0.0
+        };
+        (lit, dark)
+    }
+
+    #[test]
+    fn the_closed_form_ray_matches_a_gauss_rule_along_the_ray() {
+        // Each ray's closed form (uncut s_z term, dark piece) against a 60-point Gauss rule
+        // of the general integrand on the same ray: lit = uncut − dark·… is checked as
+        // s_z·uncut(ray) + b·(odd part) — so compare lit − dark (= ∫ μ₀) and dark directly.
+        for &g in &[0.0, 10.0, 30.0, 60.0, 89.0, 90.0] {
+            for &(d, u) in &[
+                (85.0, 1e-2),
+                (71.0, 1e-2),
+                (3.5, 0.05),
+                (1e4, 1e-4),
+                (30.0, 1e-2),
+            ] {
+                let fp = footprint(d, u, g);
+                let l = Lambert::new(&fp).expect("in the closed form's domain");
+                for wd in [false, true] {
+                    for i in 0..50 {
+                        let phi = PI * (i as f64 + 0.5) / 50.0;
+                        let (lit, dark) = ray_by_gauss(&fp, phi, wd);
+                        let (sp, cp) = phi.sin_cos();
+                        let (s, m) = if wd {
+                            (1.0, 0.0)
+                        } else {
+                            l.exit(u / cp.abs().max(sp.abs()))
+                        };
+                        let got_dark = l.dark(cp, s, m).v;
+                        // ∫ μ₀ along the ray: s_z·(C + kD) + b·(A − kB) from the centre
+                        let b = l.sx * cp;
+                        let odd = l.a_of(s) - l.k * l.b_of(s, m);
+                        let got_all = l.sz * l.g_of(s, m) + b * odd;
+                        let scale = lit + dark;
+                        let case = format!("g={g} d={d} u={u} disk={wd} φ={phi}");
+                        assert!(
+                            (got_dark - dark).abs() <= 1e-14 * scale,
+                            "{case}: dark {got_dark:e} vs {dark:e}"
+                        );
+                        assert!(
+                            (got_all - (lit - dark)).abs() <= 1e-14 * scale,
+                            "{case}: ∫μ₀ {got_all:e} vs {:e}",
+                            lit - dark
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_bench_transition_frames_take_the_closed_form() {
+        // The issue-15 bench scene (a/f = 1e-2, g = 30°, d/R 71…99.9, tolerance 1e-12): the
+        // pixel and the disk converge on this path within 200 evaluations each (a change that
+        // sends them back to the general path, or to many bisections, fails here).
+        for i in 0..=40 {
+            let d = 71.0 + (99.9 - 71.0) * i as f64 / 40.0;
+            let fp = footprint(d, 1e-2, 30.0);
+            for wd in [false, true] {
+                match scaled_integral(&fp, 1e-12, wd) {
+                    Some(Ok(e)) => assert!(e.evaluations <= 200, "d={d} disk={wd}: {e:?}"),
+                    other => panic!("d={d} disk={wd}: {:?}", other.map(|r| r.err())),
                 }
             }
         }
