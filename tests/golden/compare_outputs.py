@@ -10,7 +10,8 @@ within 1e-12 relative of old. The body irradiance has no estimate column: it is 
 the config's tolerance (both values claim it). Cells are counted by class: within 1e-12 and the
 estimates (fine); beyond 1e-12 but within the estimates / the tolerance (the old value's own
 error shows: configs at tolerance 1e-9 and 1e-10); beyond them (a violation, printed). Columns
-that count work (`evaluations`) are not compared. Exits 1 on a violation.
+that count work (`evaluations`) are not compared, nor error estimates (they change with the
+method; the accuracy tests hold them to the truth). Exits 1 on a violation.
 """
 import csv, subprocess, sys, tempfile, os, glob, re
 
@@ -47,8 +48,8 @@ def compare_csv(name, old_path, new_path, tol):
                 bad += 1
                 continue
             changed += 1
-            if "error_estimate" in k:
-                continue  # estimates may change with the method
+            if "error_estimate" in k or k.endswith("_error_w_m2"):
+                continue  # estimates (the pixel's, the body's) may change with the method
             d = abs(a - b)
             scale = max(abs(a), abs(b))
             floor = 8 * EPS * scale
