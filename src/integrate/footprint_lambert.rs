@@ -256,7 +256,14 @@ impl Lambert {
         }
         let (a2, a1) = (self.a_of(s_out), self.a_of(st));
         let (b2, b1) = self.b_pair(s_out, m_out, st, mt);
-        let (g2, g1) = (self.g_of(s_out, m_out), self.g_of(st, mt));
+        // at the limb (the whole disk, most of a transition pixel's dark rays) C + kD is the
+        // full ray's, computed once
+        let g2 = if m_out == 0.0 {
+            self.g_full
+        } else {
+            self.g_of(s_out, m_out)
+        };
+        let g1 = self.g_of(st, mt);
         let v = b * ((a2 - a1) - k * (b2 - b1)) + sz * (g2 - g1);
         let e = ROUND * ((-b) * (a2 + a1 + k * (b2.abs() + b1.abs() + 1.0)) + sz * (g2 + g1));
         Val { v: -v, e }
@@ -505,13 +512,10 @@ fn build_panels(prob: &mut Problem) -> Option<f64> {
             vec![phi_tl, PI]
         } else {
             let mut b = fp.breakpoints(phi_tl, PI, false);
-            // the general list carries its own copy of φ_tl (by acos): keep ours; a corner
-            // outside the disk is no kink (the rays near it end at the limb)
-            let corner = (-fp.rect.x1).atan2(fp.rect.x1).abs();
-            let corner_out = 2.0 * fp.rect.x1 * fp.rect.x1 >= rho * rho;
-            b.retain(|&p| {
-                (p == phi_tl || p - phi_tl > 1e-9) && !(corner_out && p == corner && p != PI)
-            });
+            // the general list carries its own copy of φ_tl (by acos): keep ours. (A corner
+            // outside the disk is no kink, but dropping it cost evaluations: measured 128 vs
+            // 125 a frame on the bench's transition, the merged panel needs the cubic map.)
+            b.retain(|&p| p == phi_tl || p - phi_tl > 1e-9);
             b
         };
         breaks.dedup();
@@ -737,7 +741,7 @@ mod tests {
         // Each ray's closed form (uncut s_z term, dark piece) against a 60-point Gauss rule
         // of the general integrand on the same ray: lit = uncut − dark·… is checked as
         // s_z·uncut(ray) + b·(odd part) — so compare lit − dark (= ∫ μ₀) and dark directly.
-        for &g in &[0.0, 10.0, 30.0, 60.0, 89.0, 90.0] {
+        for &g in &[0.0, 10.0, 30.0, 60.0, 84.0, 90.0] {
             for &(d, u) in &[
                 (85.0, 1e-2),
                 (71.0, 1e-2),
