@@ -39,6 +39,9 @@
 //! needs more than [`MAX_SEGMENTS`] segments, or lies outside the domain above, returns None
 //! and the caller uses the general fixed-rule path.
 
+// `!(x > 0.0)` on purpose throughout: a NaN takes the "not applicable" branch
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use super::footprint::Footprint;
 use super::gauss_kronrod::{Estimate, WG, WGK, XGK};
 use crate::camera::Weighting;
@@ -183,7 +186,7 @@ impl Lambert {
         0.125 * (psi - s * m * ((m - s) * (m + s)))
     }
 
-    /// (B(ψ₂), B(ψ₁)) up to a common constant, with one atan2: above [`B_SERIES_BELOW`] the
+    /// (B(ψ₂), B(ψ₁)) up to a common constant, with one arctangent: above [`B_SERIES_BELOW`] the
     /// ψ/8 terms are kept as the difference ψ₂ − ψ₁ = atan2(s₂m₁ − m₂s₁, m₂m₁ + s₂s₁) (on
     /// the second), the constant being ψ₁/8.
     #[inline]
@@ -191,7 +194,9 @@ impl Lambert {
         if s1 < B_SERIES_BELOW || s2 < B_SERIES_BELOW {
             return (self.b_of(s2, m2), self.b_of(s1, m1));
         }
-        let d = (s2 * m1 - m2 * s1).atan2(m2 * m1 + s2 * s1);
+        // 0 ≤ ψ₂ − ψ₁ ≤ π/2, so the cosine is ≥ 0 and atan of the ratio is the angle (one
+        // rounding more than atan2, measured ~2× faster here; x = 0 gives atan(∞) = π/2)
+        let d = ((s2 * m1 - m2 * s1) / (m2 * m1 + s2 * s1)).atan();
         let rest = |s: f64, m: f64| -0.125 * (s * m * ((m - s) * (m + s)));
         (0.125 * d + rest(s2, m2), rest(s1, m1))
     }
