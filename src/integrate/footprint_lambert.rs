@@ -33,11 +33,14 @@
 //!   ray's exit.
 //!
 //! Both parts are non-negative, so their sum has no cancellation. Each panel is integrated by
-//! the 21-point Kronrod rule with |K₂₁ − G₁₀| as its error (the error of the 10-point Gauss
-//! rule: conservative for K₂₁), bisected globally (largest error first) until the sum of the
-//! errors and of the closed forms' rounding bounds is within the tolerance; a frame that
-//! needs more than [`MAX_SEGMENTS`] segments, or lies outside the domain above, returns None
-//! and the caller uses the general fixed-rule path.
+//! a Gauss–Kronrod pair (10/21 points for the uncut panel and the whole disk, 7/15 for the
+//! pixel's dark panels) with QUADPACK's error estimate from |K − G|; the segment with the
+//! largest estimate is bisected until the sum of the estimates and of the closed forms'
+//! rounding bounds is within the tolerance. A frame that needs more than [`MAX_SEGMENTS`]
+//! segments, or lies outside the domain (Lambert, irradiance weighting or the whole disk,
+//! centred square pixel, sun in the x–z plane, s_z = 0 or s_z ≥ [`MIN_SZ_OVER_SX`]·s_x,
+//! tan²α ≤ [`EPS_MAX`]), goes to the general fixed-rule path. One evaluation here is one
+//! closed-form ray.
 
 // `!(x > 0.0)` on purpose throughout: a NaN takes the "not applicable" branch
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
