@@ -9,6 +9,7 @@ pub mod exact;
 pub mod footprint;
 pub mod footprint_fixed;
 mod footprint_interior;
+mod footprint_lambert;
 pub mod gauss_kronrod;
 pub mod method;
 pub mod raycast;
