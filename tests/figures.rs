@@ -149,3 +149,30 @@ fn every_svg_is_at_most_a_megabyte() {
     }
     assert!(checked >= 20, "{checked} SVGs");
 }
+
+/// full-moon-from-earth stays on the plateau: its six views look alike, so figure8 carries the
+/// scene's headline (what the whole disk delivers at the last frame, run.json's
+/// `last_frame.body_illuminance_lux`) and each view what the disk delivers there.
+#[test]
+fn figure8_states_the_headline_of_a_plateau_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fme");
+    let cfg = common::config("full-moon-from-earth");
+    run(&cfg, &out, &[]);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let lux = json["last_frame"]["body_illuminance_lux"].as_f64().unwrap();
+    let shown = lunacam::pipeline::describe::sig(lux, 3);
+    assert_eq!(shown, "0.327", "the config's comment states 0.327 lx");
+    let plan = lunacam::config::load_plan(&cfg).unwrap();
+    let d =
+        lunacam::commands::demo::demo(&plan, &std::sync::atomic::AtomicBool::new(false)).unwrap();
+    assert!(
+        d.figure8_svg
+            .contains(&format!("the whole disk gives {shown} lx")),
+        "headline"
+    );
+    // the six views differ in what the whole disk delivers (it falls as 1/d²)
+    assert_eq!(d.figure8_svg.matches("whole disk: ").count(), 6);
+    assert!(d.figure8_svg.contains(&format!("whole disk: {shown} lx")));
+}

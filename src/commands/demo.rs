@@ -169,6 +169,14 @@ impl<'a> Demonstrator<'a> {
             regime: Regime::classify(v.tan_alpha, u),
             zoom,
             recorded,
+            whole_disk: Some(figure8::WholeDisk {
+                distance_m,
+                irradiance_w_m2: self.eval.body_irradiance(&v).value,
+                illuminance_lux: self
+                    .plan
+                    .photometry
+                    .map(|p| p.luminous_efficacy_lm_w * self.eval.body_irradiance(&v).value),
+            }),
         }
     }
 }
@@ -179,7 +187,9 @@ fn curve_of(plan: &Plan, cancel: &AtomicBool) -> Result<DemoCurve> {
     let mut d_over_r = Vec::new();
     let mut value = Vec::new();
     let mut regime = Vec::new();
+    let mut last = None;
     let stats = run_frames::<TrajectoryError>(plan, cancel, |r| {
+        last = Some((r.distance_m, r.body_irradiance.value));
         if r.frame % stride == 0 || r.frame + 1 == plan.frames.count {
             d_over_r.push(r.distance_m / plan.radius_m);
             value.push(r.pixel.value);
@@ -200,6 +210,13 @@ fn curve_of(plan: &Plan, cancel: &AtomicBool) -> Result<DemoCurve> {
         d_over_r,
         value,
         white,
+        whole_disk: last.map(|(distance_m, irradiance_w_m2)| figure8::WholeDisk {
+            distance_m,
+            irradiance_w_m2,
+            illuminance_lux: plan
+                .photometry
+                .map(|p| p.luminous_efficacy_lm_w * irradiance_w_m2),
+        }),
     })
 }
 

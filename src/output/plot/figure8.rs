@@ -14,13 +14,14 @@ use super::axes::{lg, LogChart, GRID_BOLD, GRID_LIGHT};
 use super::geom::polylines;
 use super::panel::{draw_panel, regime_bands_x, PanelFrame};
 use super::style::{regime_colour, regime_label, Sty, DATA, GREY, INK, NOW};
-use super::text::{draw_titles, short_number, text_size};
+use super::text::{draw_titles, fit_size, short_number, text_size};
 use super::{render_png, render_rgb, render_svg};
 use crate::camera::Regime;
 use crate::output::gif::Palette;
 use crate::output::png::{srgb8, OUTLINE};
 use crate::pipeline::describe::{sig, BandWords, Scene};
 use crate::pipeline::render::FrameImage;
+use plotters::style::FontStyle;
 
 /// Camera pixels across a zoomed view (odd: the centre pixel in the middle).
 pub const ZOOM_PIXELS: u32 = 9;
@@ -55,6 +56,35 @@ pub struct DemoCurve {
     pub first: f64,
     /// What the curve does over each regime's stretch (the bands' words).
     pub bands: Vec<BandWords>,
+    /// What the whole disk delivers at the last frame (the scene's headline number).
+    pub whole_disk: Option<WholeDisk>,
+}
+
+/// What the whole disk delivers at the camera in one frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WholeDisk {
+    /// Camera distance from the body's centre \[m\].
+    pub distance_m: f64,
+    /// Irradiance from the whole body at the camera \[W m⁻²\].
+    pub irradiance_w_m2: f64,
+    /// The same in lux, with photometry.
+    pub illuminance_lux: Option<f64>,
+}
+
+impl WholeDisk {
+    /// The headline in words: "at the last frame, d = 3.844×10⁵ km from the centre, the whole
+    /// disk gives 0.327 lx (0.00335 W m⁻²)".
+    pub fn words(&self) -> String {
+        let e = format!("{} W m⁻²", sig(self.irradiance_w_m2, 3));
+        let what = match self.illuminance_lux {
+            Some(lx) => format!("{} lx ({e})", sig(lx, 3)),
+            None => e,
+        };
+        format!(
+            "at the last frame, d = {} km from the centre, the whole disk gives {what}",
+            sig(self.distance_m / 1e3, 4)
+        )
+    }
 }
 
 impl DemoCurve {
@@ -82,6 +112,9 @@ pub struct ZoomView {
     pub regime: Regime,
     /// What the picture shows.
     pub scene: Scene,
+    /// What the whole disk delivers at this distance (it falls as 1/d² while a plateau
+    /// pixel stays constant).
+    pub whole_disk: Option<WholeDisk>,
 }
 
 impl ZoomView {
@@ -419,7 +452,16 @@ fn draw_figure8<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let top = draw_titles(root, title, subtitle, st)?;
+    let mut top = draw_titles(root, title, subtitle, st)?;
+    // the scene's headline number, under the titles
+    if let Some(w) = &c.whole_disk {
+        let line = w.words();
+        let avail = SLIDE.0 as i32 - 2 * st.pad;
+        let size = fit_size(root, &line, st.subtitle, FontStyle::Normal, avail)?;
+        let f = st.font_c(size, INK).pos(Pos::new(HPos::Center, VPos::Top));
+        root.draw_text(&line, &f, (SLIDE.0 as i32 / 2, top))?;
+        top += (st.subtitle * 1.2) as i32;
+    }
     let side = (ZOOM_PIXELS * THUMB_SUB) as i32;
     let margin = 40;
     let gap = (SLIDE.0 as i32 - 2 * margin - 6 * side) / 5;
@@ -443,6 +485,13 @@ where
             (format!("pixel: {} W m⁻² sr⁻¹", sig(v.centre, 4)), 20.0, INK),
         ];
         lines.extend(words.split("; ").map(|w| (w.to_string(), 18.0, GREY)));
+        if let Some(w) = &v.whole_disk {
+            let what = match w.illuminance_lux {
+                Some(lx) => format!("whole disk: {} lx", sig(lx, 3)),
+                None => format!("whole disk: {} W m⁻²", sig(w.irradiance_w_m2, 3)),
+            };
+            lines.insert(2, (what, 18.0, INK));
+        }
         for (l, (s, size, colour)) in lines.iter().enumerate() {
             text(
                 root,
@@ -454,7 +503,7 @@ where
             )?;
         }
     }
-    let curve_top = y + side + 10 + 25 * 4 + 8;
+    let curve_top = y + side + 10 + 25 * 5 + 8;
     let area = root.margin(curve_top, 10, 20, 20);
     let markers: Vec<(f64, f64)> = views.iter().map(|v| (v.d_over_r, v.centre)).collect();
     let marks = Marks {
