@@ -35,7 +35,9 @@
 //! The toolkit, used by every figure: `text` (font, number labels, text boxes), `style`
 //! (sizes, colours, markers, the regime style: a regime's band colour and label), `axes` (log
 //! axes and ticks), `panel` (log-log panels, bands, boundary lines, layout), `geom`
-//! (clipping), `legend`. One file per figure: `curve`, `compare`, `convergence`, `figure8`.
+//! (clipping), `legend`, `inset` (a linear-scale inset placed off the data). One file per
+//! figure: `curve`, `compare`, `convergence`, `figure8`, `sensor` (whose DN panel curve.png
+//! also draws below its radiance panel when the run has a sensor).
 
 mod axes;
 mod compare;
