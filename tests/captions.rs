@@ -9,12 +9,7 @@ mod common;
 
 #[test]
 fn every_demo_caption_is_true_of_its_frames() {
-    let mut configs: Vec<_> = std::fs::read_dir(common::root().join("configs"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    configs.sort();
+    let configs = common::shipped_configs();
     assert!(configs.len() >= 6, "{configs:?}");
     for path in configs {
         let plan = lunacam::config::load_plan(&path).unwrap();
@@ -62,12 +57,7 @@ fn curve_band_labels_are_true_of_the_curve() {
     use lunacam::camera::Regime;
     use lunacam::pipeline::sequence::run_frames;
     use lunacam::trajectory::TrajectoryError;
-    let mut configs: Vec<_> = std::fs::read_dir(common::root().join("configs"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    configs.sort();
+    let configs = common::shipped_configs();
     assert!(configs.len() >= 6, "{configs:?}");
     for path in configs {
         let plan = lunacam::config::load_plan(&path).unwrap();

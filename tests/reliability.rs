@@ -7,12 +7,16 @@ use std::time::Duration;
 mod common;
 use common::{interrupt, lunacam, read_json, run, ConfigBuilder};
 
-/// The half Moon at phase 60° over 60000 frames: ~5 s of sunlit adaptive frames, long enough
-/// to interrupt.
+/// A Lommel–Seeliger half Moon at phase 60° over 10000 frames: ~3 s of sunlit quadrature on
+/// two cores (~0.7 ms a frame on one), long enough to interrupt at 0.8 s. The Lambert half Moon
+/// this test used before takes ~10 µs a frame since its radial integral has a closed form
+/// (issue 15) and finished before the signal; when the Lommel–Seeliger path gets as fast,
+/// lengthen this run (the exit-code assertion below says so).
 fn long_config() -> ConfigBuilder {
     ConfigBuilder::from_shipped("half-moon")
+        .set("surface.model", "\"lommel-seeliger\"")
         .set("sun.phase_angle_deg", "60.0")
-        .set("frames.count", "60000")
+        .set("frames.count", "10000")
 }
 
 #[test]
@@ -30,7 +34,12 @@ fn an_interrupted_run_keeps_the_previous_results_and_resumes_to_identical_output
         &["run", cfg_s, "--out", out_s, "--force", "-q"],
         Duration::from_millis(800),
     );
-    assert_eq!(code, Some(3), "{stderr}");
+    assert_eq!(
+        code,
+        Some(3),
+        "exit 3 (interrupted) expected; exit 0 means the run finished before the signal and \
+         long_config must be made longer: {stderr}"
+    );
     assert!(
         stderr.contains("interrupted after") && stderr.contains("--resume"),
         "{stderr}"

@@ -2,6 +2,9 @@
 //! ([`footprint`] on [`gauss_kronrod`]), sampling ([`sampling`], [`sampled`]), and the
 //! brute-force ray-casting reference ([`raycast`]), and the double-double references of the
 //! closed forms and sunlit integrals ([`dd_reference`]: the stress table and the run checks).
+//! The default sunlit path is `footprint_fixed` (fixed rules on exact breakpoints), which hands
+//! Lambert frames with the irradiance weighting to `footprint_lambert` (closed-form radial
+//! integral) and plateau pixels to `footprint_interior` (a tensor rule in (x, y)).
 //! [`method`] names the method a run uses.
 
 pub mod dd_reference;

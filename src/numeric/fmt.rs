@@ -1,4 +1,5 @@
-//! Numbers as text: [`fmt_f64`] for files (shortest round-trip form), [`human`] for people.
+//! Numbers as text: [`fmt_f64`] for files (shortest round-trip form), [`human`] for people,
+//! [`superscript`] for exponents in words and on axes.
 
 /// Format a float in the shortest form that reads back to the same f64.
 pub fn fmt_f64(x: f64) -> String {
@@ -21,4 +22,25 @@ pub fn human(x: f64) -> String {
     } else {
         format!("{x:e}")
     }
+}
+
+/// An integer in Unicode superscript digits (10⁻³⁰ axis labels).
+pub fn superscript(n: i64) -> String {
+    n.to_string()
+        .chars()
+        .map(|c| match c {
+            '-' => '⁻',
+            '0' => '⁰',
+            '1' => '¹',
+            '2' => '²',
+            '3' => '³',
+            '4' => '⁴',
+            '5' => '⁵',
+            '6' => '⁶',
+            '7' => '⁷',
+            '8' => '⁸',
+            '9' => '⁹',
+            other => other,
+        })
+        .collect()
 }

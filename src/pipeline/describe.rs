@@ -190,7 +190,7 @@ pub fn sig(v: f64, n: usize) -> String {
         let dec = n.saturating_sub(1);
         format!(
             "{m:.dec$}×10{}",
-            crate::output::plot::text::superscript(i64::from(e))
+            crate::numeric::fmt::superscript(i64::from(e))
         )
     }
 }

@@ -2,6 +2,7 @@
 //! labels, short numbers, slopes), text measuring, boxed labels and titles.
 
 use super::style::{Sty, GREY};
+use crate::numeric::fmt::superscript;
 use anyhow::{anyhow, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -34,27 +35,6 @@ pub(crate) fn ensure_font() -> Result<()> {
     } else {
         Err(anyhow!("could not register the embedded DejaVu Sans font"))
     }
-}
-
-/// An integer in Unicode superscript digits (10⁻³⁰ axis labels).
-pub(crate) fn superscript(n: i64) -> String {
-    n.to_string()
-        .chars()
-        .map(|c| match c {
-            '-' => '⁻',
-            '0' => '⁰',
-            '1' => '¹',
-            '2' => '²',
-            '3' => '³',
-            '4' => '⁴',
-            '5' => '⁵',
-            '6' => '⁶',
-            '7' => '⁷',
-            '8' => '⁸',
-            '9' => '⁹',
-            other => other,
-        })
-        .collect()
 }
 
 /// Tick label for a position in log10 space: `10ⁿ` in decade mode, else a
