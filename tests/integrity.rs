@@ -83,6 +83,19 @@ fn long(dir: &Path, count: u64) -> PathBuf {
         .write(dir, "long.toml")
 }
 
+/// curve.csv of an uninterrupted run of `cfg` into `dir`/clean (asserting it succeeds): what
+/// every interrupted-then-resumed run must reproduce byte for byte.
+fn clean_curve(dir: &Path, cfg: &Path) -> Vec<u8> {
+    let clean = dir.join("clean");
+    assert_eq!(
+        out(&["run", s(cfg), "--out", s(&clean), "-q"])
+            .status
+            .code(),
+        Some(0)
+    );
+    std::fs::read(clean.join("curve.csv")).unwrap()
+}
+
 fn staging(out: &Path) -> PathBuf {
     out.join(".lunacam/staging-run")
 }
@@ -180,14 +193,7 @@ fn interrupted_run(cfg: &Path, o: &Path, extra: &[&str]) -> Output {
 fn resume_trims_a_torn_row_or_header_and_survives_a_missing_curve() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = long(dir.path(), 60_000);
-    let clean = dir.path().join("clean");
-    assert_eq!(
-        out(&["run", s(&cfg), "--out", s(&clean), "-q"])
-            .status
-            .code(),
-        Some(0)
-    );
-    let want = std::fs::read(clean.join("curve.csv")).unwrap();
+    let want = clean_curve(dir.path(), &cfg);
     let first = dir.path().join("first");
     interrupted_run(&cfg, &first, &[]);
     for damage in ["torn row", "torn header", "missing"] {
@@ -259,17 +265,7 @@ fn a_changed_config_is_refused_naming_the_key_and_keeps_the_frames_a_comment_may
     let r = out(&["run", s(&cfg), "--out", s(&o), "--resume", "-q"]);
     assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
     std::fs::write(&cfg, &original).unwrap();
-    let clean = dir.path().join("clean");
-    assert_eq!(
-        out(&["run", s(&cfg), "--out", s(&clean), "-q"])
-            .status
-            .code(),
-        Some(0)
-    );
-    assert!(
-        std::fs::read(o.join("curve.csv")).unwrap()
-            == std::fs::read(clean.join("curve.csv")).unwrap()
-    );
+    assert!(std::fs::read(o.join("curve.csv")).unwrap() == clean_curve(dir.path(), &cfg));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -305,17 +301,7 @@ fn the_printed_resume_command_completes_an_interrupted_force_run() {
     let args: Vec<&str> = cmd.split_whitespace().skip(1).collect();
     let r = out(&args);
     assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
-    let clean = dir.path().join("clean");
-    assert_eq!(
-        out(&["run", s(&cfg), "--out", s(&clean), "-q"])
-            .status
-            .code(),
-        Some(0)
-    );
-    assert!(
-        std::fs::read(o.join("curve.csv")).unwrap()
-            == std::fs::read(clean.join("curve.csv")).unwrap()
-    );
+    assert!(std::fs::read(o.join("curve.csv")).unwrap() == clean_curve(dir.path(), &cfg));
 }
 
 /// Main: `--force` deleted the user's file inside frames/ (the folder was replaced whole),
@@ -764,12 +750,5 @@ fn a_disk_that_fills_during_the_resume_keeps_the_frames_for_the_next_resume() {
     );
     assert!(grown);
     assert_eq!(last.status.code(), Some(0), "{}", stderr(&last));
-    let clean = dir.path().join("clean");
-    assert_eq!(
-        out(&["run", s(&cfg), "--out", s(&clean), "-q"])
-            .status
-            .code(),
-        Some(0)
-    );
-    assert!(result.unwrap() == std::fs::read(clean.join("curve.csv")).unwrap());
+    assert!(result.unwrap() == clean_curve(dir.path(), &cfg));
 }
