@@ -103,7 +103,7 @@ impl Emission {
     /// digits so (one rounding of π/2), and each is used only where it is the precise one
     /// (`less`, `emission_pieces`); one atan2 instead of two (they were a fifth of a sunlit
     /// frame's time).
-    fn new(sin_psi: f64, cos_psi: f64) -> Emission {
+    pub(super) fn new(sin_psi: f64, cos_psi: f64) -> Emission {
         // √(s² + c²) (hypot was a tenth of a sunlit frame's time); hypot only where the
         // squares could underflow (s² + c² = sin²α for the radii of `psi_of_r`)
         let ss = sin_psi * sin_psi + cos_psi * cos_psi;
@@ -133,7 +133,7 @@ impl Emission {
     }
 
     /// ψ order, compared in whichever form is the more precise.
-    fn less(self, o: Emission) -> bool {
+    pub(super) fn less(self, o: Emission) -> bool {
         if self.psi < FRAC_PI_4 || o.psi < FRAC_PI_4 {
             self.psi < o.psi
         } else {
@@ -191,7 +191,7 @@ impl<'a> Footprint<'a> {
 
     /// ψ at image radius r ≤ ρ: sin ψ = sin θ / sin α with sin θ = r/√(1+r²), and
     /// cos ψ = √((ρ−r)(ρ+r) / ((1+r²)(1+ρ²))) / sin α (no cancellation near the limb).
-    fn psi_of_r(&self, r: f64) -> Emission {
+    pub(super) fn psi_of_r(&self, r: f64) -> Emission {
         let rho = self.rho();
         if r >= rho {
             return Emission::LIMB;
@@ -668,9 +668,15 @@ impl<'a> Footprint<'a> {
         }
         // a sunlit pixel wholly on the disk and on the day side: the interior rule in (x, y)
         // (integrate::footprint_interior), else the polar path with its evaluations counted
-        let spent = match self.interior_value(rel_tol) {
-            Ok(p) => return p,
-            Err(spent) => spent,
+        // (a ratio law on the centred pixel goes to the arcs path of `quadrature_value`: one
+        // 1-D integral beats the interior rule's tensor there)
+        let spent = if self.arcs_take_pixel() {
+            0
+        } else {
+            match self.interior_value(rel_tol) {
+                Ok(p) => return p,
+                Err(spent) => spent,
+            }
         };
         let mut p = self.quadrature_value(rel_tol);
         p.evaluations += spent;

@@ -286,12 +286,45 @@ impl<'f, 'a> Prepared<'f, 'a> {
 /// integrated by the adaptive Gauss–Kronrod quadrature to the same share. The ladder's
 /// evaluations are counted whether kept or not.
 pub(super) fn scaled_integral(fp: &Footprint, rel_tol: f64, whole_disk: bool) -> Estimate {
-    // a sunlit Lambertian sphere: the radial integral in closed form where it applies
-    let mut evaluations = match super::footprint_lambert::scaled_integral(fp, rel_tol, whole_disk) {
-        Some(Ok(e)) => return e,
-        Some(Err(spent)) => spent,
-        None => 0,
+    // the azimuth integral in closed form (`footprint_arcs`) where it is the cheaper path: a
+    // ratio law's centred pixel or whole disk, a Lambertian pixel wholly on the disk
+    let arcs = |evaluations: &mut u64| -> Option<Estimate> {
+        match super::footprint_arcs::scaled_integral(fp, rel_tol, whole_disk) {
+            Some(Ok(e)) => Some(Estimate {
+                evaluations: e.evaluations + *evaluations,
+                ..e
+            }),
+            Some(Err(spent)) => {
+                *evaluations += spent;
+                None
+            }
+            None => None,
+        }
     };
+    let mut evaluations = 0;
+    let arcs_first = super::footprint_arcs::preferred(fp, whole_disk);
+    if arcs_first {
+        if let Some(e) = arcs(&mut evaluations) {
+            return e;
+        }
+    }
+    // a sunlit Lambertian sphere: the radial integral in closed form where it applies, else
+    // (outside its domain) the arcs path
+    match super::footprint_lambert::scaled_integral(fp, rel_tol, whole_disk) {
+        Some(Ok(e)) => {
+            return Estimate {
+                evaluations: e.evaluations + evaluations,
+                ..e
+            }
+        }
+        Some(Err(spent)) => evaluations += spent,
+        None if !arcs_first => {
+            if let Some(e) = arcs(&mut evaluations) {
+                return e;
+            }
+        }
+        None => {}
+    }
     let prep = Prepared::new(fp, whole_disk);
     if prep.axial {
         let e = prep.axial_ray(rel_tol);

@@ -10,6 +10,7 @@
 pub mod dd_reference;
 pub mod exact;
 pub mod footprint;
+mod footprint_arcs;
 pub mod footprint_fixed;
 mod footprint_interior;
 mod footprint_lambert;

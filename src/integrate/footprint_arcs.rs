@@ -1,0 +1,794 @@
+//! The azimuth integral in closed form for the ratio laws (Lommel–Seeliger, lunar-Lambert):
+//! the footprint integral of a centred pixel, or of the whole disk, as one 1-D quadrature in
+//! the emission angle ψ.
+//!
+//! On the circle of emission angle ψ (image radius r = tan θ, sin θ = sin α sin ψ) every hit
+//! point has the same μ = cos ψ, the same colatitude γ from the sub-camera point and the same
+//! weight J(ψ) = sin ψ cos ψ (÷ cos θ, ÷ cos⁴θ for the other weightings); only μ₀ changes,
+//! and linearly in cos φ′ (φ′ the azimuth from the sun's): μ₀ = A cos φ′ + B with
+//! A = s⊥ sin γ, B = s_z cos γ. A ratio law's radiance c_r·μ₀/(μ₀ + μ) + c_l·μ₀ then has an
+//! elementary antiderivative in φ′:
+//!
+//! - ∫ μ₀ dφ′ = A sin φ′ + B φ′,
+//! - ∫ μ₀/(μ₀ + μ) dφ′ = φ′ − μ·∫ dφ′/(p + q cos φ′), p = B + μ, q = A,
+//!   and with t = tan(φ′/2), a = p + q, c = p − q, k = c/a:
+//!   ∫₀^φ′ dφ′/(p + q cos φ′) = (2/a)·G(t, k), G = atan(√k t)/√k (k > 0),
+//!   atanh(√−k t)/√−k (k < 0), t (k = 0).
+//!
+//! The lit part of the circle is the arc |φ′| ≤ φ_t, cos φ_t = −B/A (the whole circle when
+//! B ≥ A, none when A + B ≤ 0); the pixel's part is four arcs cut by the edges
+//! (cos φ = h_x/r, sin φ = h_y/r and their mirror images). So the inner integral Φ(ψ) is a sum
+//! of antiderivatives at exact arc ends, with no quadrature error, and the pixel is
+//! ∫ J(ψ) Φ(ψ) dψ: a 1-D Gauss–Kronrod quadrature (`gauss_kronrod::integrate_with_error`)
+//! on the panels between the ψ where the arcs change shape:
+//!
+//! - the circle tangent to an edge line (r = h_x, h_y: the cut arc ends move as a √),
+//! - the circle through the corners (r = √(h_x² + h_y²)),
+//! - the terminator tangent to the circle (A = |B|: φ_t moves as a √),
+//! - the terminator crossing an edge (an arc end changes from an edge to the terminator),
+//! - ψ = π/4 (below it the variable is ψ, above it χ = π/2 − ψ, each where it keeps its
+//!   digits, as in the polar quadrature),
+//!
+//! with the cubic map x = c + h·τ(3 − τ²)/2 on every panel (dx/dτ vanishes at both ends, which
+//! turns the √ ends into analytic ones). Next to the limb μ → 0 and, where the terminator meets
+//! the limb, ∫ dφ′/(μ₀ + μ) grows like ln(1/μ): Φ has a χ ln χ term there, which the limb
+//! panel's map χ = χ_k·y² (y the cubic map on [0, 1]) makes smooth to high order.
+//!
+//! Rounding: the antiderivatives are differences of O(1) terms (Φ cancels where μ₀ ≪ μ over
+//! the whole arc), so every node also returns a rounding bound (the size of the terms times
+//! 8ε, the arc ends' conditioning next to a tangency, and the sensitivity of G to the rounding
+//! of k), which the quadrature folds into its error estimate. When the total does not meet
+//! the tolerance the caller falls back to the polar path and counts these evaluations.
+
+use super::footprint::{Emission, Footprint};
+use super::gauss_kronrod::{integrate_with_error, Estimate, Tolerance};
+use crate::camera::Weighting;
+use crate::scene::surface::Surface;
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+
+const EPS: f64 = f64::EPSILON;
+
+/// The radiance law as c_r·μ₀/(μ₀ + μ) + c_l·μ₀ on the lit side (relative to its maximum).
+#[derive(Debug, Clone, Copy)]
+struct Law {
+    c_ratio: f64,
+    c_lin: f64,
+}
+
+impl Law {
+    fn of(surface: &Surface) -> Option<Law> {
+        match *surface {
+            Surface::LommelSeeliger { .. } => Some(Law {
+                c_ratio: 1.0,
+                c_lin: 0.0,
+            }),
+            Surface::LunarLambert { beta, .. } => Some(Law {
+                c_ratio: 2.0 * beta / (1.0 + beta),
+                c_lin: (1.0 - beta) / (1.0 + beta),
+            }),
+            Surface::Lambertian { .. } => Some(Law {
+                c_ratio: 0.0,
+                c_lin: 1.0,
+            }),
+            _ => None,
+        }
+    }
+}
+
+/// One end of an arc on the circle of a node: the azimuth φ′ from the sun's, its cosine and
+/// sine, and whether it is the terminator (μ₀ = 0 there exactly).
+#[derive(Debug, Clone, Copy)]
+struct End {
+    ang: f64,
+    c: f64,
+    s: f64,
+    terminator: bool,
+    /// The arc end's own rounding in φ′ (ε times its conditioning).
+    slack: f64,
+}
+
+impl End {
+    fn zero() -> End {
+        End {
+            ang: 0.0,
+            c: 1.0,
+            s: 0.0,
+            terminator: false,
+            slack: 0.0,
+        }
+    }
+}
+
+/// Per node: the circle's constants for the antiderivative.
+struct Circle {
+    a_coef: f64,
+    b_coef: f64,
+    mu: f64,
+    /// a = A + B + μ, k = (B + μ − A)/a, and the rounding of k.
+    a: f64,
+    k: f64,
+    dk: f64,
+}
+
+impl Circle {
+    /// G(t, k) of the module docs at the arc end `e`, and a bound on its rounding from that
+    /// of k.
+    fn g(&self, e: &End) -> (f64, f64) {
+        let k = self.k;
+        if k.abs() < 1e-300 {
+            let t = half_tan(e);
+            return (t, 0.0);
+        }
+        if k > 0.0 {
+            // tan(φ′/2) = S/C with C ≥ 0 (exact at φ′ = ±π, where C = 0)
+            let (s_, c_) = if e.c >= 0.0 {
+                (e.s, 1.0 + e.c)
+            } else {
+                ((1.0 - e.c).copysign(e.ang), e.s.abs())
+            };
+            let rk = k.sqrt();
+            let g = (rk * s_).atan2(c_) / rk;
+            // |∂G/∂k| ≤ min(|t|³/3, π/(4 k^{3/2}))
+            let t = if c_ > 0.0 { s_ / c_ } else { f64::INFINITY };
+            let sens = (t.abs().powi(3) / 3.0).min(PI / (4.0 * k * rk));
+            return (g, sens * self.dk);
+        }
+        let t = half_tan(e);
+        let rk = (-k).sqrt();
+        let x = (rk * t).abs();
+        // 1 − x² = (μ₀ + μ)(1 + t²)/a, exactly so at a terminator end (μ₀ = 0)
+        let d = if e.terminator {
+            self.mu
+        } else {
+            (self.a_coef * e.c + self.b_coef).max(0.0) + self.mu
+        };
+        let one_minus_x2 = if x < 0.5 {
+            (1.0 - x) * (1.0 + x)
+        } else {
+            d * (1.0 + t * t) / self.a
+        };
+        let at = if x < 0.5 {
+            x.atanh()
+        } else {
+            0.5 * ((1.0 + x) * (1.0 + x) / one_minus_x2).ln()
+        };
+        let g = at.copysign(t) / rk;
+        let m = one_minus_x2.clamp(f64::MIN_POSITIVE, 1.0);
+        let sens = t.abs().powi(3) / (3.0 * m * m);
+        (g, sens * self.dk)
+    }
+
+    /// The antiderivative F(φ′) of the law along the circle at `e` (F(0) = 0), and its rounding.
+    fn f(&self, law: Law, e: &End) -> (f64, f64) {
+        let mut v = 0.0;
+        let mut r = 0.0;
+        if law.c_lin != 0.0 {
+            let lin = self.a_coef * e.s + self.b_coef * e.ang;
+            v += law.c_lin * lin;
+            r += law.c_lin * (self.a_coef * e.s.abs() + self.b_coef.abs() * e.ang.abs());
+        }
+        if law.c_ratio != 0.0 {
+            let (g, dg) = self.g(e);
+            let j = 2.0 / self.a * g;
+            let term = e.ang - self.mu * j;
+            v += law.c_ratio * term;
+            r += law.c_ratio * (e.ang.abs() + self.mu * j.abs() + self.mu * 2.0 / self.a * dg);
+        }
+        // the end's own position error times the radiance there (≤ 1; 0 at the terminator)
+        let at_end = if e.terminator { 0.0 } else { 1.0 };
+        (v, 8.0 * EPS * r + at_end * e.slack)
+    }
+}
+
+/// tan(φ′/2) from the end's cosine and sine, whichever form does not cancel.
+fn half_tan(e: &End) -> f64 {
+    if e.c >= 0.0 {
+        e.s / (1.0 + e.c)
+    } else {
+        (1.0 - e.c) / e.s
+    }
+}
+
+/// The problem of one frame.
+struct Problem<'f, 'a> {
+    fp: &'f Footprint<'a>,
+    law: Law,
+    sa: f64,
+    ca: f64,
+    s_perp: f64,
+    sz: f64,
+    /// The sun's azimuth on the image plane, as a unit vector (1, 0) when s⊥ = 0.
+    cs: f64,
+    ss: f64,
+    /// Half-widths of the centred pixel; None for the whole disk.
+    half: Option<(f64, f64)>,
+    /// The region is symmetric about the sun's azimuth: integrate φ′ ∈ [0, φ_t], twice.
+    mirror: bool,
+}
+
+/// Whether the arcs path can take this footprint (see [`scaled_integral`]): a sunlit law of
+/// the form c_r·μ₀/(μ₀ + μ) + c_l·μ₀, the centred pixel or the whole disk.
+pub(super) fn applies(fp: &Footprint, whole_disk: bool) -> bool {
+    Law::of(fp.surface).is_some()
+        && fp.sun.is_some()
+        && fp.view.sin_alpha > 0.0
+        && (whole_disk || fp.rect.is_centred())
+}
+
+/// Whether the arcs path is the one to try first: always for the ratio laws; for Lambert only
+/// on a pixel wholly on the disk, where it replaces the interior rule's tensor, while at the
+/// transition and for the whole disk the closed-form radial integral of `footprint_lambert`
+/// needs fewer evaluations (125 against 180 per transition frame of
+/// `LUNACAM_BENCH=sunlit:lambertian lunacam bench`; the arcs path is then Lambert's fallback
+/// outside the radial integral's domain).
+pub(super) fn preferred(fp: &Footprint, whole_disk: bool) -> bool {
+    applies(fp, whole_disk)
+        && (fp.surface.depends_on_mu() || (!whole_disk && fp.rect.radius_range().1 < fp.rho()))
+}
+
+impl Footprint<'_> {
+    /// Whether the centred pixel's value is taken by the arcs path (before the interior rule).
+    pub(super) fn arcs_take_pixel(&self) -> bool {
+        preferred(self, false)
+    }
+}
+
+/// The scaled footprint integral (`Footprint::scaled_integral`'s quantity) of a ratio law,
+/// centred pixel (`whole_disk` false) or whole disk (`whole_disk` true): None when the arcs
+/// path does not apply ([`applies`]), Some(Err(evaluations)) when it did not converge (the
+/// caller then takes the polar path and counts those evaluations).
+pub(super) fn scaled_integral(
+    fp: &Footprint,
+    rel_tol: f64,
+    whole_disk: bool,
+) -> Option<Result<Estimate, u64>> {
+    if !applies(fp, whole_disk) {
+        return None;
+    }
+    let law = Law::of(fp.surface)?;
+    let s = fp.sun?;
+    let s_perp = s.x.hypot(s.y);
+    let (cs, ss) = if s_perp > 0.0 {
+        (s.x / s_perp, s.y / s_perp)
+    } else {
+        (1.0, 0.0)
+    };
+    let half = (!whole_disk).then_some((fp.rect.x1, fp.rect.y1));
+    // a centred rectangle is symmetric about the x and y axes, a square also about the
+    // diagonals: the region is symmetric about the sun's azimuth on those lines
+    let mirror = match half {
+        None => true,
+        Some((hx, hy)) => {
+            s.y == 0.0 || s.x == 0.0 || (hx == hy && s.x.abs() == s.y.abs()) || s_perp == 0.0
+        }
+    };
+    let prob = Problem {
+        fp,
+        law,
+        sa: fp.view.sin_alpha,
+        ca: fp.view.cos_alpha,
+        s_perp,
+        sz: s.z,
+        cs,
+        ss,
+        half,
+        mirror,
+    };
+    let (panels, breaks) = prob.panels();
+    if panels.is_empty() {
+        return Some(Ok(Estimate {
+            converged: true,
+            ..Estimate::default()
+        }));
+    }
+    let e = integrate_with_error(
+        |tau| {
+            let i = (tau.floor() as usize).min(panels.len() - 1);
+            prob.mapped(&panels[i], tau - i as f64)
+        },
+        &breaks,
+        Tolerance {
+            rel: rel_tol.max(4.0 * EPS),
+            abs: 0.0,
+            max_panels: 24 * breaks.len(),
+        },
+    );
+    let mult = if prob.mirror { 2.0 } else { 1.0 };
+    if !e.converged {
+        return Some(Err(e.evaluations));
+    }
+    Some(Ok(Estimate {
+        value: e.value * mult,
+        error: e.error * mult,
+        ..e
+    }))
+}
+
+/// One panel of the ψ integral: x from `lo` to `hi`, x = ψ or χ = π/2 − ψ (`in_chi`); `limb`
+/// for the panel that ends at the limb (χ = 0) of a law with the χ ln χ term.
+#[derive(Debug, Clone, Copy)]
+struct Panel {
+    lo: f64,
+    hi: f64,
+    in_chi: bool,
+    limb: bool,
+    /// Whether the variable is mapped at the low / high end (a √ there, or the limb's
+    /// χ ln χ).
+    map_lo: bool,
+    map_hi: bool,
+}
+
+impl Panel {
+    /// The end map y(t) on [−1, 1] and 2·dy/dt (= dy/dτ).
+    #[inline]
+    fn end_map(&self, t: f64) -> (f64, f64) {
+        match (self.map_lo, self.map_hi) {
+            (false, false) => (t, 2.0),
+            (true, false) => (-1.0 + 0.5 * (1.0 + t) * (1.0 + t), 2.0 * (1.0 + t)),
+            (false, true) => (1.0 - 0.5 * (1.0 - t) * (1.0 - t), 2.0 * (1.0 - t)),
+            (true, true) => (0.5 * t * (3.0 - t * t), 3.0 * (1.0 - t * t)),
+        }
+    }
+
+    /// The region's variable x at t ∈ [−1, 1], and dx/dτ.
+    #[inline]
+    fn x_at(&self, t: f64) -> (f64, f64) {
+        let (y, dy) = self.end_map(t);
+        if self.limb {
+            // x = χ from 0 at the limb: x = hi·u², u = (1 + y)/2
+            let u = 0.5 * (1.0 + y);
+            (self.hi * u * u, self.hi * u * dy)
+        } else {
+            let (c, h) = (0.5 * (self.lo + self.hi), 0.5 * (self.hi - self.lo));
+            (c + h * y, h * dy)
+        }
+    }
+
+    /// The inverse of [`Panel::x_at`]: t ∈ [−1, 1] at x (y = t(3 − t²)/2 is sin 3θ at
+    /// t = 2 sin θ).
+    fn local_t(&self, x: f64) -> f64 {
+        let y = if self.limb {
+            2.0 * (x / self.hi).max(0.0).sqrt() - 1.0
+        } else {
+            (x - 0.5 * (self.lo + self.hi)) / (0.5 * (self.hi - self.lo))
+        }
+        .clamp(-1.0, 1.0);
+        match (self.map_lo, self.map_hi) {
+            (false, false) => y,
+            (true, false) => -1.0 + (2.0 * (1.0 + y)).sqrt(),
+            (false, true) => 1.0 - (2.0 * (1.0 - y)).sqrt(),
+            (true, true) => 2.0 * (y.asin() / 3.0).sin(),
+        }
+    }
+}
+
+impl Problem<'_, '_> {
+    /// ψ at image radius r (the limb beyond ρ).
+    fn psi_at(&self, r: f64) -> Emission {
+        self.fp.psi_of_r(r)
+    }
+
+    /// The regions and panels of the ψ integral (the breakpoints of the module docs), as the
+    /// regions and the breakpoints in the quadrature variable τ (region i is τ ∈ [i, i + 1]).
+    ///
+    /// A √ point (a tangency: the circle tangent to an edge line, or the terminator tangent to
+    /// the circle) bounds a region, whose variable is mapped so that its derivative vanishes
+    /// there: the map makes the integrand analytic across the *whole* region, not only on the
+    /// panel next to the point (a √ just beyond a panel's end would slow every rule on it; a
+    /// terminator-meets-edge kink 0.014 rad from the terminator's tangency cost 4 bisections
+    /// at the transition). Kinks (the terminator crossing an edge) split a region into
+    /// panels in the mapped variable; smooth ends (ψ = 0, π/4, a corner) are left unmapped,
+    /// where a map would only slow the convergence.
+    fn panels(&self) -> (Vec<Panel>, Vec<f64>) {
+        let rho = self.fp.rho();
+        let zero = Emission::new(0.0, 1.0);
+        let limb = Emission::new(1.0, 0.0);
+        let mut pts: Vec<(Emission, bool)> = vec![(zero, false)];
+        let top = match self.half {
+            None => limb,
+            Some((hx, hy)) => {
+                for e in [hx, hy] {
+                    if e < rho {
+                        pts.push((self.psi_at(e), true));
+                    }
+                }
+                let rc = hx.hypot(hy);
+                if rc < rho {
+                    self.psi_at(rc)
+                } else {
+                    limb
+                }
+            }
+        };
+        pts.push((top, false));
+        // the terminator tangent to the circle: tan γ* = |s_z|/s⊥, η* = π/2 − γ*
+        if self.s_perp > 0.0 {
+            let alpha = self.fp.view.angular_radius_rad();
+            let eta = self.s_perp.atan2(self.sz.abs());
+            if eta > alpha {
+                let den = 2.0 * (0.5 * (eta + alpha)).cos() * (0.5 * (eta - alpha)).sin();
+                pts.push((Emission::new(eta.cos(), den), true));
+            }
+        }
+        pts.push((Emission::new(1.0, 1.0), false)); // π/4
+        let mut kinks: Vec<Emission> = Vec::new();
+        if self.half.is_some() {
+            if let Some(s) = self.fp.sun {
+                self.fp.terminator_edge_crossings(s, &mut |ix, iy| {
+                    let r = ix.hypot(iy);
+                    if r < rho {
+                        kinks.push(self.fp.psi_of_r(r));
+                    }
+                });
+            }
+        }
+        // sort by ψ in its precise form, keep those within [0, top]; a duplicate keeps the
+        // √ flag of either
+        let order = |a: &Emission, b: &Emission| {
+            if a.less(*b) {
+                std::cmp::Ordering::Less
+            } else if b.less(*a) {
+                std::cmp::Ordering::Greater
+            } else {
+                std::cmp::Ordering::Equal
+            }
+        };
+        pts.retain(|p| !top.less(p.0));
+        pts.sort_by(|a, b| order(&a.0, &b.0));
+        let mut merged: Vec<(Emission, bool)> = Vec::with_capacity(pts.len());
+        for p in pts {
+            match merged.last_mut() {
+                Some(last) if !last.0.less(p.0) => last.1 |= p.1,
+                _ => merged.push(p),
+            }
+        }
+        let mut panels = Vec::new();
+        let at_limb = top.chi == 0.0;
+        for w in merged.windows(2) {
+            let ((a, sa), (b, sb)) = (w[0], w[1]);
+            let p = if b.psi <= FRAC_PI_4 {
+                Panel {
+                    lo: a.psi,
+                    hi: b.psi,
+                    in_chi: false,
+                    limb: false,
+                    map_lo: sa,
+                    map_hi: sb,
+                }
+            } else {
+                // in χ the region runs from b (smaller χ) to a
+                let limb = at_limb && b.chi == 0.0 && self.fp.surface.depends_on_mu();
+                Panel {
+                    lo: b.chi,
+                    hi: a.chi.min(FRAC_PI_4),
+                    in_chi: true,
+                    limb,
+                    map_lo: sb || limb,
+                    map_hi: sa,
+                }
+            };
+            if p.limb && p.hi > 0.0 {
+                // the χ ln χ term in a panel of its own, a quarter of the region: the limb map
+                // squeezes the region's far end, where a √ end would then converge slowly
+                // (G10 missed by 7e-8 on the whole region, 6e-15 on the quarter)
+                let cut = 0.25 * p.hi;
+                let mid = Emission::new(cut.cos(), cut.sin());
+                panels.push((
+                    Panel {
+                        hi: cut,
+                        map_hi: false,
+                        ..p
+                    },
+                    mid,
+                    b,
+                ));
+                panels.push((
+                    Panel {
+                        lo: cut,
+                        limb: false,
+                        map_lo: false,
+                        ..p
+                    },
+                    a,
+                    mid,
+                ));
+            } else if p.hi > p.lo {
+                panels.push((p, a, b));
+            }
+        }
+        let mut breaks: Vec<f64> = (0..=panels.len()).map(|i| i as f64).collect();
+        for (i, (p, a, b)) in panels.iter().enumerate() {
+            for k in &kinks {
+                if a.less(*k) && k.less(*b) {
+                    let x = if p.in_chi { k.chi } else { k.psi };
+                    let tau = i as f64 + 0.5 * (1.0 + p.local_t(x));
+                    if tau > i as f64 && tau < (i + 1) as f64 {
+                        breaks.push(tau);
+                    }
+                }
+            }
+        }
+        breaks.sort_by(f64::total_cmp);
+        breaks.dedup();
+        (panels.into_iter().map(|p| p.0).collect(), breaks)
+    }
+
+    /// The region's integrand at τ ∈ (0, 1), times dx/dτ, with its rounding bound.
+    fn mapped(&self, p: &Panel, tau: f64) -> (f64, f64) {
+        let (x, dx) = p.x_at(2.0 * tau - 1.0);
+        let (sx, cx) = x.sin_cos();
+        let (sin_psi, cos_psi) = if p.in_chi { (cx, sx) } else { (sx, cx) };
+        let (v, r) = self.node(sin_psi, cos_psi);
+        (v * dx, r * dx.abs())
+    }
+
+    /// J(ψ)·Φ(ψ) at the node (sin ψ, cos ψ), with its rounding bound.
+    fn node(&self, sin_psi: f64, cos_psi: f64) -> (f64, f64) {
+        let (sa, ca) = (self.sa, self.ca);
+        let cos_psi = cos_psi.max(0.0);
+        let sin_theta = sa * sin_psi;
+        let cos_theta = (ca * ca + sa * sa * cos_psi * cos_psi).sqrt();
+        // as `Footprint::integrand`: sin γ without cancellation a hair above the surface
+        let sin_gamma = sin_psi * (ca * ca) / (cos_theta + sa * cos_psi);
+        let cos_gamma = cos_psi * cos_theta + sin_psi * sin_theta;
+        let jac = sin_psi * cos_psi;
+        let jac = match self.fp.weighting {
+            Weighting::Irradiance => jac,
+            Weighting::SolidAngle => jac / cos_theta,
+            Weighting::FilmArea => {
+                let c2 = cos_theta * cos_theta;
+                jac / (c2 * c2)
+            }
+        };
+        let (phi, round) =
+            self.azimuth_integral(sin_gamma, cos_gamma, cos_psi, sin_theta / cos_theta);
+        (jac * phi, jac * round)
+    }
+
+    /// Φ(ψ) = ∫ (L/L_max) dφ over the lit arcs of the circle inside the region, and its rounding.
+    fn azimuth_integral(&self, sin_gamma: f64, cos_gamma: f64, mu: f64, r: f64) -> (f64, f64) {
+        let a_coef = self.s_perp * sin_gamma;
+        let b_coef = self.sz * cos_gamma;
+        if a_coef + b_coef <= 0.0 {
+            return (0.0, 0.0); // the whole circle is dark
+        }
+        let a = a_coef + b_coef + mu;
+        let k = (b_coef + mu - a_coef) / a;
+        let circle = Circle {
+            a_coef,
+            b_coef,
+            mu,
+            a,
+            k,
+            dk: 4.0 * EPS * (a_coef + b_coef.abs() + mu) / a,
+        };
+        // the lit arc |φ′| ≤ φ_t
+        let lit_hi = if b_coef >= a_coef {
+            End {
+                ang: PI,
+                c: -1.0,
+                s: 0.0,
+                terminator: false,
+                slack: 0.0,
+            }
+        } else {
+            let w = ((a_coef - b_coef) * (a_coef + b_coef)).sqrt();
+            let ang = w.atan2(-b_coef);
+            End {
+                ang,
+                c: -b_coef / a_coef,
+                s: w / a_coef,
+                terminator: true,
+                slack: 0.0,
+            }
+        };
+        let lit_lo = if self.mirror {
+            End::zero()
+        } else {
+            End {
+                ang: -lit_hi.ang,
+                s: -lit_hi.s,
+                ..lit_hi
+            }
+        };
+        let mut value = 0.0;
+        let mut round = 0.0;
+        let mut add = |lo: &End, hi: &End| {
+            if hi.ang > lo.ang {
+                let (f1, r1) = circle.f(self.law, hi);
+                let (f0, r0) = circle.f(self.law, lo);
+                value += f1 - f0;
+                round += r1 + r0;
+            }
+        };
+        let Some((hx, hy)) = self.half else {
+            add(&lit_lo, &lit_hi);
+            return (value, round);
+        };
+        if r <= hx.min(hy) {
+            // the whole circle is inside the pixel
+            add(&lit_lo, &lit_hi);
+            return (value, round);
+        }
+        // quadrant-1 arc [φ_a, φ_b]: cos φ_a = h_x/r, sin φ_b = h_y/r
+        let ea = if r > hx {
+            let w = ((r - hx) * (r + hx)).sqrt();
+            (
+                hx / r,
+                w / r,
+                w.atan2(hx),
+                EPS * (1.0 + (2.0 * r / (r - hx)).sqrt()),
+            )
+        } else {
+            (1.0, 0.0, 0.0, 0.0)
+        };
+        let eb = if r > hy {
+            let w = ((r - hy) * (r + hy)).sqrt();
+            (
+                w / r,
+                hy / r,
+                hy.atan2(w),
+                EPS * (1.0 + (2.0 * r / (r - hy)).sqrt()),
+            )
+        } else {
+            (0.0, 1.0, FRAC_PI_2, 0.0)
+        };
+        if ea.2 >= eb.2 {
+            return (0.0, 0.0); // beyond the corners
+        }
+        // the four arcs in φ, as (cos, sin, angle, slack) pairs, by mirror images of quadrant 1
+        let arcs = [
+            (ea, eb),
+            (
+                (-eb.0, eb.1, PI - eb.2, eb.3),
+                (-ea.0, ea.1, PI - ea.2, ea.3),
+            ),
+            (
+                (-ea.0, -ea.1, ea.2 - PI, ea.3),
+                (-eb.0, -eb.1, eb.2 - PI, eb.3),
+            ),
+            ((eb.0, -eb.1, -eb.2, eb.3), (ea.0, -ea.1, -ea.2, ea.3)),
+        ];
+        let (cs, ss) = (self.cs, self.ss);
+        let phis = ss.atan2(cs);
+        let to_sun = |e: (f64, f64, f64, f64)| -> End {
+            let mut ang = e.2 - phis;
+            if ang > PI {
+                ang -= 2.0 * PI;
+            } else if ang <= -PI {
+                ang += 2.0 * PI;
+            }
+            End {
+                ang,
+                c: e.0 * cs + e.1 * ss,
+                s: e.1 * cs - e.0 * ss,
+                terminator: false,
+                slack: e.3,
+            }
+        };
+        let pi_end = |sign: f64| End {
+            ang: sign * PI,
+            c: -1.0,
+            s: 0.0,
+            terminator: false,
+            slack: 0.0,
+        };
+        let mut clip = |lo: End, hi: End| {
+            // [lo, hi] ∩ [lit_lo, lit_hi]
+            let lo = if lo.ang < lit_lo.ang { lit_lo } else { lo };
+            let hi = if hi.ang > lit_hi.ang { lit_hi } else { hi };
+            add(&lo, &hi);
+        };
+        for (lo, hi) in arcs {
+            let (lo, hi) = (to_sun(lo), to_sun(hi));
+            if hi.ang >= lo.ang {
+                clip(lo, hi);
+            } else {
+                // the arc runs through φ′ = ±π
+                clip(lo, pi_end(1.0));
+                clip(pi_end(-1.0), hi);
+            }
+        }
+        (value, round)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::regime::SphereView;
+    use crate::camera::Rect;
+    use glam::DVec3;
+
+    /// The arcs path against the adaptive polar quadrature (`Footprint::scaled_integral`,
+    /// φ outer and ψ inner, no closed form): a different order of integration and a different
+    /// rule. Tolerance: both at 1e-13; the difference must lie within the two error estimates
+    /// (plus 4ε of the value), and below 1e-12 relative.
+    #[test]
+    fn arcs_match_the_adaptive_polar_quadrature() {
+        let mut worst = (0.0f64, String::new());
+        let mut worst_ratio = (0.0f64, String::new());
+        let mut cases = 0;
+        for name in ["ls", "ll", "lambert"] {
+            let surface = match name {
+                "ls" => Surface::LommelSeeliger {
+                    albedo: 0.3,
+                    irradiance_w_m2: 1000.0,
+                },
+                "ll" => Surface::LunarLambert {
+                    albedo: 0.3,
+                    irradiance_w_m2: 1000.0,
+                    beta: 0.4,
+                },
+                _ => Surface::Lambertian {
+                    albedo: 0.3,
+                    irradiance_w_m2: 1000.0,
+                },
+            };
+            for &d in &[1.001, 1.3, 3.0, 20.0, 1e4] {
+                let view = SphereView::new(1.0, d);
+                let rho = view.tan_alpha;
+                for &g in &[0.0, 5.0, 30.0, 60.0, 89.0, 90.0, 110.0, 150.0, 170.0] {
+                    for &az in &[0.0, 30.0, 90.0, 180.0] {
+                        let (gr, ar) = (f64::to_radians(g), f64::to_radians(az));
+                        let sun = DVec3::new(gr.sin() * ar.cos(), gr.sin() * ar.sin(), gr.cos());
+                        for &(u, w) in &[
+                            (0.0, Weighting::Irradiance),
+                            (0.05, Weighting::Irradiance),
+                            (0.4, Weighting::SolidAngle),
+                            (0.7, Weighting::Irradiance),
+                            (0.9, Weighting::FilmArea),
+                            (1.2, Weighting::Irradiance),
+                            (3.0, Weighting::Irradiance),
+                        ] {
+                            let whole = u == 0.0;
+                            let fp = Footprint {
+                                view,
+                                rect: Rect::centred(if whole { 2.0 * rho } else { u * rho }),
+                                weighting: w,
+                                surface: &surface,
+                                sun: Some(sun),
+                            };
+                            let a = match scaled_integral(&fp, 1e-13, whole) {
+                                Some(Ok(e)) => e,
+                                Some(Err(_)) => continue, // left to the polar path
+                                None => panic!("arcs path declined {name} d={d} g={g}"),
+                            };
+                            let b = fp.scaled_integral(1e-13, whole);
+                            assert!(b.converged);
+                            cases += 1;
+                            let diff = (a.value - b.value).abs();
+                            let label = format!(
+                                "{name} d={d} g={g} az={az} u={u} {w:?}: {} vs {}",
+                                a.value, b.value
+                            );
+                            let rel = diff / b.value.abs().max(1e-300);
+                            if rel > worst.0 {
+                                worst = (rel, label.clone());
+                            }
+                            let allowed = a.error + b.error + 4.0 * EPS * b.value.abs();
+                            let ratio = diff / allowed.max(1e-300);
+                            if ratio > worst_ratio.0 {
+                                worst_ratio = (ratio, label.clone());
+                            }
+                            assert!(
+                                diff <= allowed,
+                                "{label}: diff {diff:e} > estimates {:e} + {:e}",
+                                a.error,
+                                b.error
+                            );
+                            assert!(
+                                rel <= 1e-12 || b.value.abs() < 1e-290,
+                                "{label}: rel {rel:e}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        eprintln!(
+            "{cases} cases; worst rel {:e} ({}); worst diff/estimate {:.3} ({})",
+            worst.0, worst.1, worst_ratio.0, worst_ratio.1
+        );
+    }
+}
