@@ -224,3 +224,73 @@ fn lambert_closed_form_radial_integral_matches_the_adaptive_path_across_the_tran
         worst.0, worst.1
     );
 }
+
+#[test]
+fn ratio_law_azimuth_closed_form_matches_the_adaptive_path_across_the_transition() {
+    // The azimuth integral in closed form (integrate::footprint_arcs: Lommel–Seeliger and
+    // lunar-Lambert, every weighting, centred pixel and whole disk) on a dense sweep of the
+    // transition window and its neighbours, phases 0–179.999°, against the adaptive polar path
+    // (φ outer, ψ inner) at 1e-14: the value within 1e-12 relative and the error estimate
+    // covering the true error.
+    let mut worst = (0.0f64, 0.0f64);
+    for name in ["lommel-seeliger", "lunar-lambert"] {
+        for &g in &[0.0, 0.3, 30.0, 60.0, 89.999, 90.0, 120.0, 150.0, 179.999] {
+            let surface = Surface::sunlit(name, 0.12, 1361.0, g).unwrap();
+            for &u in &[1e-4, 1e-2, 0.1] {
+                for i in 0..=10 {
+                    let k = 0.95 + (1.6 - 0.95) * i as f64 / 10.0;
+                    let rho = k * u;
+                    let d = (1.0 + 1.0 / (rho * rho)).sqrt();
+                    let view = SphereView::new(1.0, d);
+                    for w in Weighting::ALL {
+                        let fp = Footprint {
+                            view,
+                            rect: Rect::centred(u),
+                            weighting: w,
+                            surface: &surface,
+                            sun: Some(sun(g)),
+                        };
+                        let case = format!("{name} {w:?} g={g} u={u:e} ρ/u={k}");
+                        let norm = w.rect_integral(&fp.rect);
+                        let new = fp.pixel_value(TOL);
+                        let truth = fp.integral(1e-14);
+                        let tv = truth.value / norm;
+                        assert!(new.converged, "{case}");
+                        let err = (new.value - tv).abs();
+                        let floor = 8.0 * f64::EPSILON * tv.abs();
+                        assert!(err <= TOL * tv.abs() + floor, "{case}: {err:e}");
+                        assert!(
+                            err <= new.error + truth.error / norm + floor,
+                            "{case}: true error {err:e} > estimate {:e}",
+                            new.error
+                        );
+                        worst.0 = worst.0.max(err / tv.abs().max(1e-300));
+                    }
+                    let fp = Footprint {
+                        view,
+                        rect: Rect::centred(2.0 * view.tan_alpha),
+                        weighting: Weighting::Irradiance,
+                        surface: &surface,
+                        sun: Some(sun(g)),
+                    };
+                    let disk = fp.disk_integral(TOL);
+                    let dt = fp.integral(1e-14);
+                    let case = format!("{name} g={g} u={u:e} ρ/u={k} disk");
+                    let err = (disk.value - dt.value).abs();
+                    let floor = 8.0 * f64::EPSILON * dt.value.abs();
+                    assert!(err <= TOL * dt.value.abs() + floor, "{case}: {err:e}");
+                    assert!(
+                        err <= disk.error + dt.error + floor,
+                        "{case}: true error {err:e} > estimate {:e}",
+                        disk.error
+                    );
+                    worst.1 = worst.1.max(err / dt.value.abs().max(1e-300));
+                }
+            }
+        }
+    }
+    println!(
+        "worst relative error: pixel {:.2e}, disk {:.2e}",
+        worst.0, worst.1
+    );
+}
