@@ -23,7 +23,7 @@ pub fn execute(args: Args) -> Result<i32> {
     let cancel = super::cancel_flag();
     if !args.quiet {
         // what is about to be computed, before the work
-        crate::output::term::print(&super::run::header(&plan))?;
+        crate::output::term::print(&super::run::report::header(&plan))?;
     }
     let verify = if args.verify == "all" {
         crate::pipeline::check::Verify::All
@@ -39,7 +39,7 @@ pub fn execute(args: Args) -> Result<i32> {
         )));
     }
     if !args.quiet {
-        crate::output::term::print(&super::run::summary(&report, None))?;
+        crate::output::term::print(&super::run::report::summary(&report, None))?;
     }
     Ok(super::verdict(report.all_checks_passed))
 }
