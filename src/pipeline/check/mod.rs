@@ -24,8 +24,8 @@
 //! The files: this one holds the shared types (a check's kind, status and result, the failing
 //! frames, [`Verify`]) and the [`Checker`] with the list of checks ([`Checker::finish`]);
 //! `stream` takes in the frames, `verify` compares the chosen frames with the independent
-//! references ([`reference`](mod@reference) is the Cartesian one), and each check has a file of its own,
-//! named as it is in run.json.
+//! references ([`reference`](mod@reference) is the Cartesian one), and each check has a file
+//! of its own, named as it is in run.json.
 
 pub mod reference;
 
