@@ -7,16 +7,17 @@ use std::time::Duration;
 mod common;
 use common::{interrupt, lunacam, read_json, run, ConfigBuilder};
 
-/// A Lommel–Seeliger half Moon at phase 60° over 10000 frames: ~3 s of sunlit quadrature on
-/// two cores (~0.7 ms a frame on one), long enough to interrupt at 0.8 s. The Lambert half Moon
-/// this test used before takes ~10 µs a frame since its radial integral has a closed form
-/// (issue 15) and finished before the signal; when the Lommel–Seeliger path gets as fast,
-/// lengthen this run (the exit-code assertion below says so).
+/// A Lommel–Seeliger half Moon at phase 60° over 200000 frames: ~3 s on two cores (~20 µs a
+/// frame on one), long enough to interrupt at 0.8 s. The Lambert half Moon this test used first
+/// (~10 µs a frame once its radial integral had a closed form) and then 10000 Lommel–Seeliger
+/// frames (~20 µs a frame once its azimuth integral had one, issue 15) each finished before the
+/// signal; when the path gets faster again, lengthen this run (the exit-code assertion below
+/// says so).
 fn long_config() -> ConfigBuilder {
     ConfigBuilder::from_shipped("half-moon")
         .set("surface.model", "\"lommel-seeliger\"")
         .set("sun.phase_angle_deg", "60.0")
-        .set("frames.count", "10000")
+        .set("frames.count", "200000")
 }
 
 #[test]

@@ -48,6 +48,11 @@ use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 const EPS: f64 = f64::EPSILON;
 
+/// The least max μ₀ along the limb for which a ratio law takes this path where the region
+/// reaches the limb (see [`scaled_integral`]); below it the layer χ ~ μ₀ at the limb is
+/// narrower than the limb panel.
+const MIN_LIMB_MU0: f64 = 0.05;
+
 /// The radiance law as c_r·μ₀/(μ₀ + μ) + c_l·μ₀ on the lit side (relative to its maximum).
 #[derive(Debug, Clone, Copy)]
 struct Law {
@@ -107,6 +112,8 @@ struct Circle {
     /// a = A + B + μ, k = (B + μ − A)/a, and the rounding of k.
     a: f64,
     k: f64,
+    /// √|k|.
+    rk: f64,
     dk: f64,
 }
 
@@ -126,7 +133,7 @@ impl Circle {
             } else {
                 ((1.0 - e.c).copysign(e.ang), e.s.abs())
             };
-            let rk = k.sqrt();
+            let rk = self.rk;
             let g = (rk * s_).atan2(c_) / rk;
             // |∂G/∂k| ≤ min(|t|³/3, π/(4 k^{3/2}))
             let t = if c_ > 0.0 { s_ / c_ } else { f64::INFINITY };
@@ -134,7 +141,7 @@ impl Circle {
             return (g, sens * self.dk);
         }
         let t = half_tan(e);
-        let rk = (-k).sqrt();
+        let rk = self.rk;
         let x = (rk * t).abs();
         // 1 − x² = (μ₀ + μ)(1 + t²)/a, exactly so at a terminator end (μ₀ = 0)
         let d = if e.terminator {
@@ -254,6 +261,16 @@ pub(super) fn scaled_integral(
         (1.0, 0.0)
     };
     let half = (!whole_disk).then_some((fp.rect.x1, fp.rect.y1));
+    // A ratio law next to a limb where μ₀ is small all along it (phase within ~3° of 0 or of
+    // 180°) changes on the scale χ ~ μ₀: μ₀/(μ₀ + μ) has a pole at χ ≈ −μ₀/2, a layer far
+    // narrower than the limb panel, which K21 and G10 miss alike (2.4e-14 of the pixel with
+    // an estimate of 1e-17 at g = 0, d/R = 4.4e5: the body-irradiance check of a run). The
+    // polar path grades its breakpoints toward the limb for that; it takes these frames.
+    let reaches_limb = whole_disk || fp.rect.radius_range().1 > fp.rho();
+    let limb_mu0 = s_perp * fp.view.cos_alpha + s.z * fp.view.sin_alpha;
+    if law.c_ratio != 0.0 && reaches_limb && limb_mu0 < MIN_LIMB_MU0 {
+        return None;
+    }
     // a centred rectangle is symmetric about the x and y axes, a square also about the
     // diagonals: the region is symmetric about the sun's azimuth on those lines
     let mirror = match half {
@@ -444,9 +461,26 @@ impl Problem<'_, '_> {
         }
         let mut panels = Vec::new();
         let at_limb = top.chi == 0.0;
+        // ψ = π/4 splits the variable only where a region reaches toward both the centre
+        // and the limb: a region that ends at least SAFE from the limb keeps ψ (cos ψ then
+        // has its digits to 1/SAFE ε), one that starts SAFE from the centre keeps χ; so the
+        // whole disk's [0, ψ*] is one region, not two (21 evaluations a frame)
+        const SAFE: f64 = 0.25;
+        let split = merged.iter().position(|p| p.0.psi == FRAC_PI_4 && !p.1);
+        if let Some(i) = split.filter(|&i| i > 0 && i + 1 < merged.len()) {
+            let (a, b) = (merged[i - 1].0, merged[i + 1].0);
+            if b.chi >= SAFE || a.psi >= SAFE {
+                merged.remove(i);
+            }
+        }
         for w in merged.windows(2) {
             let ((a, sa), (b, sb)) = (w[0], w[1]);
-            let p = if b.psi <= FRAC_PI_4 {
+            let use_psi = if a.psi < FRAC_PI_4 && b.psi > FRAC_PI_4 {
+                b.chi >= SAFE
+            } else {
+                b.psi <= FRAC_PI_4
+            };
+            let p = if use_psi {
                 Panel {
                     lo: a.psi,
                     hi: b.psi,
@@ -460,7 +494,7 @@ impl Problem<'_, '_> {
                 let limb = at_limb && b.chi == 0.0 && self.fp.surface.depends_on_mu();
                 Panel {
                     lo: b.chi,
-                    hi: a.chi.min(FRAC_PI_4),
+                    hi: a.chi,
                     in_chi: true,
                     limb,
                     map_lo: sb || limb,
@@ -560,6 +594,7 @@ impl Problem<'_, '_> {
             mu,
             a,
             k,
+            rk: k.abs().sqrt(),
             dk: 4.0 * EPS * (a_coef + b_coef.abs() + mu) / a,
         };
         // the lit arc |φ′| ≤ φ_t
@@ -596,7 +631,12 @@ impl Problem<'_, '_> {
         let mut add = |lo: &End, hi: &End| {
             if hi.ang > lo.ang {
                 let (f1, r1) = circle.f(self.law, hi);
-                let (f0, r0) = circle.f(self.law, lo);
+                // F(0) = 0: the mirrored region's lower end costs nothing
+                let (f0, r0) = if lo.ang == 0.0 {
+                    (0.0, 0.0)
+                } else {
+                    circle.f(self.law, lo)
+                };
                 value += f1 - f0;
                 round += r1 + r0;
             }
@@ -725,10 +765,12 @@ mod tests {
                     irradiance_w_m2: 1000.0,
                 },
             };
-            for &d in &[1.001, 1.3, 3.0, 20.0, 1e4] {
+            for &d in &[1.001, 1.3, 3.0, 20.0, 1e4, 4.4e5] {
                 let view = SphereView::new(1.0, d);
                 let rho = view.tan_alpha;
-                for &g in &[0.0, 5.0, 30.0, 60.0, 89.0, 90.0, 110.0, 150.0, 170.0] {
+                for &g in &[
+                    0.0, 1.0, 3.0, 5.0, 30.0, 60.0, 89.0, 90.0, 110.0, 150.0, 170.0, 178.0,
+                ] {
                     for &az in &[0.0, 30.0, 90.0, 180.0] {
                         let (gr, ar) = (f64::to_radians(g), f64::to_radians(az));
                         let sun = DVec3::new(gr.sin() * ar.cos(), gr.sin() * ar.sin(), gr.cos());
@@ -752,7 +794,15 @@ mod tests {
                             let a = match scaled_integral(&fp, 1e-13, whole) {
                                 Some(Ok(e)) => e,
                                 Some(Err(_)) => continue, // left to the polar path
-                                None => panic!("arcs path declined {name} d={d} g={g}"),
+                                None => {
+                                    let limb_mu0 = sun.truncate().length() * view.cos_alpha
+                                        + sun.z * view.sin_alpha;
+                                    assert!(
+                                        limb_mu0 < MIN_LIMB_MU0 && name != "lambert",
+                                        "arcs path declined {name} d={d} g={g}"
+                                    );
+                                    continue;
+                                }
                             };
                             let b = fp.scaled_integral(1e-13, whole);
                             assert!(b.converged);
