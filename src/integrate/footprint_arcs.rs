@@ -118,81 +118,98 @@ struct Circle {
 }
 
 impl Circle {
-    /// G(t, k) of the module docs at the arc end `e`, and a bound on its rounding from that
-    /// of k.
-    fn g(&self, e: &End) -> (f64, f64) {
-        let k = self.k;
-        if k.abs() < 1e-300 {
-            let t = half_tan(e);
-            return (t, 0.0);
-        }
-        if k > 0.0 {
-            // tan(φ′/2) = S/C with C ≥ 0 (exact at φ′ = ±π, where C = 0)
-            let (s_, c_) = if e.c >= 0.0 {
-                (e.s, 1.0 + e.c)
-            } else {
-                ((1.0 - e.c).copysign(e.ang), e.s.abs())
-            };
-            let rk = self.rk;
-            let g = (rk * s_).atan2(c_) / rk;
-            // |∂G/∂k| ≤ min(|t|³/3, π/(4 k^{3/2}))
-            let t = if c_ > 0.0 { s_ / c_ } else { f64::INFINITY };
-            let sens = (t.abs().powi(3) / 3.0).min(PI / (4.0 * k * rk));
-            return (g, sens * self.dk);
-        }
-        let t = half_tan(e);
-        let rk = self.rk;
-        let x = (rk * t).abs();
-        // 1 − x² = (μ₀ + μ)(1 + t²)/a, exactly so at a terminator end (μ₀ = 0)
-        let d = if e.terminator {
+    /// μ₀ + μ at the arc end `e` (μ exactly at a terminator end, where μ₀ = 0).
+    #[inline]
+    fn denominator(&self, e: &End) -> f64 {
+        if e.terminator {
             self.mu
         } else {
             (self.a_coef * e.c + self.b_coef).max(0.0) + self.mu
-        };
-        let one_minus_x2 = if x < 0.5 {
-            (1.0 - x) * (1.0 + x)
-        } else {
-            d * (1.0 + t * t) / self.a
-        };
-        let at = if x < 0.5 {
-            x.atanh()
-        } else {
-            0.5 * ((1.0 + x) * (1.0 + x) / one_minus_x2).ln()
-        };
-        let g = at.copysign(t) / rk;
-        let m = one_minus_x2.clamp(f64::MIN_POSITIVE, 1.0);
-        let sens = t.abs().powi(3) / (3.0 * m * m);
-        (g, sens * self.dk)
+        }
     }
 
-    /// The antiderivative F(φ′) of the law along the circle at `e` (F(0) = 0), and its rounding.
-    fn f(&self, law: Law, e: &End) -> (f64, f64) {
+    /// G(t₂, k) − G(t₁, k) of the module docs between the arc ends `lo` and `hi`, by one
+    /// transcendental call (the difference formulas of atan and atanh), and a bound on its
+    /// rounding from that of k.
+    fn delta_g(&self, lo: &End, hi: &End) -> (f64, f64) {
+        let k = self.k;
+        let (s1, c1) = half_angle(lo);
+        let (s2, c2) = half_angle(hi);
+        // t₂ − t₁ = (S₂C₁ − S₁C₂)/(C₁C₂)
+        let cross = s2 * c1 - s1 * c2;
+        if k.abs() < 1e-300 {
+            return (cross / (c1 * c2), 0.0);
+        }
+        let rk = self.rk;
+        if k > 0.0 {
+            // atan x₂ − atan x₁ = atan2(x₂ − x₁, 1 + x₁x₂), x = √k·S/C (exact at C = 0)
+            let dg = (rk * cross).atan2(c1 * c2 + k * s1 * s2) / rk;
+            // |∂G/∂k| ≤ min(|t|³/3, π/(4 k^{3/2})) at each end
+            let cap = PI / (4.0 * k * rk);
+            let sens = |s: f64, c: f64| {
+                if c > 0.0 {
+                    ((s / c).abs().powi(3) / 3.0).min(cap)
+                } else {
+                    cap
+                }
+            };
+            return (dg, (sens(s1, c1) + sens(s2, c2)) * self.dk);
+        }
+        // k < 0: x = √−k·t with |x| < 1 on a lit arc (no φ′ = ±π there, so C > 0);
+        // atanh x₂ − atanh x₁ = ½ ln(1 + 2(x₂ − x₁)/((1 − x₂)(1 + x₁))), with 1 − x² from
+        // μ₀ + μ next to ±1: 1 − x² = (μ₀ + μ)(1 + t²)/a
+        let (t1, t2) = (s1 / c1, s2 / c2);
+        let (x1, x2) = (rk * t1, rk * t2);
+        let m = |e: &End, x: f64, t: f64| {
+            if x.abs() < 0.5 {
+                (1.0 - x) * (1.0 + x)
+            } else {
+                self.denominator(e) * (1.0 + t * t) / self.a
+            }
+        };
+        let (m1, m2) = (m(lo, x1, t1), m(hi, x2, t2));
+        let one_minus_x2 = if x2 > 0.5 { m2 / (1.0 + x2) } else { 1.0 - x2 };
+        let one_plus_x1 = if x1 < -0.5 { m1 / (1.0 - x1) } else { 1.0 + x1 };
+        let dx = rk * cross / (c1 * c2);
+        let dg = 0.5 * (2.0 * dx / (one_minus_x2 * one_plus_x1)).ln_1p() / rk;
+        let sens = |t: f64, m: f64| {
+            let m = m.clamp(f64::MIN_POSITIVE, 1.0);
+            t.abs().powi(3) / (3.0 * m * m)
+        };
+        (dg, (sens(t1, m1) + sens(t2, m2)) * self.dk)
+    }
+
+    /// ∫ (L/L_max) dφ′ over the arc [lo, hi] (F(hi) − F(lo) of the module docs, as
+    /// differences), and its rounding.
+    fn interval(&self, law: Law, lo: &End, hi: &End) -> (f64, f64) {
+        let dphi = hi.ang - lo.ang;
+        let angs = hi.ang.abs() + lo.ang.abs();
         let mut v = 0.0;
         let mut r = 0.0;
         if law.c_lin != 0.0 {
-            let lin = self.a_coef * e.s + self.b_coef * e.ang;
-            v += law.c_lin * lin;
-            r += law.c_lin * (self.a_coef * e.s.abs() + self.b_coef.abs() * e.ang.abs());
+            v += law.c_lin * (self.a_coef * (hi.s - lo.s) + self.b_coef * dphi);
+            r += law.c_lin * (self.a_coef * (hi.s.abs() + lo.s.abs()) + self.b_coef.abs() * angs);
         }
         if law.c_ratio != 0.0 {
-            let (g, dg) = self.g(e);
-            let j = 2.0 / self.a * g;
-            let term = e.ang - self.mu * j;
-            v += law.c_ratio * term;
-            r += law.c_ratio * (e.ang.abs() + self.mu * j.abs() + self.mu * 2.0 / self.a * dg);
+            let (dg, sens) = self.delta_g(lo, hi);
+            let dj = 2.0 / self.a * dg;
+            v += law.c_ratio * (dphi - self.mu * dj);
+            r += law.c_ratio * (angs + self.mu * dj.abs() + self.mu * 2.0 / self.a * sens);
         }
-        // the end's own position error times the radiance there (≤ 1; 0 at the terminator)
-        let at_end = if e.terminator { 0.0 } else { 1.0 };
-        (v, 8.0 * EPS * r + at_end * e.slack)
+        // each end's own position error times the radiance there (≤ 1; 0 at the terminator)
+        let slack = |e: &End| if e.terminator { 0.0 } else { e.slack };
+        (v, 8.0 * EPS * r + slack(lo) + slack(hi))
     }
 }
 
-/// tan(φ′/2) from the end's cosine and sine, whichever form does not cancel.
-fn half_tan(e: &End) -> f64 {
+/// (S, C) with tan(φ′/2) = S/C and C ≥ 0, from the end's cosine and sine, whichever form
+/// does not cancel (exact at φ′ = ±π, where C = 0).
+#[inline]
+fn half_angle(e: &End) -> (f64, f64) {
     if e.c >= 0.0 {
-        e.s / (1.0 + e.c)
+        (e.s, 1.0 + e.c)
     } else {
-        (1.0 - e.c) / e.s
+        ((1.0 - e.c).copysign(e.ang), e.s.abs())
     }
 }
 
@@ -461,26 +478,9 @@ impl Problem<'_, '_> {
         }
         let mut panels = Vec::new();
         let at_limb = top.chi == 0.0;
-        // ψ = π/4 splits the variable only where a region reaches toward both the centre
-        // and the limb: a region that ends at least SAFE from the limb keeps ψ (cos ψ then
-        // has its digits to 1/SAFE ε), one that starts SAFE from the centre keeps χ; so the
-        // whole disk's [0, ψ*] is one region, not two (21 evaluations a frame)
-        const SAFE: f64 = 0.25;
-        let split = merged.iter().position(|p| p.0.psi == FRAC_PI_4 && !p.1);
-        if let Some(i) = split.filter(|&i| i > 0 && i + 1 < merged.len()) {
-            let (a, b) = (merged[i - 1].0, merged[i + 1].0);
-            if b.chi >= SAFE || a.psi >= SAFE {
-                merged.remove(i);
-            }
-        }
         for w in merged.windows(2) {
             let ((a, sa), (b, sb)) = (w[0], w[1]);
-            let use_psi = if a.psi < FRAC_PI_4 && b.psi > FRAC_PI_4 {
-                b.chi >= SAFE
-            } else {
-                b.psi <= FRAC_PI_4
-            };
-            let p = if use_psi {
+            let p = if b.psi <= FRAC_PI_4 {
                 Panel {
                     lo: a.psi,
                     hi: b.psi,
@@ -630,15 +630,9 @@ impl Problem<'_, '_> {
         let mut round = 0.0;
         let mut add = |lo: &End, hi: &End| {
             if hi.ang > lo.ang {
-                let (f1, r1) = circle.f(self.law, hi);
-                // F(0) = 0: the mirrored region's lower end costs nothing
-                let (f0, r0) = if lo.ang == 0.0 {
-                    (0.0, 0.0)
-                } else {
-                    circle.f(self.law, lo)
-                };
-                value += f1 - f0;
-                round += r1 + r0;
+                let (v, r) = circle.interval(self.law, lo, hi);
+                value += v;
+                round += r;
             }
         };
         let Some((hx, hy)) = self.half else {
