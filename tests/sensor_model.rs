@@ -323,6 +323,70 @@ fn poisson_switch_between_inversion_and_ptrs_is_seamless() {
     }
 }
 
+#[test]
+fn the_read_noise_normal_is_exact() {
+    // 4·10⁶ ziggurat deviates keyed by seed: the mean, the variance (χ² band), a χ² over 200
+    // bins of 0.05 on [−5, 5] plus both tails, and the frequencies beyond the ziggurat's tail
+    // start r = 3.654 and beyond 4.5. Catches σ 2 % off (variance +4 % against a band of
+    // ±0.35 %; tried: χ² statistic 4.16e6 above 4.01e6), every wedge accepted without its
+    // test (tried: χ² 3.3e4 over a bound of 297), and the tail drawn as r + Exp(1/r) without
+    // Marsaglia's acceptance (tried: the 4.5 tail 2.4× the exact frequency).
+    use lunacam::camera::sensor::special::normal_cdf;
+    let n = 4_000_000u64;
+    let d: Vec<f64> = (0..n)
+        .map(|seed| PixelStream::new(seed, 5, 77, Purpose::Read).normal())
+        .collect();
+    let (m, v) = mean_var(&d);
+    let nf = n as f64;
+    assert!(m.abs() < 5.0 / nf.sqrt(), "mean {m}");
+    let k = nf - 1.0;
+    let stat = k * v;
+    let (lo, hi) = (chi2_quantile(k, -Z), chi2_quantile(k, Z));
+    assert!(stat > lo && stat < hi, "variance {v}: χ² {stat} outside [{lo}, {hi}]");
+    let (nb, w) = (200usize, 0.05);
+    let mut o = vec![0.0; nb + 2];
+    for &x in &d {
+        let b = if x < -5.0 {
+            0
+        } else if x >= 5.0 {
+            nb + 1
+        } else {
+            1 + (((x + 5.0) / w) as usize).min(nb - 1)
+        };
+        o[b] += 1.0;
+    }
+    let edge = |i: usize| -5.0 + i as f64 * w;
+    let mut p = vec![normal_cdf(-5.0)];
+    p.extend((0..nb).map(|i| normal_cdf(edge(i + 1)) - normal_cdf(edge(i))));
+    p.push(normal_cdf(-5.0));
+    // the two outer tails expect ~1 draw each: pooled with their neighbours
+    let mut bins: Vec<(f64, f64)> = Vec::new();
+    let (mut ap, mut ao) = (0.0, 0.0);
+    for i in 0..p.len() {
+        ap += p[i];
+        ao += o[i];
+        if ap * nf >= 20.0 {
+            bins.push((ap, ao));
+            (ap, ao) = (0.0, 0.0);
+        }
+    }
+    let last = bins.last_mut().unwrap();
+    last.0 += ap;
+    last.1 += ao;
+    let chi2: f64 = bins.iter().map(|&(p, o)| (o - nf * p).powi(2) / (nf * p)).sum();
+    let crit = chi2_quantile((bins.len() - 1) as f64, Z);
+    assert!(chi2 < crit, "χ² {chi2} ≥ {crit} over {} bins", bins.len());
+    for t in [3.654_152_885_361_008_8, 4.5] {
+        let p = 2.0 * normal_cdf(-t);
+        let obs = d.iter().filter(|x| x.abs() > t).count() as f64 / nf;
+        let se = (p * (1.0 - p) / nf).sqrt();
+        assert!(
+            (obs - p).abs() <= 5.0 * se,
+            "P(|Z| > {t}) observed {obs} vs exact {p} ± {se}"
+        );
+    }
+}
+
 /// The centre pixel of a uniform Moon (irradiance weighting) at distance d: L₀·coverage.
 fn uniform_value(l0: f64, r: f64, u: f64, d: f64) -> f64 {
     l0 * coverage(Weighting::Irradiance, u, &SphereView::new(r, d))

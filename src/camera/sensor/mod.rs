@@ -6,7 +6,8 @@
 //! 1. optics: aperture D = f/N \[m\], power P = τ·π(D/2)²·G_pix·L̄ \[W\];
 //! 2. photo-electrons S = P·t·QE·λ/(hc) [e⁻], dark electrons D = I_d·t [e⁻] ([`electrons`]);
 //! 3. a sample: N ~ Poisson(S + D) exactly, clipped at the full well, plus Gaussian read
-//!    noise, DN = ⌊x/g⌋ + bias clipped to [0, 2^bits − 1] ([`noise`], [`poisson`], [`rng`]);
+//!    noise, DN = ⌊x/g⌋ + bias clipped to [0, 2^bits − 1] ([`noise`], [`poisson`], [`normal`],
+//!    [`rng`]);
 //! 4. around it: auto exposure and the distances where the signal saturates or sinks into
 //!    the noise ([`exposure`]), the mean over the exposure along the trajectory ([`blur`]),
 //!    and the optics' point-spread function ([`psf`]).
@@ -18,6 +19,7 @@ pub mod blur;
 pub mod electrons;
 pub mod exposure;
 pub mod noise;
+pub mod normal;
 pub mod poisson;
 pub mod psf;
 pub mod rng;

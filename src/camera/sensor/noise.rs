@@ -3,8 +3,8 @@
 //! Order of effects (SENSOR.md): N ~ Poisson(S + D) → min(N, FW) → + read noise R ~ N(0, σ_r²)
 //! → DN = ⌊x/g⌋ + bias → clip to [0, 2^bits − 1].
 
-use super::poisson;
-use super::rng::{PixelStream, Purpose};
+use super::rng::{self, PixelStream, Purpose};
+use super::{normal, poisson};
 use super::special::normal_sf;
 use super::SensorPlan;
 
@@ -31,29 +31,53 @@ pub fn noiseless_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64) -> f64 {
     quantise(sensor, (signal_e + dark_e).min(sensor.full_well_e))
 }
 
+/// How many standard deviations below its mean a draw is taken never to fall when deciding
+/// that a draw cannot change the DN: P(R < −20σ_r) = 2.8e-89 for the Gaussian read noise, and
+/// P(N ≤ λ − 20√λ) ≤ e^{−20²/2} = 1.4e-87 for a Poisson count (the Chernoff bound of its lower
+/// tail). A skipped draw differs from the value used with probability below 3e-87, some 1e-70
+/// of the 2⁻⁵³ resolution of one uniform: no test, and no run, can tell.
+pub const CERTAIN_SIGMAS: f64 = 20.0;
+
 /// One sample of the pixel's DN for expected photo- and dark electrons `signal_e`, `dark_e`.
 ///
-/// The Poisson draw uses the stream (key, `Shot`), the read noise (key, `Read`). When the full
-/// well lies more than 40σ below the mean, P(N < FW) < e⁻⁸⁰⁰ — far below the 2⁻⁵³ resolution
-/// of a uniform — and the draw is skipped: N = FW exactly as the clip would give. Likewise
-/// when even FW − 40σ_r reads as full scale, the DN is full scale whatever the read noise, and
-/// it is not drawn (a saturated plateau costs no random numbers).
+/// The draws are keyed by (seed, frame, pixel): the pixel's first Philox block
+/// ([`rng::first_block`]) holds the first uniform of the Poisson draw (words 0–1) and the
+/// first word of the read noise's ziggurat (words 2–3), so a pixel whose draws are accepted
+/// at once (all but ~1 % below λ = 10; PTRS takes a second uniform from its own stream)
+/// costs one block. With N ≥ λ − kσ and R ≥ −kσ_r certain ([`CERTAIN_SIGMAS`]):
+/// when even ⌊(min(λ − k√λ, FW) − kσ_r)/g⌋ + bias reads as full scale, the DN is full scale
+/// whatever the draws, and none is made (a saturated plateau costs no random numbers); when
+/// λ − k√λ ≥ FW, N is clipped to FW for certain and only the read noise is drawn.
 pub fn sample_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) -> f64 {
     let lambda = signal_e + dark_e;
     let fw = sensor.full_well_e;
-    let well_certain = lambda - fw > 40.0 * lambda.sqrt();
-    if well_certain && quantise(sensor, fw - 40.0 * sensor.read_noise_e) == sensor.full_scale_dn() {
-        return sensor.full_scale_dn();
+    let fs = sensor.full_scale_dn();
+    let lowest_n = lambda - CERTAIN_SIGMAS * lambda.sqrt();
+    if quantise(sensor, lowest_n.min(fw) - CERTAIN_SIGMAS * sensor.read_noise_e) == fs {
+        return fs;
     }
-    let electrons = if well_certain {
+    let first = rng::first_block(key.seed, key.frame, key.pixel);
+    let electrons = if lowest_n >= fw {
         fw
     } else {
-        let mut shot = PixelStream::new(key.seed, key.frame, key.pixel, Purpose::Shot);
+        let mut shot = PixelStream::primed(
+            key.seed,
+            key.frame,
+            key.pixel,
+            Purpose::Shot,
+            [first[0], first[1]],
+        );
         poisson::sample(lambda, &mut shot).min(fw)
     };
     let read = if sensor.read_noise_e > 0.0 {
-        let mut r = PixelStream::new(key.seed, key.frame, key.pixel, Purpose::Read);
-        sensor.read_noise_e * r.normal()
+        let mut r = PixelStream::primed(
+            key.seed,
+            key.frame,
+            key.pixel,
+            Purpose::Read,
+            [first[2], first[3]],
+        );
+        sensor.read_noise_e * normal::standard(&mut r)
     } else {
         0.0
     };

@@ -5,9 +5,11 @@
 //! Every draw is a pure function of (seed, frame, pixel, purpose, block): the key is the
 //! 64-bit seed, the 128-bit counter is [block, purpose, pixel, frame]. Nothing depends on a
 //! thread, a draw order across pixels or on how many frames ran before: a frame rendered on 1
-//! or 16 threads, or after a resume, draws the same numbers. `purpose` separates the Poisson
-//! draws from the read-noise draws, so a rejection loop that takes more uniforms never shifts
-//! the read noise.
+//! or 16 threads, or after a resume, draws the same numbers. A pixel's first block
+//! (`Purpose::Pixel`) holds the first draw of both of its samplers, two words each, so the
+//! common pixel costs one block; a sampler that needs more continues in a stream of its own
+//! (`Purpose::Shot`, `Purpose::Read`), so a Poisson rejection loop that takes more uniforms
+//! never shifts the read noise, and the reverse. Every word is used once.
 
 const M0: u32 = 0xD251_1F53;
 const M1: u32 = 0xCD9E_8D57;
@@ -39,6 +41,18 @@ pub enum Purpose {
     Shot = 0,
     /// Read-noise (Gaussian) draws.
     Read = 1,
+    /// A pixel's first block: words 0–1 begin the shot-noise draws, words 2–3 the read
+    /// noise's ([`first_block`]).
+    Pixel = 2,
+}
+
+/// The first block of (seed, frame, pixel): counter [0, `Pixel`, pixel, frame].
+#[inline]
+pub fn first_block(seed: u64, frame: u32, pixel: u32) -> [u32; 4] {
+    philox4x32_10(
+        [0, Purpose::Pixel as u32, pixel, frame],
+        [seed as u32, (seed >> 32) as u32],
+    )
 }
 
 /// The random stream of one (seed, frame, pixel, purpose): uniforms on the open interval
@@ -68,6 +82,19 @@ impl PixelStream {
         }
     }
 
+    /// The stream of (seed, frame, pixel, purpose) that first hands out the two words
+    /// `first` (taken from the pixel's [`first_block`]), then the blocks of its own purpose
+    /// from block 0.
+    #[inline]
+    pub fn primed(seed: u64, frame: u32, pixel: u32, purpose: Purpose, first: [u32; 2]) -> Self {
+        PixelStream {
+            buf: [0, 0, first[0], first[1]],
+            pos: 2,
+            ..PixelStream::new(seed, frame, pixel, purpose)
+        }
+    }
+
+    #[inline]
     fn next_u32(&mut self) -> u32 {
         if self.pos == 4 {
             self.buf = philox4x32_10([self.block, self.purpose, self.pixel, self.frame], self.key);
@@ -81,6 +108,7 @@ impl PixelStream {
     }
 
     /// The next 64 random bits (two 32-bit Philox outputs, low word first).
+    #[inline]
     pub fn next_u64(&mut self) -> u64 {
         let lo = self.next_u32() as u64;
         let hi = self.next_u32() as u64;
@@ -89,15 +117,16 @@ impl PixelStream {
 
     /// A uniform on (0, 1): (k + ½)·2⁻⁵³ for k the top 53 bits, so never 0 and never 1 (ln u
     /// and ln(1 − u) are finite).
+    #[inline]
     pub fn uniform(&mut self) -> f64 {
         ((self.next_u64() >> 11) as f64 + 0.5) * (1.0 / 9_007_199_254_740_992.0)
     }
 
-    /// A standard normal deviate by Box–Muller (an exact transformation of two uniforms).
+    /// A standard normal deviate by the ziggurat ([`super::normal::standard`]: exact, usually
+    /// one 64-bit word).
+    #[inline]
     pub fn normal(&mut self) -> f64 {
-        let u1 = self.uniform();
-        let u2 = self.uniform();
-        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+        super::normal::standard(self)
     }
 }
 
@@ -147,5 +176,17 @@ mod tests {
         assert_ne!(a[0], other.next_u64());
         let mut other = PixelStream::new(8, 3, 11, Purpose::Shot);
         assert_ne!(a[0], other.next_u64());
+    }
+
+    #[test]
+    fn a_primed_stream_hands_out_its_two_words_then_its_own_blocks() {
+        let b = first_block(7, 3, 11);
+        assert_eq!(b, philox4x32_10([0, 2, 11, 3], [7, 0]));
+        let mut primed = PixelStream::primed(7, 3, 11, Purpose::Read, [b[2], b[3]]);
+        assert_eq!(primed.next_u64(), ((b[3] as u64) << 32) | b[2] as u64);
+        let mut plain = PixelStream::new(7, 3, 11, Purpose::Read);
+        assert_eq!(primed.next_u64(), plain.next_u64());
+        assert_eq!(primed.next_u64(), plain.next_u64());
+        assert_eq!(primed.next_u64(), plain.next_u64());
     }
 }

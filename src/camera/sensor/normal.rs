@@ -1,0 +1,162 @@
+//! Exact standard normal deviates from a counter-based stream: the ziggurat of G. Marsaglia
+//! and W. W. Tsang, "The ziggurat method for generating random variables", Journal of
+//! Statistical Software 5(8) (2000), with 256 layers, the layer index and the uniform taken
+//! from disjoint bits of one 64-bit word (J. A. Doornik, "An improved ziggurat method to
+//! generate normal random samples", 2005: the original reused the uniform's low bits as the
+//! index, which correlates them), and Marsaglia's exact tail method (1964) beyond the base.
+//!
+//! Why hand-written: `rand_distr`'s ziggurat draws from an `Rng`, not from a stream keyed by
+//! (seed, frame, pixel), and its tables are compiled-in constants of 53-bit-uniform layout;
+//! here every word comes from [`PixelStream`], so the deviate stays counter-based.
+//!
+//! Why it is exact: the density e^{−x²/2} on x ≥ 0 is covered by 256 regions of equal area v —
+//! 255 horizontal rectangles [0, xᵢ] × [f(xᵢ), f(xᵢ₊₁)] and a base strip, the rectangle
+//! [0, r] × [0, f(r)] plus the tail beyond r. A region is chosen uniformly (8 random bits), a
+//! point of it uniformly; a point under the curve is returned, any other is rejected and the
+//! whole draw repeated. That is rejection sampling from the region under the curve, exact
+//! for any layers of equal area; the tail is sampled by Marsaglia's exact method
+//! (x = −ln u₁/r, accepted when −2 ln u₂ > x²) and the sign is an independent bit. The layers'
+//! equal area is the only thing the table must get right: r is solved for here (bisection in
+//! f64 until the top layer closes at x₂₅₆ = 0), and a unit test checks every layer's area
+//! equals v to 1e-12 relative. 98.8 % of draws are one word, one multiplication and one
+//! comparison; the rest evaluate one exponential (a wedge) or two logarithms (the tail).
+
+use super::rng::PixelStream;
+use super::special::normal_sf;
+use std::sync::OnceLock;
+
+/// Number of layers (regions of equal area): the index is 8 random bits.
+pub const LAYERS: usize = 256;
+
+/// The ziggurat's layers: `x[i]` the right edge of layer i (x[0] = v/f(r) for the base strip,
+/// x[1] = r, x[256] = 0) and `f[i]` = e^{−x[i]²/2}.
+#[derive(Debug, Clone)]
+pub struct Ziggurat {
+    /// Right edges of the layers.
+    pub x: [f64; LAYERS + 1],
+    /// The density e^{−x²/2} at the edges (f[0] unused: 0).
+    pub f: [f64; LAYERS + 1],
+    /// Where the tail begins.
+    pub r: f64,
+    /// The common area of every layer (the base strip with its tail).
+    pub v: f64,
+}
+
+/// The layers for a tail start r, and how far the top layer misses closing:
+/// v/x₂₅₅ + f(x₂₅₅) − 1 (positive: r too small; ∞ when a layer already overshoots 1).
+fn layers(r: f64) -> (Ziggurat, f64) {
+    let fr = (-0.5 * r * r).exp();
+    // ∫_r^∞ e^{−x²/2} dx = √(2π)·Q(r)
+    let v = r * fr + (2.0 * std::f64::consts::PI).sqrt() * normal_sf(r);
+    let mut z = Ziggurat {
+        x: [0.0; LAYERS + 1],
+        f: [0.0; LAYERS + 1],
+        r,
+        v,
+    };
+    z.x[0] = v / fr;
+    z.x[1] = r;
+    z.f[1] = fr;
+    for i in 1..LAYERS - 1 {
+        let next = v / z.x[i] + z.f[i];
+        if next >= 1.0 {
+            return (z, f64::INFINITY);
+        }
+        z.f[i + 1] = next;
+        z.x[i + 1] = (-2.0 * next.ln()).sqrt();
+    }
+    z.x[LAYERS] = 0.0;
+    z.f[LAYERS] = 1.0;
+    let miss = v / z.x[LAYERS - 1] + z.f[LAYERS - 1] - 1.0;
+    (z, miss)
+}
+
+/// The table, built once: r by bisection until the top layer's area is v.
+pub fn ziggurat() -> &'static Ziggurat {
+    static TABLE: OnceLock<Ziggurat> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let (mut lo, mut hi) = (3.0f64, 4.0f64); // miss > 0 at 3, < 0 at 4
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if layers(mid).1 > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        // the end whose top layer closes nearer to v (both are within an ulp of r)
+        let (a, b) = (layers(lo), layers(hi));
+        if a.1.abs() <= b.1.abs() {
+            a.0
+        } else {
+            b.0
+        }
+    })
+}
+
+/// 2⁻⁵³.
+const TWO_M53: f64 = 1.0 / 9_007_199_254_740_992.0;
+
+/// One standard normal deviate from `rng` (usually one 64-bit word).
+#[inline]
+pub fn standard(rng: &mut PixelStream) -> f64 {
+    let z = ziggurat();
+    loop {
+        let bits = rng.next_u64();
+        let i = (bits & 0xff) as usize;
+        let negative = bits & 0x100 != 0;
+        // bits 11…63: a uniform on (0, 1), never 0, disjoint from the index and the sign
+        let u = ((bits >> 11) as f64 + 0.5) * TWO_M53;
+        let x = u * z.x[i];
+        let accepted = if x < z.x[i + 1] {
+            Some(x)
+        } else if i == 0 {
+            Some(tail(z.r, rng))
+        } else {
+            // the wedge: y uniform over the layer's height, kept if under the curve
+            let y = z.f[i] + rng.uniform() * (z.f[i + 1] - z.f[i]);
+            (y < (-0.5 * x * x).exp()).then_some(x)
+        };
+        if let Some(x) = accepted {
+            return if negative { -x } else { x };
+        }
+    }
+}
+
+/// Marsaglia's tail beyond r: r + a with a = −ln u₁/r, accepted when −2 ln u₂ > a².
+#[cold]
+fn tail(r: f64, rng: &mut PixelStream) -> f64 {
+    loop {
+        let a = -rng.uniform().ln() / r;
+        let b = -rng.uniform().ln();
+        if 2.0 * b > a * a {
+            return r + a;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_layer_has_the_same_area() {
+        let z = ziggurat();
+        // Marsaglia & Tsang's r for 256 layers, 3.6541528853610088
+        assert!((z.r - 3.654_152_885_361_008_8).abs() < 1e-12, "r = {}", z.r);
+        let base = z.r * z.f[1] + (2.0 * std::f64::consts::PI).sqrt() * normal_sf(z.r);
+        assert!((base / z.v - 1.0).abs() < 1e-15);
+        assert!((z.x[0] * z.f[1] / z.v - 1.0).abs() < 1e-15);
+        for i in 1..LAYERS {
+            let area = z.x[i] * (z.f[i + 1] - z.f[i]);
+            assert!((area / z.v - 1.0).abs() < 1e-12, "layer {i}: {area} vs {}", z.v);
+            assert!(z.x[i + 1] < z.x[i]);
+        }
+        // 256 layers of area v cover ∫₀^∞ e^{−x²/2} = √(π/2)
+        let total = LAYERS as f64 * z.v;
+        assert!(total > (0.5 * std::f64::consts::PI).sqrt());
+    }
+}
