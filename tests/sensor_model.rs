@@ -342,7 +342,10 @@ fn the_read_noise_normal_is_exact() {
     let k = nf - 1.0;
     let stat = k * v;
     let (lo, hi) = (chi2_quantile(k, -Z), chi2_quantile(k, Z));
-    assert!(stat > lo && stat < hi, "variance {v}: χ² {stat} outside [{lo}, {hi}]");
+    assert!(
+        stat > lo && stat < hi,
+        "variance {v}: χ² {stat} outside [{lo}, {hi}]"
+    );
     let (nb, w) = (200usize, 0.05);
     let mut o = vec![0.0; nb + 2];
     for &x in &d {
@@ -373,7 +376,10 @@ fn the_read_noise_normal_is_exact() {
     let last = bins.last_mut().unwrap();
     last.0 += ap;
     last.1 += ao;
-    let chi2: f64 = bins.iter().map(|&(p, o)| (o - nf * p).powi(2) / (nf * p)).sum();
+    let chi2: f64 = bins
+        .iter()
+        .map(|&(p, o)| (o - nf * p).powi(2) / (nf * p))
+        .sum();
     let crit = chi2_quantile((bins.len() - 1) as f64, Z);
     assert!(chi2 < crit, "χ² {chi2} ≥ {crit} over {} bins", bins.len());
     for t in [3.654_152_885_361_008_8, 4.5] {

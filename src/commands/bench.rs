@@ -293,28 +293,47 @@ pub fn run_sunlit_law(min_total_s: f64, law: Option<&str>) -> (Vec<BenchResult>,
 }
 
 /// Run every case on one thread and on all available threads, then the sunlit table
-/// ([`run_sunlit`], one thread); returns the markdown tables. With the environment variable
-/// `LUNACAM_BENCH=sunlit` only the sunlit table is run.
-pub fn run_all(min_total_s: f64) -> (Vec<BenchResult>, String) {
+/// ([`run_sunlit`], one thread), then the sensor-overhead table ([`run_overhead`], one
+/// thread); returns the markdown tables. With the environment variable `LUNACAM_BENCH=sunlit`
+/// only the sunlit table is run, with `LUNACAM_BENCH=sensor` only the sensor-overhead table.
+pub fn run_all(
+    min_total_s: f64,
+) -> anyhow::Result<(Vec<BenchResult>, Vec<OverheadResult>, String)> {
     run_all_with_progress(min_total_s, &indicatif::ProgressBar::hidden())
 }
 
 /// [`run_all`], advancing `bar` by one per measurement of the sequence cases; with
-/// `LUNACAM_BENCH=sunlit` only the sunlit single-pixel scenes (`sunlit:LAW`: those of one law).
+/// `LUNACAM_BENCH=sunlit` only the sunlit single-pixel scenes (`sunlit:LAW`: those of one law),
+/// with `LUNACAM_BENCH=sensor` only the sensor-overhead table.
 pub fn run_all_with_progress(
     min_total_s: f64,
     bar: &indicatif::ProgressBar,
-) -> (Vec<BenchResult>, String) {
+) -> anyhow::Result<(Vec<BenchResult>, Vec<OverheadResult>, String)> {
     match std::env::var("LUNACAM_BENCH").as_deref() {
-        Ok("sunlit") => return run_sunlit(min_total_s),
+        Ok("sunlit") => {
+            let (r, md) = run_sunlit(min_total_s);
+            return Ok((r, Vec::new(), md));
+        }
         // `sunlit:lambertian`: the sunlit scenes of one law
-        Ok(v) if v.starts_with("sunlit:") => return run_sunlit_law(min_total_s, Some(&v[7..])),
+        Ok(v) if v.starts_with("sunlit:") => {
+            let (r, md) = run_sunlit_law(min_total_s, Some(&v[7..]));
+            return Ok((r, Vec::new(), md));
+        }
+        Ok("sensor") => {
+            let (o, md) = run_overhead(min_total_s, bar)?;
+            return Ok((Vec::new(), o, md));
+        }
         _ => {}
     }
     let (sunlit, sunlit_md) = run_sunlit(min_total_s);
     let (mut results, md) = run_sequence_cases(min_total_s, bar);
     results.extend(sunlit);
-    (results, format!("{md}\n{sunlit_md}"))
+    let (overhead, overhead_md) = run_overhead(min_total_s, bar)?;
+    Ok((
+        results,
+        overhead,
+        format!("{md}\n{sunlit_md}\n{overhead_md}"),
+    ))
 }
 
 /// The sequence cases of [`cases`] on one thread and on all available threads.
@@ -354,6 +373,237 @@ pub fn markdown_sequence(results: &[BenchResult]) -> String {
             r.max_s,
             r.frames_per_second,
             r.evaluations_per_frame
+        ));
+    }
+    md
+}
+
+/// One scene of the sensor-overhead table: the same scene without and with `[sensor]`,
+/// timed as a whole `lunacam run` (frames, curve.csv, plots, run.json, into a temporary
+/// folder) or as the frame sequence alone.
+pub struct OverheadCase {
+    /// Short name of the scene.
+    pub name: &'static str,
+    /// Its configuration without `[sensor]` (TOML).
+    pub without: String,
+    /// The same configuration with the sensor (fixed exposure, no PSF, no motion blur).
+    pub with: String,
+    /// Whether a whole run is timed (else only [`run_frames`]).
+    pub whole_run: bool,
+}
+
+/// The shipped lander camera (configs/lander-camera.toml) with `count` frames, with and
+/// without its `[sensor]` table.
+fn lander_camera(count: u64) -> (String, String) {
+    let text = include_str!("../../configs/lander-camera.toml");
+    let with = text.replace("count = 400\n", &format!("count = {count}\n"));
+    assert!(
+        with != text,
+        "the lander camera's frame count is where the bench expects it"
+    );
+    let without = with[..with
+        .find("[sensor]")
+        .expect("the lander camera has a sensor")]
+        .to_string();
+    (without, with)
+}
+
+/// The scenes of the sensor-overhead table (issue #13: without PSF and motion blur the sensor
+/// adds at most 10 % to a run's time): whole runs of the shipped lander camera and of the
+/// sequence table's two sensor scenes, and those two scenes' frame sequences alone.
+pub fn overhead_cases() -> Vec<OverheadCase> {
+    let by_name = |n: &str| {
+        cases()
+            .into_iter()
+            .find(|c| c.name == n)
+            .map(|c| c.toml)
+            .expect("a scene of the sequence table")
+    };
+    let (lander_without, lander_with) = lander_camera(200_000);
+    let uniform = "uniform, exact, 100000 frames";
+    let sunlit = "lambertian g=60°, adaptive 1e-10, 10000 frames";
+    let pair = |n: &str| (by_name(n), by_name(&format!("{n}, [sensor]")));
+    let (u0, u1) = pair(uniform);
+    let (s0, s1) = pair(sunlit);
+    vec![
+        OverheadCase {
+            name: "lander camera (uniform, exact), 200000 frames",
+            without: lander_without,
+            with: lander_with,
+            whole_run: true,
+        },
+        OverheadCase {
+            name: uniform,
+            without: u0.clone(),
+            with: u1.clone(),
+            whole_run: true,
+        },
+        OverheadCase {
+            name: sunlit,
+            without: s0.clone(),
+            with: s1.clone(),
+            whole_run: true,
+        },
+        OverheadCase {
+            name: uniform,
+            without: u0,
+            with: u1,
+            whole_run: false,
+        },
+        OverheadCase {
+            name: sunlit,
+            without: s0,
+            with: s1,
+            whole_run: false,
+        },
+    ]
+}
+
+/// A measured pair of the sensor-overhead table.
+#[derive(Debug, Clone, Serialize)]
+pub struct OverheadResult {
+    /// The scene.
+    pub name: String,
+    /// `whole run` or `frames only`.
+    pub timed: &'static str,
+    /// Threads of the pool.
+    pub threads: usize,
+    /// Frames per run.
+    pub frames: u64,
+    /// Every repeat's wall time without the sensor, in the order measured \[s\].
+    pub without_s: Vec<f64>,
+    /// Every repeat's wall time with the sensor, each measured right after the same index of
+    /// `without_s` \[s\].
+    pub with_s: Vec<f64>,
+    /// Median of the paired ratios with/without, minus 1.
+    pub overhead_median: f64,
+    /// Fastest with over fastest without, minus 1.
+    pub overhead_fastest: f64,
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        0.5 * (s[n / 2 - 1] + s[n / 2])
+    }
+}
+
+/// Wall time of one whole `run` of `plan` into a fresh temporary folder (prepared, run,
+/// committed and removed; the removal is not timed).
+fn time_whole_run(plan: &Plan, cancel: &AtomicBool) -> anyhow::Result<f64> {
+    let tmp = tempfile::tempdir()?;
+    let target = tmp.path().join("out");
+    let t0 = Instant::now();
+    let dir = crate::output::OutputDir::prepare(
+        &target,
+        "run",
+        false,
+        true,
+        &["curve.csv", "curve.png", "curve.svg", "run.json"],
+    )?;
+    let report = super::run::run(plan, Some(&dir), cancel, false)?;
+    if report.interrupted {
+        anyhow::bail!("interrupted");
+    }
+    dir.commit()?;
+    Ok(t0.elapsed().as_secs_f64())
+}
+
+/// Time `case` without and with the sensor, alternating (without, with, without, …) so that
+/// a change of the machine's load falls on both, at least `min_repeats` pairs and until
+/// `min_total_s` has passed (at most 50 pairs).
+pub fn time_overhead(
+    case: &OverheadCase,
+    threads: usize,
+    min_total_s: f64,
+    min_repeats: usize,
+) -> anyhow::Result<OverheadResult> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| anyhow::anyhow!("cannot start {threads} worker threads: {e}"))?;
+    let plans = [&case.without, &case.with]
+        .map(|t| parse_plan(t, Path::new("<bench>")).expect("benchmark config is valid"));
+    let cancel = AtomicBool::new(false);
+    let time = |plan: &Plan| -> anyhow::Result<f64> {
+        pool.install(|| {
+            if case.whole_run {
+                time_whole_run(plan, &cancel)
+            } else {
+                let t0 = Instant::now();
+                run_frames::<crate::trajectory::TrajectoryError>(plan, &cancel, |_| Ok(()))?;
+                Ok(t0.elapsed().as_secs_f64())
+            }
+        })
+    };
+    let (mut without, mut with) = (Vec::new(), Vec::new());
+    let start = Instant::now();
+    while without.len() < min_repeats
+        || (start.elapsed().as_secs_f64() < min_total_s && without.len() < 50)
+    {
+        if crate::cancel::requested() && !without.is_empty() {
+            break; // a stop: the caller reports it
+        }
+        without.push(time(&plans[0])?);
+        with.push(time(&plans[1])?);
+    }
+    let ratios: Vec<f64> = with.iter().zip(&without).map(|(a, b)| a / b).collect();
+    let fastest = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+    Ok(OverheadResult {
+        name: case.name.to_string(),
+        timed: if case.whole_run {
+            "whole run"
+        } else {
+            "frames only"
+        },
+        threads,
+        frames: plans[0].frames.count,
+        overhead_median: median(&ratios) - 1.0,
+        overhead_fastest: fastest(&with) / fastest(&without) - 1.0,
+        without_s: without,
+        with_s: with,
+    })
+}
+
+/// The sensor-overhead table on one thread ([`overhead_cases`]); a markdown table.
+pub fn run_overhead(
+    min_total_s: f64,
+    bar: &indicatif::ProgressBar,
+) -> anyhow::Result<(Vec<OverheadResult>, String)> {
+    let cases = overhead_cases();
+    bar.set_length(cases.len() as u64);
+    let mut results = Vec::new();
+    for c in &cases {
+        bar.set_message(format!("sensor overhead: {}", c.name));
+        results.push(time_overhead(c, 1, min_total_s, 5)?);
+        bar.inc(1);
+    }
+    Ok((results.clone(), markdown_overhead(&results)))
+}
+
+/// The sensor-overhead table: median and fastest of the repeats without and with the sensor,
+/// and the overhead (the median of the paired ratios, and fastest against fastest).
+pub fn markdown_overhead(results: &[OverheadResult]) -> String {
+    let mut md = String::from("| scene | timed | threads | frames | pairs | without: median [s] | with: median [s] | without: fastest [s] | with: fastest [s] | sensor overhead (median of pairs) | sensor overhead (fastest) |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    let fastest = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+    for r in results {
+        md.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {:.4} | {:+.1} % | {:+.1} % |\n",
+            r.name,
+            r.timed,
+            r.threads,
+            r.frames,
+            r.without_s.len(),
+            median(&r.without_s),
+            median(&r.with_s),
+            fastest(&r.without_s),
+            fastest(&r.with_s),
+            100.0 * r.overhead_median,
+            100.0 * r.overhead_fastest,
         ));
     }
     md
@@ -563,6 +813,9 @@ pub struct BenchExport<'a, R: Serialize> {
     pub min_time_s: f64,
     /// Every measurement.
     pub results: &'a [R],
+    /// The sensor-overhead pairs (`sequence` only: [`run_overhead`]).
+    #[serde(skip_serializing_if = "<[OverheadResult]>::is_empty")]
+    pub sensor_overhead: &'a [OverheadResult],
 }
 
 /// `lunacam bench`: measure frames per second on the benchmark scenes (one core and all
@@ -627,10 +880,10 @@ pub fn execute(args: Args) -> anyhow::Result<i32> {
     let (md, json) = if args.frames {
         let (r, md) =
             run_frame_bench_with_progress(args.min_time, &[101, 201, 501, 1001, 2001], &bar);
-        (md, export_json("frames", args.min_time, &r)?)
+        (md, export_json("frames", args.min_time, &r, &[])?)
     } else {
-        let (r, md) = run_all_with_progress(args.min_time, &bar);
-        (md, export_json("sequence", args.min_time, &r)?)
+        let (r, o, md) = run_all_with_progress(args.min_time, &bar)?;
+        (md, export_json("sequence", args.min_time, &r, &o)?)
     };
     bar.finish_and_clear();
     super::check_interrupt("during the benchmark")?;
@@ -651,6 +904,7 @@ fn export_json<R: Serialize>(
     benchmark: &'static str,
     min_time_s: f64,
     results: &[R],
+    sensor_overhead: &[OverheadResult],
 ) -> anyhow::Result<Vec<u8>> {
     let e = BenchExport {
         lunacam_version: env!("CARGO_PKG_VERSION"),
@@ -659,6 +913,7 @@ fn export_json<R: Serialize>(
         benchmark,
         min_time_s,
         results,
+        sensor_overhead,
     };
     let mut bytes = serde_json::to_vec_pretty(&e)?;
     bytes.push(b'\n');

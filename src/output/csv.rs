@@ -99,6 +99,11 @@ const BUFFER: usize = 1 << 16;
 const SLACK: usize = 32;
 
 /// A streaming CSV table: a header, then rows, buffered; [`Table::finish`] flushes.
+///
+/// A row is written either whole ([`Table::row`], from [`Cell`]s) or field by field
+/// ([`Table::f64`], [`Table::u64`], [`Table::str`], [`Table::empty`], then
+/// [`Table::end_row`]: no `Cell` is built, which is what curve.csv's writer uses); both go
+/// through the same field writers, so their bytes are the same.
 pub struct Table<W: Write> {
     out: W,
     /// Bytes not yet handed to `out` (flushed when fewer than [`SLACK`] bytes are free).
@@ -107,6 +112,10 @@ pub struct Table<W: Write> {
     last: Vec<Option<Formatted>>,
     /// Fields of the first row written: every later row must have as many.
     fields: Option<usize>,
+    /// Fields of the row being written so far.
+    n: usize,
+    /// Whether the row being written has a byte or a second field (else it must be `""`).
+    wrote: bool,
 }
 
 impl<W: Write> Table<W> {
@@ -117,6 +126,8 @@ impl<W: Write> Table<W> {
             buf: Vec::with_capacity(BUFFER),
             last: Vec::new(),
             fields: None,
+            n: 0,
+            wrote: false,
         }
     }
 
@@ -129,22 +140,117 @@ impl<W: Write> Table<W> {
 
     /// Write one row.
     pub fn row(&mut self, cells: impl IntoIterator<Item = Cell>) -> std::io::Result<()> {
-        let mut n = 0usize;
-        let mut wrote = false;
         for cell in cells {
+            match cell {
+                Cell::F64(x) => self.f64(x)?,
+                Cell::U64(v) => self.u64(v)?,
+                Cell::Text(s) => self.str(&s)?,
+                Cell::Str(s) => self.str(s)?,
+                Cell::Empty => self.empty()?,
+            }
+        }
+        self.end_row()
+    }
+
+    /// Start the next field: room for a number, and its comma. The column's index.
+    #[inline]
+    fn field(&mut self) -> std::io::Result<usize> {
+        if self.buf.capacity() - self.buf.len() < SLACK {
+            self.flush_buf()?;
+        }
+        let col = self.n;
+        if col > 0 {
+            self.buf.push(b',');
+            self.wrote = true;
+        }
+        self.n += 1;
+        Ok(col)
+    }
+
+    /// A float field, in shortest round-trip form; the column's last text is reused when the
+    /// value repeats.
+    #[inline]
+    pub fn f64(&mut self, x: f64) -> std::io::Result<()> {
+        let col = self.field()?;
+        if self.last.len() <= col {
+            self.last.resize(col + 1, None);
+        }
+        let f = match &self.last[col] {
+            Some(f) if f.bits == x.to_bits() => f,
+            _ => self.last[col].insert(Formatted::new(x)),
+        };
+        // a fixed 24-byte copy cut to length: no call to memcpy for a short cell
+        let at = self.buf.len();
+        self.buf.extend_from_slice(&f.bytes);
+        self.buf.truncate(at + f.len as usize);
+        self.wrote = true;
+        Ok(())
+    }
+
+    /// An unsigned integer field.
+    #[inline]
+    pub fn u64(&mut self, v: u64) -> std::io::Result<()> {
+        self.field()?;
+        // Written by hand, left-aligned in a fixed block (copied whole, then cut), rather than
+        // through `itoa`, whose right-aligned buffer needs a variable-length copy.
+        let mut len = 1;
+        let mut t = v;
+        while t >= 10 {
+            t /= 10;
+            len += 1;
+        }
+        let mut digits = [0u8; 24];
+        let (mut i, mut v) = (len, v);
+        loop {
+            i -= 1;
+            digits[i] = b'0' + (v % 10) as u8;
+            v /= 10;
+            if v == 0 {
+                break;
+            }
+        }
+        let at = self.buf.len();
+        self.buf.extend_from_slice(&digits);
+        self.buf.truncate(at + len);
+        self.wrote = true;
+        Ok(())
+    }
+
+    /// A text field, quoted where it holds a comma, a quote or a line break.
+    pub fn str(&mut self, s: &str) -> std::io::Result<()> {
+        self.field()?;
+        let b = s.as_bytes();
+        self.wrote |= !b.is_empty();
+        if !needs_quotes(b) {
+            self.buf.extend_from_slice(b);
+            return Ok(());
+        }
+        self.buf.push(b'"');
+        for part in b.split_inclusive(|&c| c == b'"') {
+            self.buf.extend_from_slice(part);
+            if part.last() == Some(&b'"') {
+                self.buf.push(b'"');
+            }
+        }
+        self.buf.push(b'"');
+        Ok(())
+    }
+
+    /// An empty field (a value that does not exist for this row).
+    #[inline]
+    pub fn empty(&mut self) -> std::io::Result<()> {
+        self.field().map(|_| ())
+    }
+
+    /// End the row begun by the field writers; a row of another length than the first is
+    /// refused.
+    pub fn end_row(&mut self) -> std::io::Result<()> {
+        let n = std::mem::take(&mut self.n);
+        if !std::mem::take(&mut self.wrote) {
+            // An empty record (or one empty field) reads back only quoted.
             if self.buf.capacity() - self.buf.len() < SLACK {
                 self.flush_buf()?;
             }
-            if n > 0 {
-                self.buf.push(b',');
-            }
-            let before = self.buf.len();
-            self.cell(n, &cell);
-            wrote |= n > 0 || self.buf.len() > before;
-            n += 1;
-        }
-        if !wrote {
-            // An empty record (or one empty field) reads back only quoted.
             self.buf.extend_from_slice(b"\"\"");
         }
         self.buf.push(b'\n');
@@ -165,60 +271,6 @@ impl<W: Write> Table<W> {
         self.out.write_all(&self.buf)?;
         self.buf.clear();
         Ok(())
-    }
-
-    /// Write cell `cell` of column `col` (at least [`SLACK`] bytes are free).
-    fn cell(&mut self, col: usize, cell: &Cell) {
-        match cell {
-            Cell::F64(x) => {
-                if self.last.len() <= col {
-                    self.last.resize(col + 1, None);
-                }
-                let f = match &self.last[col] {
-                    Some(f) if f.bits == x.to_bits() => f,
-                    _ => self.last[col].insert(Formatted::new(*x)),
-                };
-                let at = self.buf.len();
-                self.buf.extend_from_slice(&f.bytes);
-                self.buf.truncate(at + f.len as usize);
-            }
-            Cell::U64(v) => {
-                let mut digits = [0u8; 24];
-                let mut i = 20;
-                let mut v = *v;
-                loop {
-                    i -= 1;
-                    digits[i] = b'0' + (v % 10) as u8;
-                    v /= 10;
-                    if v == 0 {
-                        break;
-                    }
-                }
-                let at = self.buf.len();
-                self.buf.extend_from_slice(&digits);
-                self.buf.copy_within(at + i..at + 20, at);
-                self.buf.truncate(at + 20 - i);
-            }
-            Cell::Text(s) => self.text(s),
-            Cell::Str(s) => self.text(s),
-            Cell::Empty => {}
-        }
-    }
-
-    fn text(&mut self, s: &str) {
-        let b = s.as_bytes();
-        if !needs_quotes(b) {
-            self.buf.extend_from_slice(b);
-            return;
-        }
-        self.buf.push(b'"');
-        for part in b.split_inclusive(|&c| c == b'"') {
-            self.buf.extend_from_slice(part);
-            if part.last() == Some(&b'"') {
-                self.buf.push(b'"');
-            }
-        }
-        self.buf.push(b'"');
     }
 
     /// Flush everything and hand back the writer.
@@ -369,8 +421,6 @@ fn push_curve_row(
 pub struct CurveWriter<W: Write> {
     table: Table<W>,
     columns: CurveColumns,
-    /// The row being written (reused: no allocation per row).
-    row: Vec<Cell>,
 }
 
 impl<W: Write> CurveWriter<W> {
@@ -379,7 +429,6 @@ impl<W: Write> CurveWriter<W> {
         CurveWriter {
             table: Table::append(w),
             columns,
-            row: Vec::new(),
         }
     }
 
@@ -389,15 +438,54 @@ impl<W: Write> CurveWriter<W> {
         Ok(CurveWriter {
             table: Table::new(w, &header)?,
             columns,
-            row: Vec::new(),
         })
     }
 
-    /// Write one frame's row.
+    /// Write one frame's row: the cells of [`curve_row_with`], field by field (no `Cell` is
+    /// built; a unit test compares the bytes with [`Table::row`] of [`curve_row_with`]).
     pub fn write(&mut self, r: &FrameRecord) -> std::io::Result<()> {
-        self.row.clear();
-        push_curve_row_with(&mut self.row, r, self.columns);
-        self.table.row(self.row.drain(..))
+        let (t, c) = (&mut self.table, self.columns);
+        t.u64(r.frame)?;
+        t.f64(r.time_s)?;
+        t.f64(r.distance_m)?;
+        t.f64(r.angular_radius_rad)?;
+        t.str(r.regime.as_str())?;
+        t.f64(r.pixel.value)?;
+        t.f64(r.pixel.error)?;
+        if c.exact {
+            match r.exact {
+                Some(x) => t.f64(x)?,
+                None => t.empty()?,
+            }
+        }
+        t.u64(r.pixel.evaluations)?;
+        t.f64(r.body_irradiance.value)?;
+        if let Some(k) = c.efficacy_lm_w {
+            t.f64(k * r.pixel.value)?;
+            t.f64(k * r.body_irradiance.value)?;
+        }
+        t.f64(r.body_irradiance.error)?;
+        if c.sensor {
+            match &r.sensor {
+                Some(s) => {
+                    let e = &s.expected;
+                    t.f64(e.exposure_s)?;
+                    t.f64(e.signal_e)?;
+                    t.f64(e.dark_e)?;
+                    t.f64(e.noise_e)?;
+                    t.f64(e.snr)?;
+                    t.f64(e.dn_mean)?;
+                    t.u64(e.saturated as u64)?;
+                    t.u64(s.dn as u64)?;
+                }
+                None => {
+                    for _ in SENSOR_COLUMNS {
+                        t.empty()?;
+                    }
+                }
+            }
+        }
+        t.end_row()
     }
 
     /// Flush the rows and the writer beneath.
@@ -559,6 +647,78 @@ mod tests {
             t.row(single.clone()).unwrap();
             want_rows = vec![single];
             assert_eq!(t.finish().unwrap(), by_csv_crate(&want_rows));
+        }
+    }
+
+    #[test]
+    fn the_curve_writer_writes_the_bytes_of_its_cells() {
+        // CurveWriter::write writes field by field; Table::row of curve_row_with is the
+        // reference. Every optional group on and off, sensor records present and absent,
+        // repeated and changing values (the column caches), integers of every width.
+        use crate::camera::regime::Regime;
+        use crate::camera::sensor::Expected;
+        use crate::integrate::footprint::PixelValue;
+        use crate::pipeline::sensor::SensorRecord;
+        let pv = |value: f64, error: f64, evaluations: u64| PixelValue {
+            value,
+            error,
+            evaluations,
+            converged: true,
+        };
+        let mut records = Vec::new();
+        for i in 0..300u64 {
+            let x = i as f64;
+            let sensor = (i % 7 != 3).then_some(SensorRecord {
+                expected: Expected {
+                    signal_e: if i < 100 {
+                        17670.283530319506
+                    } else {
+                        1e5 / (x * x)
+                    },
+                    dark_e: 0.0375,
+                    noise_e: (x + 0.1).sqrt(),
+                    snr: x / 3.0,
+                    dn_mean: if i % 2 == 0 { 4095.0 } else { 100.0 + x / 3.3 },
+                    saturated: i < 100,
+                    exposure_s: 3e-4,
+                },
+                dn: (i * 37 % 4096) as f64,
+            });
+            records.push(FrameRecord {
+                frame: i * 1_000_003,
+                time_s: 1.0 + x * 0.1,
+                distance_m: 1.7384e6 * (1.0 + x),
+                angular_radius_rad: 1.0 / (1.0 + x),
+                regime: [Regime::Plateau, Regime::Transition, Regime::Falloff][(i % 3) as usize],
+                pixel: pv(52.0 / (1.0 + (i / 50) as f64), 1e-17 * x, i * i * i),
+                exact: (i % 5 != 0).then_some(52.0),
+                body_irradiance: pv(162.7 / (1.0 + x), 0.0, 0),
+                sensor,
+            });
+        }
+        for exact in [false, true] {
+            for efficacy_lm_w in [None, Some(93.0)] {
+                for sensor in [false, true] {
+                    let c = CurveColumns {
+                        exact,
+                        efficacy_lm_w,
+                        sensor,
+                    };
+                    let mut w = CurveWriter::new(Vec::new(), c).unwrap();
+                    let mut t = Table::new(Vec::new(), &curve_columns(c)).unwrap();
+                    for r in &records {
+                        w.write(r).unwrap();
+                        t.row(curve_row_with(r, c)).unwrap();
+                    }
+                    let got = w.table.finish().unwrap();
+                    let want = t.finish().unwrap();
+                    assert_eq!(
+                        String::from_utf8(got).unwrap(),
+                        String::from_utf8(want).unwrap(),
+                        "{c:?}"
+                    );
+                }
+            }
         }
     }
 

@@ -4,9 +4,9 @@
 //! → DN = ⌊x/g⌋ + bias → clip to [0, 2^bits − 1].
 
 use super::rng::{self, PixelStream, Purpose};
-use super::{normal, poisson};
 use super::special::normal_sf;
 use super::SensorPlan;
+use super::{normal, poisson};
 
 /// The keys of one pixel's draws: the same (seed, frame, pixel) always gives the same DN.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -53,7 +53,11 @@ pub fn sample_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) 
     let fw = sensor.full_well_e;
     let fs = sensor.full_scale_dn();
     let lowest_n = lambda - CERTAIN_SIGMAS * lambda.sqrt();
-    if quantise(sensor, lowest_n.min(fw) - CERTAIN_SIGMAS * sensor.read_noise_e) == fs {
+    if quantise(
+        sensor,
+        lowest_n.min(fw) - CERTAIN_SIGMAS * sensor.read_noise_e,
+    ) == fs
+    {
         return fs;
     }
     let first = rng::first_block(key.seed, key.frame, key.pixel);

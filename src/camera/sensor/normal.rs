@@ -152,7 +152,11 @@ mod tests {
         assert!((z.x[0] * z.f[1] / z.v - 1.0).abs() < 1e-15);
         for i in 1..LAYERS {
             let area = z.x[i] * (z.f[i + 1] - z.f[i]);
-            assert!((area / z.v - 1.0).abs() < 1e-12, "layer {i}: {area} vs {}", z.v);
+            assert!(
+                (area / z.v - 1.0).abs() < 1e-12,
+                "layer {i}: {area} vs {}",
+                z.v
+            );
             assert!(z.x[i + 1] < z.x[i]);
         }
         // 256 layers of area v cover ∫₀^∞ e^{−x²/2} = √(π/2)
