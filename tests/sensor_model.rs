@@ -13,7 +13,7 @@ use lunacam::camera::sensor::psf::{
 };
 use lunacam::camera::sensor::rng::{PixelStream, Purpose};
 use lunacam::camera::sensor::special::{gauss_legendre, normal_pdf};
-use lunacam::camera::sensor::{blur, exposure, poisson, Expected, SensorPlan};
+use lunacam::camera::sensor::{blur, exposure, normal, poisson, Expected, SensorPlan};
 use lunacam::camera::Weighting;
 use lunacam::integrate::exact::coverage;
 
@@ -323,19 +323,52 @@ fn poisson_switch_between_inversion_and_ptrs_is_seamless() {
     }
 }
 
+/// χ² of `draws` against the probabilities of the bins between `edges` (with a bin below the
+/// first edge and one above the last), pooled until each bin expects ≥ 20; (statistic, bound).
+fn binned_chi2(draws: &[f64], edges: &[f64], cdf: impl Fn(f64) -> f64) -> (f64, f64) {
+    let n = draws.len() as f64;
+    let nb = edges.len() + 1;
+    let mut o = vec![0.0; nb];
+    for &x in draws {
+        o[edges.partition_point(|&e| e <= x)] += 1.0;
+    }
+    let mut p = vec![cdf(edges[0])];
+    p.extend(edges.windows(2).map(|w| cdf(w[1]) - cdf(w[0])));
+    p.push(1.0 - cdf(edges[edges.len() - 1]));
+    let mut bins: Vec<(f64, f64)> = Vec::new();
+    let (mut ap, mut ao) = (0.0, 0.0);
+    for i in 0..nb {
+        ap += p[i];
+        ao += o[i];
+        if ap * n >= 20.0 {
+            bins.push((ap, ao));
+            (ap, ao) = (0.0, 0.0);
+        }
+    }
+    let last = bins.last_mut().unwrap();
+    last.0 += ap;
+    last.1 += ao;
+    let stat = bins
+        .iter()
+        .map(|&(p, o)| (o - n * p).powi(2) / (n * p))
+        .sum();
+    (stat, chi2_quantile((bins.len() - 1) as f64, Z))
+}
+
 #[test]
 fn the_read_noise_normal_is_exact() {
-    // 4·10⁶ ziggurat deviates keyed by seed: the mean, the variance (χ² band), a χ² over 200
-    // bins of 0.05 on [−5, 5] plus both tails, and the frequencies beyond the ziggurat's tail
-    // start r = 3.654 and beyond 4.5. Catches σ 2 % off (variance +4 % against a band of
-    // ±0.35 %; tried: χ² statistic 4.16e6 above 4.01e6), every wedge accepted without its
-    // test (tried: χ² 3.3e4 over a bound of 297), and the tail drawn as r + Exp(1/r) without
-    // Marsaglia's acceptance (tried: the 4.5 tail 2.4× the exact frequency).
+    // 4·10⁶ ziggurat deviates keyed by seed: a χ² over 200 bins of 0.05 on [−5, 5] (plus the
+    // tails), the mean, the variance (χ² band) and the frequency beyond the ziggurat's tail
+    // start r = 3.654. Catches σ 2 % off (tried: χ² 2.2e4 over a bound of 277), every wedge
+    // accepted without its test (tried: χ² 1.3e4).
     use lunacam::camera::sensor::special::normal_cdf;
     let n = 4_000_000u64;
     let d: Vec<f64> = (0..n)
         .map(|seed| PixelStream::new(seed, 5, 77, Purpose::Read).normal())
         .collect();
+    let edges: Vec<f64> = (0..=200).map(|i| -5.0 + 0.05 * i as f64).collect();
+    let (chi2, crit) = binned_chi2(&d, &edges, normal_cdf);
+    assert!(chi2 < crit, "χ² {chi2} ≥ {crit}");
     let (m, v) = mean_var(&d);
     let nf = n as f64;
     assert!(m.abs() < 5.0 / nf.sqrt(), "mean {m}");
@@ -346,51 +379,30 @@ fn the_read_noise_normal_is_exact() {
         stat > lo && stat < hi,
         "variance {v}: χ² {stat} outside [{lo}, {hi}]"
     );
-    let (nb, w) = (200usize, 0.05);
-    let mut o = vec![0.0; nb + 2];
-    for &x in &d {
-        let b = if x < -5.0 {
-            0
-        } else if x >= 5.0 {
-            nb + 1
-        } else {
-            1 + (((x + 5.0) / w) as usize).min(nb - 1)
-        };
-        o[b] += 1.0;
-    }
-    let edge = |i: usize| -5.0 + i as f64 * w;
-    let mut p = vec![normal_cdf(-5.0)];
-    p.extend((0..nb).map(|i| normal_cdf(edge(i + 1)) - normal_cdf(edge(i))));
-    p.push(normal_cdf(-5.0));
-    // the two outer tails expect ~1 draw each: pooled with their neighbours
-    let mut bins: Vec<(f64, f64)> = Vec::new();
-    let (mut ap, mut ao) = (0.0, 0.0);
-    for i in 0..p.len() {
-        ap += p[i];
-        ao += o[i];
-        if ap * nf >= 20.0 {
-            bins.push((ap, ao));
-            (ap, ao) = (0.0, 0.0);
-        }
-    }
-    let last = bins.last_mut().unwrap();
-    last.0 += ap;
-    last.1 += ao;
-    let chi2: f64 = bins
-        .iter()
-        .map(|&(p, o)| (o - nf * p).powi(2) / (nf * p))
-        .sum();
-    let crit = chi2_quantile((bins.len() - 1) as f64, Z);
-    assert!(chi2 < crit, "χ² {chi2} ≥ {crit} over {} bins", bins.len());
-    for t in [3.654_152_885_361_008_8, 4.5] {
-        let p = 2.0 * normal_cdf(-t);
-        let obs = d.iter().filter(|x| x.abs() > t).count() as f64 / nf;
-        let se = (p * (1.0 - p) / nf).sqrt();
-        assert!(
-            (obs - p).abs() <= 5.0 * se,
-            "P(|Z| > {t}) observed {obs} vs exact {p} ± {se}"
-        );
-    }
+    let r = normal::ziggurat().r;
+    let p = 2.0 * normal_cdf(-r);
+    let obs = d.iter().filter(|x| x.abs() > r).count() as f64 / nf;
+    let se = (p * (1.0 - p) / nf).sqrt();
+    assert!(
+        (obs - p).abs() <= 5.0 * se,
+        "P(|Z| > r) observed {obs} vs exact {p} ± {se}"
+    );
+}
+
+#[test]
+fn the_normal_tail_beyond_the_ziggurat_is_exact() {
+    // The tail sampler alone (1.3e-4 of all draws: too few in any sample of the whole normal
+    // to see its shape), 10⁶ draws against the normal conditioned on X > r: χ² over bins of
+    // 0.02. Catches r + Exp(rate r) without Marsaglia's acceptance (tried: χ² 1.9e5 over a
+    // bound of 180).
+    use lunacam::camera::sensor::special::normal_sf;
+    let r = normal::ziggurat().r;
+    let mut rng = PixelStream::new(11, 0, 0, Purpose::Read);
+    let d: Vec<f64> = (0..1_000_000).map(|_| normal::tail(r, &mut rng)).collect();
+    assert!(d.iter().all(|&x| x > r));
+    let edges: Vec<f64> = (1..=150).map(|i| r + 0.02 * i as f64).collect();
+    let (chi2, crit) = binned_chi2(&d, &edges, |x| 1.0 - normal_sf(x) / normal_sf(r));
+    assert!(chi2 < crit, "χ² {chi2} ≥ {crit}");
 }
 
 /// The centre pixel of a uniform Moon (irradiance weighting) at distance d: L₀·coverage.

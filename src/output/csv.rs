@@ -191,16 +191,11 @@ impl<W: Write> Table<W> {
     #[inline]
     pub fn u64(&mut self, v: u64) -> std::io::Result<()> {
         self.field()?;
-        // Written by hand, left-aligned in a fixed block (copied whole, then cut), rather than
-        // through `itoa`, whose right-aligned buffer needs a variable-length copy.
-        let mut len = 1;
-        let mut t = v;
-        while t >= 10 {
-            t /= 10;
-            len += 1;
-        }
-        let mut digits = [0u8; 24];
-        let (mut i, mut v) = (len, v);
+        // Written by hand rather than through `itoa`: the digits are written right-aligned
+        // ending at byte 20 of a 44-byte block, and the 24 bytes from the first digit are
+        // copied whole, then cut: a fixed-size copy, no call to memcpy, no digit count.
+        let mut digits = [0u8; 44];
+        let (mut i, mut v) = (20, v);
         loop {
             i -= 1;
             digits[i] = b'0' + (v % 10) as u8;
@@ -210,8 +205,42 @@ impl<W: Write> Table<W> {
             }
         }
         let at = self.buf.len();
-        self.buf.extend_from_slice(&digits);
-        self.buf.truncate(at + len);
+        self.buf.extend_from_slice(&digits[i..i + 24]);
+        self.buf.truncate(at + 20 - i);
+        self.wrote = true;
+        Ok(())
+    }
+
+    /// Room for `fields` more number fields: flushes now if fewer than `fields` × [`SLACK`]
+    /// bytes are free, so that none of them flushes (their bytes stay together in the buffer,
+    /// from [`Table::mark`] on).
+    fn reserve_fields(&mut self, fields: usize) -> std::io::Result<()> {
+        if self.buf.capacity() - self.buf.len() < fields * SLACK {
+            self.flush_buf()?;
+        }
+        Ok(())
+    }
+
+    /// Where the next byte will go in the buffer (valid until the next flush).
+    fn mark(&self) -> usize {
+        self.buf.len()
+    }
+
+    /// The bytes written since `mark` (no flush in between: [`Table::reserve_fields`]).
+    fn since(&self, mark: usize) -> &[u8] {
+        &self.buf[mark..]
+    }
+
+    /// `fields` fields whose bytes (with their commas, as [`Table::since`] gave them) were
+    /// written before: copied, not formatted again.
+    fn repeat_fields(&mut self, fields: usize, bytes: &[u8]) -> std::io::Result<()> {
+        if self.buf.capacity() - self.buf.len() < bytes.len() + SLACK {
+            self.flush_buf()?;
+        }
+        // the first field's comma is in `bytes` only when it was not the row's first field
+        debug_assert!(self.n > 0, "a repeated group never starts a row");
+        self.buf.extend_from_slice(bytes);
+        self.n += fields;
         self.wrote = true;
         Ok(())
     }
@@ -421,6 +450,10 @@ fn push_curve_row(
 pub struct CurveWriter<W: Write> {
     table: Table<W>,
     columns: CurveColumns,
+    /// The sensor columns of the row before: their values' bits and their bytes (commas
+    /// included). A row whose sensor values are bit for bit the same (a saturated plateau at
+    /// a fixed exposure) copies the bytes instead of writing eight fields.
+    last_sensor: Option<([u64; 8], Vec<u8>)>,
 }
 
 impl<W: Write> CurveWriter<W> {
@@ -429,6 +462,7 @@ impl<W: Write> CurveWriter<W> {
         CurveWriter {
             table: Table::append(w),
             columns,
+            last_sensor: None,
         }
     }
 
@@ -438,6 +472,7 @@ impl<W: Write> CurveWriter<W> {
         Ok(CurveWriter {
             table: Table::new(w, &header)?,
             columns,
+            last_sensor: None,
         })
     }
 
@@ -469,14 +504,37 @@ impl<W: Write> CurveWriter<W> {
             match &r.sensor {
                 Some(s) => {
                     let e = &s.expected;
-                    t.f64(e.exposure_s)?;
-                    t.f64(e.signal_e)?;
-                    t.f64(e.dark_e)?;
-                    t.f64(e.noise_e)?;
-                    t.f64(e.snr)?;
-                    t.f64(e.dn_mean)?;
-                    t.u64(e.saturated as u64)?;
-                    t.u64(s.dn as u64)?;
+                    let bits = [
+                        e.exposure_s.to_bits(),
+                        e.signal_e.to_bits(),
+                        e.dark_e.to_bits(),
+                        e.noise_e.to_bits(),
+                        e.snr.to_bits(),
+                        e.dn_mean.to_bits(),
+                        e.saturated as u64,
+                        s.dn.to_bits(),
+                    ];
+                    match &self.last_sensor {
+                        Some((b, bytes)) if *b == bits => {
+                            t.repeat_fields(SENSOR_COLUMNS.len(), bytes)?
+                        }
+                        _ => {
+                            t.reserve_fields(SENSOR_COLUMNS.len())?;
+                            let mark = t.mark();
+                            t.f64(e.exposure_s)?;
+                            t.f64(e.signal_e)?;
+                            t.f64(e.dark_e)?;
+                            t.f64(e.noise_e)?;
+                            t.f64(e.snr)?;
+                            t.f64(e.dn_mean)?;
+                            t.u64(e.saturated as u64)?;
+                            t.u64(s.dn as u64)?;
+                            let (_, bytes) = self.last_sensor.get_or_insert((bits, Vec::new()));
+                            bytes.clear();
+                            bytes.extend_from_slice(t.since(mark));
+                            self.last_sensor.as_mut().expect("just set").0 = bits;
+                        }
+                    }
                 }
                 None => {
                     for _ in SENSOR_COLUMNS {
@@ -654,7 +712,8 @@ mod tests {
     fn the_curve_writer_writes_the_bytes_of_its_cells() {
         // CurveWriter::write writes field by field; Table::row of curve_row_with is the
         // reference. Every optional group on and off, sensor records present and absent,
-        // repeated and changing values (the column caches), integers of every width.
+        // repeated and changing values (the column caches and the sensor group's copy),
+        // integers of every width, and enough rows that the buffer is flushed mid-table.
         use crate::camera::regime::Regime;
         use crate::camera::sensor::Expected;
         use crate::integrate::footprint::PixelValue;
@@ -666,7 +725,7 @@ mod tests {
             converged: true,
         };
         let mut records = Vec::new();
-        for i in 0..300u64 {
+        for i in 0..3000u64 {
             let x = i as f64;
             let sensor = (i % 7 != 3).then_some(SensorRecord {
                 expected: Expected {
@@ -678,14 +737,24 @@ mod tests {
                     dark_e: 0.0375,
                     noise_e: (x + 0.1).sqrt(),
                     snr: x / 3.0,
-                    dn_mean: if i % 2 == 0 { 4095.0 } else { 100.0 + x / 3.3 },
+                    // a saturated plateau first: the same sensor values row after row (the
+                    // group's copy), broken by rows without a sensor record
+                    dn_mean: if i < 100 || i % 2 == 0 {
+                        4095.0
+                    } else {
+                        100.0 + x / 3.3
+                    },
                     saturated: i < 100,
                     exposure_s: 3e-4,
                 },
-                dn: (i * 37 % 4096) as f64,
+                dn: if i < 100 {
+                    4095.0
+                } else {
+                    (i * 37 % 4096) as f64
+                },
             });
             records.push(FrameRecord {
-                frame: i * 1_000_003,
+                frame: if i == 7 { u64::MAX } else { i * 1_000_003 },
                 time_s: 1.0 + x * 0.1,
                 distance_m: 1.7384e6 * (1.0 + x),
                 angular_radius_rad: 1.0 / (1.0 + x),

@@ -88,6 +88,19 @@ pub fn sample_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) 
     quantise(sensor, electrons + read)
 }
 
+/// What is certain for a Poisson mean `lambda` ([`CERTAIN_SIGMAS`]): (the DN is full scale
+/// whatever the draws, N ≥ FW).
+#[inline]
+fn certain(sensor: &SensorPlan, lambda: f64) -> (bool, bool) {
+    let lowest_n = lambda - CERTAIN_SIGMAS * lambda.sqrt();
+    let fw = sensor.full_well_e;
+    let full_scale = quantise(
+        sensor,
+        lowest_n.min(fw) - CERTAIN_SIGMAS * sensor.read_noise_e,
+    ) == sensor.full_scale_dn();
+    (full_scale, lowest_n >= fw)
+}
+
 /// The exact mean and variance of [`sample_dn`] (in DN and DN²) for Poisson mean
 /// `lambda` = S + D: the Poisson sum over ±(12σ + 12) around λ (tails < 1e-30), and for each
 /// count n, E[DN | n] = Σ_{j=1}^{M} P(⌊(n' + R)/g⌋ + bias ≥ j) with n' = min(n, FW), each term a
@@ -163,6 +176,8 @@ fn conditional_moments(sensor: &SensorPlan, x: f64) -> (f64, f64) {
 mod tests {
     use super::*;
 
+    use crate::camera::sensor::SensorPlan;
+
     #[test]
     fn quantised_mean_is_half_a_dn_below_the_linear_mean_when_noise_dithers() {
         // σ/g = 2.5 ≫ 1: E[DN] = bias + (S + D)/g − ½ to ~1e-6.
@@ -171,6 +186,77 @@ mod tests {
         assert!((m - (100.0 + 500.0 - 0.5)).abs() < 1e-6, "{m}");
         let var = (1000.0 + 25.0 + 4.0 / 12.0) / 4.0;
         assert!((v / var - 1.0).abs() < 1e-6, "{v} vs {var}");
+    }
+
+    /// P(N < n0) for N ~ Poisson(λ), summed exactly from the pmf (n0 ≤ λ).
+    fn poisson_below(lambda: f64, n0: f64) -> f64 {
+        let s = lambda.sqrt();
+        let mut k = (lambda - 100.0 * s).max(0.0).floor();
+        let mut p = 0.0;
+        while k < n0 {
+            p += poisson::ln_pmf(k, lambda).exp();
+            k += 1.0;
+        }
+        p
+    }
+
+    /// P(DN < full scale) exactly: Σ_n P(N = n)·P(min(n, FW) + R < x_fs) over n below the
+    /// well, plus P(N ≥ FW)·P(FW + R < x_fs), x_fs = (full scale − bias)·g.
+    fn p_below_full_scale(sensor: &SensorPlan, lambda: f64) -> f64 {
+        let x_fs = (sensor.full_scale_dn() - sensor.bias_dn as f64) * sensor.gain_e_per_dn;
+        let fw = sensor.full_well_e;
+        let below = |x: f64| normal_sf((x - x_fs) / sensor.read_noise_e);
+        let s = lambda.sqrt();
+        let mut k = (lambda - 100.0 * s).max(0.0).floor();
+        let (mut p, mut mass) = (0.0, 0.0);
+        while k < fw {
+            let pk = poisson::ln_pmf(k, lambda).exp();
+            p += pk * below(k);
+            mass += pk;
+            k += 1.0;
+        }
+        p + (1.0 - mass).max(0.0) * below(fw)
+    }
+
+    #[test]
+    fn a_draw_is_skipped_only_where_it_could_not_change_the_dn() {
+        // Over the lander camera's sensor and the example one, λ from 0 to 3·FW: wherever the
+        // DN is taken to be full scale without a draw, the exact P(DN < full scale) is below
+        // 1e-80, and wherever N ≥ FW is taken as certain, P(N < FW) is below 1e-80; the
+        // lander camera's saturated plateau (λ = 17 670 e⁻) skips its draws. Catches the
+        // bound at 15σ instead of 20 (P(R < −15σ) = 3.7e-51; tried) and any looser one.
+        let lander = SensorPlan {
+            full_well_e: 13500.0,
+            read_noise_e: 13.0,
+            gain_e_per_dn: 3.3,
+            ..SensorPlan::example()
+        };
+        for sensor in [lander, SensorPlan::example()] {
+            let mut lambda = 1.0;
+            let (mut skipped, mut well) = (0, 0);
+            while lambda < 3.0 * sensor.full_well_e {
+                let (full_scale, at_well) = certain(&sensor, lambda);
+                if full_scale {
+                    let p = p_below_full_scale(&sensor, lambda);
+                    assert!(p < 1e-80, "λ = {lambda}: skipped, but P(DN < fs) = {p:e}");
+                    skipped += 1;
+                }
+                if at_well {
+                    let p = poisson_below(lambda, sensor.full_well_e);
+                    assert!(
+                        p < 1e-80,
+                        "λ = {lambda}: N ≥ FW taken, but P(N < FW) = {p:e}"
+                    );
+                    well += 1;
+                }
+                lambda *= 1.01;
+            }
+            assert!(
+                skipped > 10 && well > 10,
+                "{skipped} skipped, {well} at the well"
+            );
+        }
+        assert!(certain(&lander, 17670.283530319506).0);
     }
 
     #[test]

@@ -126,9 +126,10 @@ pub fn standard(rng: &mut PixelStream) -> f64 {
     }
 }
 
-/// Marsaglia's tail beyond r: r + a with a = −ln u₁/r, accepted when −2 ln u₂ > a².
+/// Marsaglia's tail beyond r: r + a with a = −ln u₁/r, accepted when −2 ln u₂ > a² (the
+/// density e^{−ra}·e^{−a²/2} ∝ e^{−(r+a)²/2}: the normal conditioned on exceeding r).
 #[cold]
-fn tail(r: f64, rng: &mut PixelStream) -> f64 {
+pub fn tail(r: f64, rng: &mut PixelStream) -> f64 {
     loop {
         let a = -rng.uniform().ln() / r;
         let b = -rng.uniform().ln();
