@@ -359,8 +359,9 @@ fn binned_chi2(draws: &[f64], edges: &[f64], cdf: impl Fn(f64) -> f64) -> (f64, 
 fn the_read_noise_normal_is_exact() {
     // 4·10⁶ ziggurat deviates keyed by seed: a χ² over 200 bins of 0.05 on [−5, 5] (plus the
     // tails), the mean, the variance (χ² band) and the frequency beyond the ziggurat's tail
-    // start r = 3.654. Catches σ 2 % off (tried: χ² 2.2e4 over a bound of 277), every wedge
-    // accepted without its test (tried: χ² 1.3e4).
+    // start r = 3.654. Catches σ 2 % off (tried: χ² 3397 over a bound of 275; the variance
+    // band alone: +4 % against ±0.35 %) and every wedge accepted without its test (tried:
+    // χ² 659).
     use lunacam::camera::sensor::special::normal_cdf;
     let n = 4_000_000u64;
     let d: Vec<f64> = (0..n)
@@ -393,8 +394,8 @@ fn the_read_noise_normal_is_exact() {
 fn the_normal_tail_beyond_the_ziggurat_is_exact() {
     // The tail sampler alone (1.3e-4 of all draws: too few in any sample of the whole normal
     // to see its shape), 10⁶ draws against the normal conditioned on X > r: χ² over bins of
-    // 0.02. Catches r + Exp(rate r) without Marsaglia's acceptance (tried: χ² 1.9e5 over a
-    // bound of 180).
+    // 0.02. Catches r + Exp(rate r) without Marsaglia's acceptance (tried: χ² 3.2e4 over a
+    // bound of 180; the whole-normal test above does not see it).
     use lunacam::camera::sensor::special::normal_sf;
     let r = normal::ziggurat().r;
     let mut rng = PixelStream::new(11, 0, 0, Purpose::Read);

@@ -51,17 +51,12 @@ pub const CERTAIN_SIGMAS: f64 = 20.0;
 pub fn sample_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) -> f64 {
     let lambda = signal_e + dark_e;
     let fw = sensor.full_well_e;
-    let fs = sensor.full_scale_dn();
-    let lowest_n = lambda - CERTAIN_SIGMAS * lambda.sqrt();
-    if quantise(
-        sensor,
-        lowest_n.min(fw) - CERTAIN_SIGMAS * sensor.read_noise_e,
-    ) == fs
-    {
-        return fs;
+    let (full_scale, well) = certain(sensor, lambda);
+    if full_scale {
+        return sensor.full_scale_dn();
     }
     let first = rng::first_block(key.seed, key.frame, key.pixel);
-    let electrons = if lowest_n >= fw {
+    let electrons = if well {
         fw
     } else {
         let mut shot = PixelStream::primed(
@@ -224,7 +219,9 @@ mod tests {
         // DN is taken to be full scale without a draw, the exact P(DN < full scale) is below
         // 1e-80, and wherever N ≥ FW is taken as certain, P(N < FW) is below 1e-80; the
         // lander camera's saturated plateau (λ = 17 670 e⁻) skips its draws. Catches the
-        // bound at 15σ instead of 20 (P(R < −15σ) = 3.7e-51; tried) and any looser one.
+        // bound at 15σ instead of 20 (tried: skipped at λ = 15 244 where P(DN < fs) = 5.7e-65)
+        // and any looser one; no statistical test could (2 % of the skips at 2σ: tried, the
+        // DN tests pass).
         let lander = SensorPlan {
             full_well_e: 13500.0,
             read_noise_e: 13.0,
