@@ -409,8 +409,9 @@ fn lander_camera(count: u64) -> (String, String) {
 }
 
 /// The scenes of the sensor-overhead table (issue #13: without PSF and motion blur the sensor
-/// adds at most 10 % to a run's time): whole runs of the shipped lander camera and of the
-/// sequence table's two sensor scenes, and those two scenes' frame sequences alone.
+/// adds at most 10 % to a run's time): whole runs of the shipped lander camera (at 200 000
+/// frames, and at 2000, where the run's fixed part dominates) and of the sequence table's two
+/// sensor scenes, and those two scenes' frame sequences alone.
 pub fn overhead_cases() -> Vec<OverheadCase> {
     let by_name = |n: &str| {
         cases()
@@ -420,6 +421,7 @@ pub fn overhead_cases() -> Vec<OverheadCase> {
             .expect("a scene of the sequence table")
     };
     let (lander_without, lander_with) = lander_camera(200_000);
+    let (small_without, small_with) = lander_camera(2000);
     let uniform = "uniform, exact, 100000 frames";
     let sunlit = "lambertian g=60°, adaptive 1e-10, 10000 frames";
     let pair = |n: &str| (by_name(n), by_name(&format!("{n}, [sensor]")));
@@ -430,6 +432,13 @@ pub fn overhead_cases() -> Vec<OverheadCase> {
             name: "lander camera (uniform, exact), 200000 frames",
             without: lander_without,
             with: lander_with,
+            whole_run: true,
+        },
+        // so few frames that the time is mostly the run's fixed part: the plots and run.json
+        OverheadCase {
+            name: "lander camera (uniform, exact), 2000 frames",
+            without: small_without,
+            with: small_with,
             whole_run: true,
         },
         OverheadCase {
@@ -918,4 +927,39 @@ fn export_json<R: Serialize>(
     let mut bytes = serde_json::to_vec_pretty(&e)?;
     bytes.push(b'\n');
     Ok(bytes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::sensor::{Exposure, Psf};
+
+    #[test]
+    fn each_overhead_pair_is_one_scene_without_and_with_the_issues_sensor() {
+        // The pairs must differ only by `[sensor]` (fixed exposure, no PSF, no motion blur),
+        // or the overhead would measure something else.
+        let cases = overhead_cases();
+        assert!(cases.iter().any(|c| c.whole_run) && cases.iter().any(|c| !c.whole_run));
+        for c in cases {
+            let a = parse_plan(&c.without, Path::new("<bench>")).unwrap();
+            let b = parse_plan(&c.with, Path::new("<bench>")).unwrap();
+            assert!(a.sensor.is_none(), "{}", c.name);
+            let s = b.sensor.unwrap_or_else(|| panic!("{}: no sensor", c.name));
+            assert!(
+                matches!(s.exposure, Exposure::Fixed { .. }) && s.noise,
+                "{}",
+                c.name
+            );
+            assert!(s.psf == Psf::None && !s.motion_blur, "{}", c.name);
+            let strip = |p: &Plan| {
+                let mut p = p.clone();
+                p.sensor = None;
+                (
+                    p.frames.count,
+                    format!("{:?}", (p.surface, p.camera, p.integrator)),
+                )
+            };
+            assert_eq!(strip(&a), strip(&b), "{}", c.name);
+        }
+    }
 }
