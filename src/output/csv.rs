@@ -87,7 +87,14 @@ impl Formatted {
         } else {
             b"-inf"
         };
-        let len = match text.iter().position(|&c| c == b'+') {
+        // a positive exponent's '+' is one of the last four bytes ("e+5" … "e+308"): only
+        // those are searched
+        let tail = text.len().saturating_sub(4);
+        let len = match text[tail..]
+            .iter()
+            .position(|&c| c == b'+')
+            .map(|p| p + tail)
+        {
             Some(p) => {
                 f.bytes[..p].copy_from_slice(&text[..p]);
                 f.bytes[p..text.len() - 1].copy_from_slice(&text[p + 1..]);
@@ -531,8 +538,11 @@ impl<W: Write> CurveWriter<W> {
                         e.saturated as u64,
                         s.dn.to_bits(),
                     ];
+                    // compared word by word without a branch (`==` on the arrays calls memcmp)
+                    let same =
+                        |b: &[u64; 8]| b.iter().zip(&bits).fold(0, |d, (x, y)| d | (x ^ y)) == 0;
                     match &self.last_sensor {
-                        Some((b, bytes)) if *b == bits => {
+                        Some((b, bytes)) if same(b) => {
                             t.repeat_fields(SENSOR_COLUMNS.len(), bytes)?
                         }
                         _ => {
