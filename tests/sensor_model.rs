@@ -392,7 +392,7 @@ fn the_read_noise_normal_is_exact() {
 
 #[test]
 fn the_normal_tail_beyond_the_ziggurat_is_exact() {
-    // The tail sampler alone (1.3e-4 of all draws: too few in any sample of the whole normal
+    // The tail sampler alone (2.6e-4 of all draws: too few in any sample of the whole normal
     // to see its shape), 10⁶ draws against the normal conditioned on X > r: χ² over bins of
     // 0.02. Catches r + Exp(rate r) without Marsaglia's acceptance (tried: χ² 3.2e4 over a
     // bound of 180; the whole-normal test above does not see it).

@@ -1,8 +1,9 @@
 //! `lunacam bench`: frames per second of the sequence driver on the benchmark scenes of
-//! docs/performance.md, on one core and on all cores. Timing is repeated until the total is
-//! long enough to be reliable; the median is reported with the min and max of the repeats, and
-//! `--export-json` / `--export-markdown` write them to files (hyperfine's conventions).
-//! Benchmarks measure, tests never time.
+//! docs/performance.md, on one core and on all cores, and what the sensor adds to a whole run
+//! ([`run_overhead`]: `lunacam run` without and with `[sensor]`). Timing is repeated until
+//! the total is long enough to be reliable; the median is reported with the min and max of the
+//! repeats, and `--export-json` / `--export-markdown` write them to files (hyperfine's
+//! conventions). Benchmarks measure, tests never time.
 
 use crate::config::{parse_plan, Plan};
 use crate::pipeline::sequence::run_frames;

@@ -43,8 +43,9 @@ pub const CERTAIN_SIGMAS: f64 = 20.0;
 /// The draws are keyed by (seed, frame, pixel): the pixel's first Philox block
 /// ([`rng::first_block`]) holds the first uniform of the Poisson draw (words 0–1) and the
 /// first word of the read noise's ziggurat (words 2–3), so a pixel whose draws are accepted
-/// at once (all but ~1 % below λ = 10; PTRS takes a second uniform from its own stream)
-/// costs one block. With N ≥ λ − kσ and R ≥ −kσ_r certain ([`CERTAIN_SIGMAS`]):
+/// at once (an inversion below λ = 10, and 98.5 % of normals; PTRS takes a second uniform
+/// from its own stream) costs one block. With N ≥ λ − kσ and R ≥ −kσ_r certain
+/// ([`CERTAIN_SIGMAS`]):
 /// when even ⌊(min(λ − k√λ, FW) − kσ_r)/g⌋ + bias reads as full scale, the DN is full scale
 /// whatever the draws, and none is made (a saturated plateau costs no random numbers); when
 /// λ − k√λ ≥ FW, N is clipped to FW for certain and only the read noise is drawn.

@@ -18,7 +18,7 @@
 //! (x = −ln u₁/r, accepted when −2 ln u₂ > x²) and the sign is an independent bit. The layers'
 //! equal area is the only thing the table must get right: r is solved for here (bisection in
 //! f64 until the top layer closes at x₂₅₆ = 0), and a unit test checks every layer's area
-//! equals v to 1e-12 relative. 98.8 % of draws are one word, one multiplication and one
+//! equals v to 1e-12 relative. 98.5 % of draws are one word, one multiplication and one
 //! comparison; the rest evaluate one exponential (a wedge) or two logarithms (the tail).
 
 use super::rng::PixelStream;
@@ -147,7 +147,7 @@ mod tests {
     fn every_layer_has_the_same_area() {
         let z = ziggurat();
         // Marsaglia & Tsang's r for 256 layers, 3.6541528853610088
-        assert!((z.r - 3.654_152_885_361_008_8).abs() < 1e-12, "r = {}", z.r);
+        assert!((z.r - 3.654_152_885_361_009).abs() < 1e-12, "r = {}", z.r);
         let base = z.r * z.f[1] + (2.0 * std::f64::consts::PI).sqrt() * normal_sf(z.r);
         assert!((base / z.v - 1.0).abs() < 1e-15);
         assert!((z.x[0] * z.f[1] / z.v - 1.0).abs() < 1e-15);
@@ -160,8 +160,10 @@ mod tests {
             );
             assert!(z.x[i + 1] < z.x[i]);
         }
-        // 256 layers of area v cover ∫₀^∞ e^{−x²/2} = √(π/2)
-        let total = LAYERS as f64 * z.v;
-        assert!(total > (0.5 * std::f64::consts::PI).sqrt());
+        // 256 layers of area v cover ∫₀^∞ e^{−x²/2} = √(π/2) with 0.67 % to spare (Marsaglia
+        // & Tsang's v = 0.00492867323399)
+        assert!((z.v / 0.004_928_673_233_99 - 1.0).abs() < 1e-11, "v = {}", z.v);
+        let accept = (0.5 * std::f64::consts::PI).sqrt() / (LAYERS as f64 * z.v);
+        assert!((accept - 0.993_321_755).abs() < 1e-8, "{accept}");
     }
 }
