@@ -162,7 +162,11 @@ mod tests {
         }
         // 256 layers of area v cover ∫₀^∞ e^{−x²/2} = √(π/2) with 0.67 % to spare (Marsaglia
         // & Tsang's v = 0.00492867323399)
-        assert!((z.v / 0.004_928_673_233_99 - 1.0).abs() < 1e-11, "v = {}", z.v);
+        assert!(
+            (z.v / 0.004_928_673_233_99 - 1.0).abs() < 1e-11,
+            "v = {}",
+            z.v
+        );
         let accept = (0.5 * std::f64::consts::PI).sqrt() / (LAYERS as f64 * z.v);
         assert!((accept - 0.993_321_755).abs() < 1e-8, "{accept}");
     }
