@@ -13,7 +13,7 @@ use lunacam::camera::sensor::psf::{
 };
 use lunacam::camera::sensor::rng::{PixelStream, Purpose};
 use lunacam::camera::sensor::special::{gauss_legendre, normal_pdf};
-use lunacam::camera::sensor::{blur, exposure, poisson, Expected, SensorPlan};
+use lunacam::camera::sensor::{blur, exposure, normal, poisson, Expected, SensorPlan};
 use lunacam::camera::Weighting;
 use lunacam::integrate::exact::coverage;
 
@@ -321,6 +321,89 @@ fn poisson_switch_between_inversion_and_ptrs_is_seamless() {
         let (stat, crit) = poisson_chi2(lambda, &d, 1.0);
         assert!(stat < crit, "λ={lambda}: χ² {stat} ≥ {crit}");
     }
+}
+
+/// χ² of `draws` against the probabilities of the bins between `edges` (with a bin below the
+/// first edge and one above the last), pooled until each bin expects ≥ 20; (statistic, bound).
+fn binned_chi2(draws: &[f64], edges: &[f64], cdf: impl Fn(f64) -> f64) -> (f64, f64) {
+    let n = draws.len() as f64;
+    let nb = edges.len() + 1;
+    let mut o = vec![0.0; nb];
+    for &x in draws {
+        o[edges.partition_point(|&e| e <= x)] += 1.0;
+    }
+    let mut p = vec![cdf(edges[0])];
+    p.extend(edges.windows(2).map(|w| cdf(w[1]) - cdf(w[0])));
+    p.push(1.0 - cdf(edges[edges.len() - 1]));
+    let mut bins: Vec<(f64, f64)> = Vec::new();
+    let (mut ap, mut ao) = (0.0, 0.0);
+    for i in 0..nb {
+        ap += p[i];
+        ao += o[i];
+        if ap * n >= 20.0 {
+            bins.push((ap, ao));
+            (ap, ao) = (0.0, 0.0);
+        }
+    }
+    let last = bins.last_mut().unwrap();
+    last.0 += ap;
+    last.1 += ao;
+    let stat = bins
+        .iter()
+        .map(|&(p, o)| (o - n * p).powi(2) / (n * p))
+        .sum();
+    (stat, chi2_quantile((bins.len() - 1) as f64, Z))
+}
+
+#[test]
+fn the_read_noise_normal_is_exact() {
+    // 4·10⁶ ziggurat deviates keyed by seed: a χ² over 200 bins of 0.05 on [−5, 5] (plus the
+    // tails), the mean, the variance (χ² band) and the frequency beyond the ziggurat's tail
+    // start r = 3.654. Catches σ 2 % off (tried: χ² 3397 over a bound of 275; the variance
+    // band alone: +4 % against ±0.35 %) and every wedge accepted without its test (tried:
+    // χ² 659).
+    use lunacam::camera::sensor::special::normal_cdf;
+    let n = 4_000_000u64;
+    let d: Vec<f64> = (0..n)
+        .map(|seed| PixelStream::new(seed, 5, 77, Purpose::Read).normal())
+        .collect();
+    let edges: Vec<f64> = (0..=200).map(|i| -5.0 + 0.05 * i as f64).collect();
+    let (chi2, crit) = binned_chi2(&d, &edges, normal_cdf);
+    assert!(chi2 < crit, "χ² {chi2} ≥ {crit}");
+    let (m, v) = mean_var(&d);
+    let nf = n as f64;
+    assert!(m.abs() < 5.0 / nf.sqrt(), "mean {m}");
+    let k = nf - 1.0;
+    let stat = k * v;
+    let (lo, hi) = (chi2_quantile(k, -Z), chi2_quantile(k, Z));
+    assert!(
+        stat > lo && stat < hi,
+        "variance {v}: χ² {stat} outside [{lo}, {hi}]"
+    );
+    let r = normal::ziggurat().r;
+    let p = 2.0 * normal_cdf(-r);
+    let obs = d.iter().filter(|x| x.abs() > r).count() as f64 / nf;
+    let se = (p * (1.0 - p) / nf).sqrt();
+    assert!(
+        (obs - p).abs() <= 5.0 * se,
+        "P(|Z| > r) observed {obs} vs exact {p} ± {se}"
+    );
+}
+
+#[test]
+fn the_normal_tail_beyond_the_ziggurat_is_exact() {
+    // The tail sampler alone (2.6e-4 of all draws: too few in any sample of the whole normal
+    // to see its shape), 10⁶ draws against the normal conditioned on X > r: χ² over bins of
+    // 0.02. Catches r + Exp(rate r) without Marsaglia's acceptance (tried: χ² 3.2e4 over a
+    // bound of 180; the whole-normal test above does not see it).
+    use lunacam::camera::sensor::special::normal_sf;
+    let r = normal::ziggurat().r;
+    let mut rng = PixelStream::new(11, 0, 0, Purpose::Read);
+    let d: Vec<f64> = (0..1_000_000).map(|_| normal::tail(r, &mut rng)).collect();
+    assert!(d.iter().all(|&x| x > r));
+    let edges: Vec<f64> = (1..=150).map(|i| r + 0.02 * i as f64).collect();
+    let (chi2, crit) = binned_chi2(&d, &edges, |x| 1.0 - normal_sf(x) / normal_sf(r));
+    assert!(chi2 < crit, "χ² {chi2} ≥ {crit}");
 }
 
 /// The centre pixel of a uniform Moon (irradiance weighting) at distance d: L₀·coverage.

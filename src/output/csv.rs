@@ -3,12 +3,14 @@
 //! cell needs it (the `csv` crate's `QuoteStyle::Necessary` rules, byte for byte: a text cell
 //! holding a comma, a quote, `\r` or `\n` is quoted with quotes doubled, and a record with no
 //! bytes at all is written `""`); floats are written in the shortest form that reads back to
-//! the same f64 (`ryu`). The curve's own columns and rows are defined here too.
+//! the same f64, in `ryu`'s format (written by `zmij`: [`Formatted::new`]). The curve's own
+//! columns and rows are defined here too.
 //!
 //! The writer is the cost of a long run (the frames of a closed-form scene take tens of
 //! nanoseconds each, a row's text about a microsecond): cells are formatted on the stack and
 //! copied into one buffer, never allocated, and a column whose float is the same as on the
-//! row before (a constant exposure, a saturated plateau) copies the text formatted then.
+//! row before (a constant exposure, a saturated plateau) copies the text formatted then;
+//! curve.csv's eight sensor columns, when all eight repeat, are copied as one block.
 
 use crate::pipeline::sequence::FrameRecord;
 use std::io::Write;
@@ -64,24 +66,46 @@ struct Formatted {
 }
 
 impl Formatted {
+    /// The shortest text that reads back to `x`, in `ryu`'s format ("1.5", "0.0003",
+    /// "2.7e-6", "1e16"), written by `zmij` (a Schubfach/yy formatter, the one `serde_json`
+    /// uses; about 1.7× faster than `ryu` here): the two give the same digits, and differ only
+    /// in that `zmij` writes a positive exponent as "e+16" where `ryu` writes "e16", so the
+    /// "+" is dropped (a unit test compares both over 10⁶ values of every magnitude).
     fn new(x: f64) -> Formatted {
         let mut f = Formatted {
             bits: x.to_bits(),
             len: 0,
             bytes: [0; 24],
         };
-        let mut b = ryu::Buffer::new();
-        let text: &str = if x.is_finite() {
-            b.format_finite(x)
+        let mut b = zmij::Buffer::new();
+        let text: &[u8] = if x.is_finite() {
+            b.format_finite(x).as_bytes()
         } else if x.is_nan() {
-            "NaN"
+            b"NaN"
         } else if x > 0.0 {
-            "inf"
+            b"inf"
         } else {
-            "-inf"
+            b"-inf"
         };
-        f.bytes[..text.len()].copy_from_slice(text.as_bytes());
-        f.len = text.len() as u8;
+        // a positive exponent's '+' is one of the last four bytes ("e+5" … "e+308"): only
+        // those are searched
+        let tail = text.len().saturating_sub(4);
+        let len = match text[tail..]
+            .iter()
+            .position(|&c| c == b'+')
+            .map(|p| p + tail)
+        {
+            Some(p) => {
+                f.bytes[..p].copy_from_slice(&text[..p]);
+                f.bytes[p..text.len() - 1].copy_from_slice(&text[p + 1..]);
+                text.len() - 1
+            }
+            None => {
+                f.bytes[..text.len()].copy_from_slice(text);
+                text.len()
+            }
+        };
+        f.len = len as u8;
         f
     }
 }
@@ -99,6 +123,11 @@ const BUFFER: usize = 1 << 16;
 const SLACK: usize = 32;
 
 /// A streaming CSV table: a header, then rows, buffered; [`Table::finish`] flushes.
+///
+/// A row is written either whole ([`Table::row`], from [`Cell`]s) or field by field
+/// ([`Table::f64`], [`Table::u64`], [`Table::str`], [`Table::empty`], then
+/// [`Table::end_row`]: no `Cell` is built, which is what curve.csv's writer uses); both go
+/// through the same field writers, so their bytes are the same.
 pub struct Table<W: Write> {
     out: W,
     /// Bytes not yet handed to `out` (flushed when fewer than [`SLACK`] bytes are free).
@@ -107,6 +136,10 @@ pub struct Table<W: Write> {
     last: Vec<Option<Formatted>>,
     /// Fields of the first row written: every later row must have as many.
     fields: Option<usize>,
+    /// Fields of the row being written so far.
+    n: usize,
+    /// Whether the row being written has a byte or a second field (else it must be `""`).
+    wrote: bool,
 }
 
 impl<W: Write> Table<W> {
@@ -117,6 +150,8 @@ impl<W: Write> Table<W> {
             buf: Vec::with_capacity(BUFFER),
             last: Vec::new(),
             fields: None,
+            n: 0,
+            wrote: false,
         }
     }
 
@@ -129,22 +164,146 @@ impl<W: Write> Table<W> {
 
     /// Write one row.
     pub fn row(&mut self, cells: impl IntoIterator<Item = Cell>) -> std::io::Result<()> {
-        let mut n = 0usize;
-        let mut wrote = false;
         for cell in cells {
+            match cell {
+                Cell::F64(x) => self.f64(x)?,
+                Cell::U64(v) => self.u64(v)?,
+                Cell::Text(s) => self.str(&s)?,
+                Cell::Str(s) => self.str(s)?,
+                Cell::Empty => self.empty()?,
+            }
+        }
+        self.end_row()
+    }
+
+    /// Start the next field: room for a number, and its comma. The column's index.
+    #[inline]
+    fn field(&mut self) -> std::io::Result<usize> {
+        if self.buf.capacity() - self.buf.len() < SLACK {
+            self.flush_buf()?;
+        }
+        let col = self.n;
+        if col > 0 {
+            self.buf.push(b',');
+            self.wrote = true;
+        }
+        self.n += 1;
+        Ok(col)
+    }
+
+    /// A float field, in shortest round-trip form; the column's last text is reused when the
+    /// value repeats.
+    #[inline]
+    pub fn f64(&mut self, x: f64) -> std::io::Result<()> {
+        let col = self.field()?;
+        if self.last.len() <= col {
+            self.last.resize(col + 1, None);
+        }
+        let f = match &self.last[col] {
+            Some(f) if f.bits == x.to_bits() => f,
+            _ => self.last[col].insert(Formatted::new(x)),
+        };
+        // a fixed 24-byte copy cut to length: no call to memcpy for a short cell
+        let at = self.buf.len();
+        self.buf.extend_from_slice(&f.bytes);
+        self.buf.truncate(at + f.len as usize);
+        self.wrote = true;
+        Ok(())
+    }
+
+    /// An unsigned integer field.
+    #[inline]
+    pub fn u64(&mut self, v: u64) -> std::io::Result<()> {
+        self.field()?;
+        // Written by hand rather than through `itoa`: the digits are written right-aligned
+        // ending at byte 20 of a 44-byte block, and the 24 bytes from the first digit are
+        // copied whole, then cut: a fixed-size copy, no call to memcpy, no digit count.
+        let mut digits = [0u8; 44];
+        let (mut i, mut v) = (20, v);
+        loop {
+            i -= 1;
+            digits[i] = b'0' + (v % 10) as u8;
+            v /= 10;
+            if v == 0 {
+                break;
+            }
+        }
+        let at = self.buf.len();
+        self.buf.extend_from_slice(&digits[i..i + 24]);
+        self.buf.truncate(at + 20 - i);
+        self.wrote = true;
+        Ok(())
+    }
+
+    /// Room for `fields` more number fields: flushes now if fewer than `fields` × [`SLACK`]
+    /// bytes are free, so that none of them flushes (their bytes stay together in the buffer,
+    /// from [`Table::mark`] on).
+    fn reserve_fields(&mut self, fields: usize) -> std::io::Result<()> {
+        if self.buf.capacity() - self.buf.len() < fields * SLACK {
+            self.flush_buf()?;
+        }
+        Ok(())
+    }
+
+    /// Where the next byte will go in the buffer (valid until the next flush).
+    fn mark(&self) -> usize {
+        self.buf.len()
+    }
+
+    /// The bytes written since `mark` (no flush in between: [`Table::reserve_fields`]).
+    fn since(&self, mark: usize) -> &[u8] {
+        &self.buf[mark..]
+    }
+
+    /// `fields` fields whose bytes (with their commas, as [`Table::since`] gave them) were
+    /// written before: copied, not formatted again.
+    fn repeat_fields(&mut self, fields: usize, bytes: &[u8]) -> std::io::Result<()> {
+        if self.buf.capacity() - self.buf.len() < bytes.len() + SLACK {
+            self.flush_buf()?;
+        }
+        // the first field's comma is in `bytes` only when it was not the row's first field
+        debug_assert!(self.n > 0, "a repeated group never starts a row");
+        self.buf.extend_from_slice(bytes);
+        self.n += fields;
+        self.wrote = true;
+        Ok(())
+    }
+
+    /// A text field, quoted where it holds a comma, a quote or a line break.
+    pub fn str(&mut self, s: &str) -> std::io::Result<()> {
+        self.field()?;
+        let b = s.as_bytes();
+        self.wrote |= !b.is_empty();
+        if !needs_quotes(b) {
+            self.buf.extend_from_slice(b);
+            return Ok(());
+        }
+        self.buf.push(b'"');
+        for part in b.split_inclusive(|&c| c == b'"') {
+            self.buf.extend_from_slice(part);
+            if part.last() == Some(&b'"') {
+                self.buf.push(b'"');
+            }
+        }
+        self.buf.push(b'"');
+        Ok(())
+    }
+
+    /// An empty field (a value that does not exist for this row).
+    #[inline]
+    pub fn empty(&mut self) -> std::io::Result<()> {
+        self.field().map(|_| ())
+    }
+
+    /// End the row begun by the field writers; a row of another length than the first is
+    /// refused.
+    pub fn end_row(&mut self) -> std::io::Result<()> {
+        let n = std::mem::take(&mut self.n);
+        if !std::mem::take(&mut self.wrote) {
+            // An empty record (or one empty field) reads back only quoted.
             if self.buf.capacity() - self.buf.len() < SLACK {
                 self.flush_buf()?;
             }
-            if n > 0 {
-                self.buf.push(b',');
-            }
-            let before = self.buf.len();
-            self.cell(n, &cell);
-            wrote |= n > 0 || self.buf.len() > before;
-            n += 1;
-        }
-        if !wrote {
-            // An empty record (or one empty field) reads back only quoted.
             self.buf.extend_from_slice(b"\"\"");
         }
         self.buf.push(b'\n');
@@ -165,60 +324,6 @@ impl<W: Write> Table<W> {
         self.out.write_all(&self.buf)?;
         self.buf.clear();
         Ok(())
-    }
-
-    /// Write cell `cell` of column `col` (at least [`SLACK`] bytes are free).
-    fn cell(&mut self, col: usize, cell: &Cell) {
-        match cell {
-            Cell::F64(x) => {
-                if self.last.len() <= col {
-                    self.last.resize(col + 1, None);
-                }
-                let f = match &self.last[col] {
-                    Some(f) if f.bits == x.to_bits() => f,
-                    _ => self.last[col].insert(Formatted::new(*x)),
-                };
-                let at = self.buf.len();
-                self.buf.extend_from_slice(&f.bytes);
-                self.buf.truncate(at + f.len as usize);
-            }
-            Cell::U64(v) => {
-                let mut digits = [0u8; 24];
-                let mut i = 20;
-                let mut v = *v;
-                loop {
-                    i -= 1;
-                    digits[i] = b'0' + (v % 10) as u8;
-                    v /= 10;
-                    if v == 0 {
-                        break;
-                    }
-                }
-                let at = self.buf.len();
-                self.buf.extend_from_slice(&digits);
-                self.buf.copy_within(at + i..at + 20, at);
-                self.buf.truncate(at + 20 - i);
-            }
-            Cell::Text(s) => self.text(s),
-            Cell::Str(s) => self.text(s),
-            Cell::Empty => {}
-        }
-    }
-
-    fn text(&mut self, s: &str) {
-        let b = s.as_bytes();
-        if !needs_quotes(b) {
-            self.buf.extend_from_slice(b);
-            return;
-        }
-        self.buf.push(b'"');
-        for part in b.split_inclusive(|&c| c == b'"') {
-            self.buf.extend_from_slice(part);
-            if part.last() == Some(&b'"') {
-                self.buf.push(b'"');
-            }
-        }
-        self.buf.push(b'"');
     }
 
     /// Flush everything and hand back the writer.
@@ -369,8 +474,10 @@ fn push_curve_row(
 pub struct CurveWriter<W: Write> {
     table: Table<W>,
     columns: CurveColumns,
-    /// The row being written (reused: no allocation per row).
-    row: Vec<Cell>,
+    /// The sensor columns of the row before: their values' bits and their bytes (commas
+    /// included). A row whose sensor values are bit for bit the same (a saturated plateau at
+    /// a fixed exposure) copies the bytes instead of writing eight fields.
+    last_sensor: Option<([u64; 8], Vec<u8>)>,
 }
 
 impl<W: Write> CurveWriter<W> {
@@ -379,7 +486,7 @@ impl<W: Write> CurveWriter<W> {
         CurveWriter {
             table: Table::append(w),
             columns,
-            row: Vec::new(),
+            last_sensor: None,
         }
     }
 
@@ -389,15 +496,81 @@ impl<W: Write> CurveWriter<W> {
         Ok(CurveWriter {
             table: Table::new(w, &header)?,
             columns,
-            row: Vec::new(),
+            last_sensor: None,
         })
     }
 
-    /// Write one frame's row.
+    /// Write one frame's row: the cells of [`curve_row_with`], field by field (no `Cell` is
+    /// built; a unit test compares the bytes with [`Table::row`] of [`curve_row_with`]).
     pub fn write(&mut self, r: &FrameRecord) -> std::io::Result<()> {
-        self.row.clear();
-        push_curve_row_with(&mut self.row, r, self.columns);
-        self.table.row(self.row.drain(..))
+        let (t, c) = (&mut self.table, self.columns);
+        t.u64(r.frame)?;
+        t.f64(r.time_s)?;
+        t.f64(r.distance_m)?;
+        t.f64(r.angular_radius_rad)?;
+        t.str(r.regime.as_str())?;
+        t.f64(r.pixel.value)?;
+        t.f64(r.pixel.error)?;
+        if c.exact {
+            match r.exact {
+                Some(x) => t.f64(x)?,
+                None => t.empty()?,
+            }
+        }
+        t.u64(r.pixel.evaluations)?;
+        t.f64(r.body_irradiance.value)?;
+        if let Some(k) = c.efficacy_lm_w {
+            t.f64(k * r.pixel.value)?;
+            t.f64(k * r.body_irradiance.value)?;
+        }
+        t.f64(r.body_irradiance.error)?;
+        if c.sensor {
+            match &r.sensor {
+                Some(s) => {
+                    let e = &s.expected;
+                    let bits = [
+                        e.exposure_s.to_bits(),
+                        e.signal_e.to_bits(),
+                        e.dark_e.to_bits(),
+                        e.noise_e.to_bits(),
+                        e.snr.to_bits(),
+                        e.dn_mean.to_bits(),
+                        e.saturated as u64,
+                        s.dn.to_bits(),
+                    ];
+                    // compared word by word without a branch (`==` on the arrays calls memcmp)
+                    let same =
+                        |b: &[u64; 8]| b.iter().zip(&bits).fold(0, |d, (x, y)| d | (x ^ y)) == 0;
+                    match &self.last_sensor {
+                        Some((b, bytes)) if same(b) => {
+                            t.repeat_fields(SENSOR_COLUMNS.len(), bytes)?
+                        }
+                        _ => {
+                            t.reserve_fields(SENSOR_COLUMNS.len())?;
+                            let mark = t.mark();
+                            t.f64(e.exposure_s)?;
+                            t.f64(e.signal_e)?;
+                            t.f64(e.dark_e)?;
+                            t.f64(e.noise_e)?;
+                            t.f64(e.snr)?;
+                            t.f64(e.dn_mean)?;
+                            t.u64(e.saturated as u64)?;
+                            t.u64(s.dn as u64)?;
+                            let (_, bytes) = self.last_sensor.get_or_insert((bits, Vec::new()));
+                            bytes.clear();
+                            bytes.extend_from_slice(t.since(mark));
+                            self.last_sensor.as_mut().expect("just set").0 = bits;
+                        }
+                    }
+                }
+                None => {
+                    for _ in SENSOR_COLUMNS {
+                        t.empty()?;
+                    }
+                }
+            }
+        }
+        t.end_row()
     }
 
     /// Flush the rows and the writer beneath.
@@ -559,6 +732,117 @@ mod tests {
             t.row(single.clone()).unwrap();
             want_rows = vec![single];
             assert_eq!(t.finish().unwrap(), by_csv_crate(&want_rows));
+        }
+    }
+
+    #[test]
+    fn the_curve_writer_writes_the_bytes_of_its_cells() {
+        // CurveWriter::write writes field by field; Table::row of curve_row_with is the
+        // reference. Every optional group on and off, sensor records present and absent,
+        // repeated and changing values (the column caches and the sensor group's copy),
+        // integers of every width, and enough rows that the buffer is flushed mid-table.
+        use crate::camera::regime::Regime;
+        use crate::camera::sensor::Expected;
+        use crate::integrate::footprint::PixelValue;
+        use crate::pipeline::sensor::SensorRecord;
+        let pv = |value: f64, error: f64, evaluations: u64| PixelValue {
+            value,
+            error,
+            evaluations,
+            converged: true,
+        };
+        let mut records = Vec::new();
+        for i in 0..3000u64 {
+            let x = i as f64;
+            let sensor = (i % 7 != 3).then_some(SensorRecord {
+                expected: Expected {
+                    signal_e: if i < 100 {
+                        17670.283530319506
+                    } else {
+                        1e5 / (x * x)
+                    },
+                    dark_e: 0.0375,
+                    noise_e: (x + 0.1).sqrt(),
+                    snr: x / 3.0,
+                    // a saturated plateau first: the same sensor values row after row (the
+                    // group's copy), broken by rows without a sensor record
+                    dn_mean: if i < 100 || i % 2 == 0 {
+                        4095.0
+                    } else {
+                        100.0 + x / 3.3
+                    },
+                    saturated: i < 100,
+                    exposure_s: 3e-4,
+                },
+                dn: if i < 100 {
+                    4095.0
+                } else {
+                    (i * 37 % 4096) as f64
+                },
+            });
+            records.push(FrameRecord {
+                frame: if i == 7 { u64::MAX } else { i * 1_000_003 },
+                time_s: 1.0 + x * 0.1,
+                distance_m: 1.7384e6 * (1.0 + x),
+                angular_radius_rad: 1.0 / (1.0 + x),
+                regime: [Regime::Plateau, Regime::Transition, Regime::Falloff][(i % 3) as usize],
+                pixel: pv(52.0 / (1.0 + (i / 50) as f64), 1e-17 * x, i * i * i),
+                exact: (i % 5 != 0).then_some(52.0),
+                body_irradiance: pv(162.7 / (1.0 + x), 0.0, 0),
+                sensor,
+            });
+        }
+        for exact in [false, true] {
+            for efficacy_lm_w in [None, Some(93.0)] {
+                for sensor in [false, true] {
+                    let c = CurveColumns {
+                        exact,
+                        efficacy_lm_w,
+                        sensor,
+                    };
+                    let mut w = CurveWriter::new(Vec::new(), c).unwrap();
+                    let mut t = Table::new(Vec::new(), &curve_columns(c)).unwrap();
+                    for r in &records {
+                        w.write(r).unwrap();
+                        t.row(curve_row_with(r, c)).unwrap();
+                    }
+                    let got = w.table.finish().unwrap();
+                    let want = t.finish().unwrap();
+                    assert_eq!(
+                        String::from_utf8(got).unwrap(),
+                        String::from_utf8(want).unwrap(),
+                        "{c:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn floats_are_written_as_ryu_writes_them() {
+        // 10⁶ values: random bit patterns (every exponent, subnormals), short decimals, and
+        // values around the switch to exponent form (1e16, 1e-5); plus the extremes.
+        let mut s: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut values = vec![0.0, -0.0, 5e-324, f64::MAX, f64::MIN_POSITIVE, 1e16, 1e-5];
+        for i in 0..1_000_000u64 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            values.push(match i % 4 {
+                0 => f64::from_bits(s),
+                1 => (s % 1_000_000) as f64 / 10f64.powi((s % 30) as i32),
+                2 => (s >> 11) as f64 * 2f64.powi(-53) * 10f64.powi((s % 44) as i32 - 22),
+                _ => -((s % 100_000) as f64) * 10f64.powi((s % 600) as i32 - 300),
+            });
+        }
+        for x in values.into_iter().filter(|x| x.is_finite()) {
+            let f = Formatted::new(x);
+            let mut r = ryu::Buffer::new();
+            assert_eq!(
+                &f.bytes[..f.len as usize],
+                r.format_finite(x).as_bytes(),
+                "{x:e}"
+            );
         }
     }
 

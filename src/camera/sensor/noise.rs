@@ -3,10 +3,10 @@
 //! Order of effects (SENSOR.md): N ~ Poisson(S + D) → min(N, FW) → + read noise R ~ N(0, σ_r²)
 //! → DN = ⌊x/g⌋ + bias → clip to [0, 2^bits − 1].
 
-use super::poisson;
-use super::rng::{PixelStream, Purpose};
+use super::rng::{self, PixelStream, Purpose};
 use super::special::normal_sf;
 use super::SensorPlan;
+use super::{normal, poisson};
 
 /// The keys of one pixel's draws: the same (seed, frame, pixel) always gives the same DN.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -31,33 +31,70 @@ pub fn noiseless_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64) -> f64 {
     quantise(sensor, (signal_e + dark_e).min(sensor.full_well_e))
 }
 
+/// How many standard deviations below its mean a draw is taken never to fall when deciding
+/// that a draw cannot change the DN: P(R < −20σ_r) = 2.8e-89 for the Gaussian read noise, and
+/// P(N ≤ λ − 20√λ) ≤ e^{−20²/2} = 1.4e-87 for a Poisson count (the Chernoff bound of its lower
+/// tail). A skipped draw differs from the value used with probability below 3e-87, some 1e-70
+/// of the 2⁻⁵³ resolution of one uniform: no test, and no run, can tell.
+pub const CERTAIN_SIGMAS: f64 = 20.0;
+
 /// One sample of the pixel's DN for expected photo- and dark electrons `signal_e`, `dark_e`.
 ///
-/// The Poisson draw uses the stream (key, `Shot`), the read noise (key, `Read`). When the full
-/// well lies more than 40σ below the mean, P(N < FW) < e⁻⁸⁰⁰ — far below the 2⁻⁵³ resolution
-/// of a uniform — and the draw is skipped: N = FW exactly as the clip would give. Likewise
-/// when even FW − 40σ_r reads as full scale, the DN is full scale whatever the read noise, and
-/// it is not drawn (a saturated plateau costs no random numbers).
+/// The draws are keyed by (seed, frame, pixel): the pixel's first Philox block
+/// ([`rng::first_block`]) holds the first uniform of the Poisson draw (words 0–1) and the
+/// first word of the read noise's ziggurat (words 2–3), so a pixel whose draws are accepted
+/// at once (an inversion below λ = 10, and 98.5 % of normals; PTRS takes a second uniform
+/// from its own stream) costs one block. With N ≥ λ − kσ and R ≥ −kσ_r certain
+/// ([`CERTAIN_SIGMAS`]):
+/// when even ⌊(min(λ − k√λ, FW) − kσ_r)/g⌋ + bias reads as full scale, the DN is full scale
+/// whatever the draws, and none is made (a saturated plateau costs no random numbers); when
+/// λ − k√λ ≥ FW, N is clipped to FW for certain and only the read noise is drawn.
 pub fn sample_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) -> f64 {
     let lambda = signal_e + dark_e;
     let fw = sensor.full_well_e;
-    let well_certain = lambda - fw > 40.0 * lambda.sqrt();
-    if well_certain && quantise(sensor, fw - 40.0 * sensor.read_noise_e) == sensor.full_scale_dn() {
+    let (full_scale, well) = certain(sensor, lambda);
+    if full_scale {
         return sensor.full_scale_dn();
     }
-    let electrons = if well_certain {
+    let first = rng::first_block(key.seed, key.frame, key.pixel);
+    let electrons = if well {
         fw
     } else {
-        let mut shot = PixelStream::new(key.seed, key.frame, key.pixel, Purpose::Shot);
+        let mut shot = PixelStream::primed(
+            key.seed,
+            key.frame,
+            key.pixel,
+            Purpose::Shot,
+            [first[0], first[1]],
+        );
         poisson::sample(lambda, &mut shot).min(fw)
     };
     let read = if sensor.read_noise_e > 0.0 {
-        let mut r = PixelStream::new(key.seed, key.frame, key.pixel, Purpose::Read);
-        sensor.read_noise_e * r.normal()
+        let mut r = PixelStream::primed(
+            key.seed,
+            key.frame,
+            key.pixel,
+            Purpose::Read,
+            [first[2], first[3]],
+        );
+        sensor.read_noise_e * normal::standard(&mut r)
     } else {
         0.0
     };
     quantise(sensor, electrons + read)
+}
+
+/// What is certain for a Poisson mean `lambda` ([`CERTAIN_SIGMAS`]): (the DN is full scale
+/// whatever the draws, N ≥ FW).
+#[inline]
+fn certain(sensor: &SensorPlan, lambda: f64) -> (bool, bool) {
+    let lowest_n = lambda - CERTAIN_SIGMAS * lambda.sqrt();
+    let fw = sensor.full_well_e;
+    let full_scale = quantise(
+        sensor,
+        lowest_n.min(fw) - CERTAIN_SIGMAS * sensor.read_noise_e,
+    ) == sensor.full_scale_dn();
+    (full_scale, lowest_n >= fw)
 }
 
 /// The exact mean and variance of [`sample_dn`] (in DN and DN²) for Poisson mean
@@ -135,6 +172,8 @@ fn conditional_moments(sensor: &SensorPlan, x: f64) -> (f64, f64) {
 mod tests {
     use super::*;
 
+    use crate::camera::sensor::SensorPlan;
+
     #[test]
     fn quantised_mean_is_half_a_dn_below_the_linear_mean_when_noise_dithers() {
         // σ/g = 2.5 ≫ 1: E[DN] = bias + (S + D)/g − ½ to ~1e-6.
@@ -143,6 +182,79 @@ mod tests {
         assert!((m - (100.0 + 500.0 - 0.5)).abs() < 1e-6, "{m}");
         let var = (1000.0 + 25.0 + 4.0 / 12.0) / 4.0;
         assert!((v / var - 1.0).abs() < 1e-6, "{v} vs {var}");
+    }
+
+    /// P(N < n0) for N ~ Poisson(λ), summed exactly from the pmf (n0 ≤ λ).
+    fn poisson_below(lambda: f64, n0: f64) -> f64 {
+        let s = lambda.sqrt();
+        let mut k = (lambda - 100.0 * s).max(0.0).floor();
+        let mut p = 0.0;
+        while k < n0 {
+            p += poisson::ln_pmf(k, lambda).exp();
+            k += 1.0;
+        }
+        p
+    }
+
+    /// P(DN < full scale) exactly: Σ_n P(N = n)·P(min(n, FW) + R < x_fs) over n below the
+    /// well, plus P(N ≥ FW)·P(FW + R < x_fs), x_fs = (full scale − bias)·g.
+    fn p_below_full_scale(sensor: &SensorPlan, lambda: f64) -> f64 {
+        let x_fs = (sensor.full_scale_dn() - sensor.bias_dn as f64) * sensor.gain_e_per_dn;
+        let fw = sensor.full_well_e;
+        let below = |x: f64| normal_sf((x - x_fs) / sensor.read_noise_e);
+        let s = lambda.sqrt();
+        let mut k = (lambda - 100.0 * s).max(0.0).floor();
+        let (mut p, mut mass) = (0.0, 0.0);
+        while k < fw {
+            let pk = poisson::ln_pmf(k, lambda).exp();
+            p += pk * below(k);
+            mass += pk;
+            k += 1.0;
+        }
+        p + (1.0 - mass).max(0.0) * below(fw)
+    }
+
+    #[test]
+    fn a_draw_is_skipped_only_where_it_could_not_change_the_dn() {
+        // Over the lander camera's sensor and the example one, λ from 0 to 3·FW: wherever the
+        // DN is taken to be full scale without a draw, the exact P(DN < full scale) is below
+        // 1e-80, and wherever N ≥ FW is taken as certain, P(N < FW) is below 1e-80; the
+        // lander camera's saturated plateau (λ = 17 670 e⁻) skips its draws. Catches the
+        // bound at 15σ instead of 20 (tried: skipped at λ = 15 244 where P(DN < fs) = 5.7e-65)
+        // and any looser one; no statistical test could (2 % of the skips at 2σ: tried, the
+        // DN tests pass).
+        let lander = SensorPlan {
+            full_well_e: 13500.0,
+            read_noise_e: 13.0,
+            gain_e_per_dn: 3.3,
+            ..SensorPlan::example()
+        };
+        for sensor in [lander, SensorPlan::example()] {
+            let mut lambda = 1.0;
+            let (mut skipped, mut well) = (0, 0);
+            while lambda < 3.0 * sensor.full_well_e {
+                let (full_scale, at_well) = certain(&sensor, lambda);
+                if full_scale {
+                    let p = p_below_full_scale(&sensor, lambda);
+                    assert!(p < 1e-80, "λ = {lambda}: skipped, but P(DN < fs) = {p:e}");
+                    skipped += 1;
+                }
+                if at_well {
+                    let p = poisson_below(lambda, sensor.full_well_e);
+                    assert!(
+                        p < 1e-80,
+                        "λ = {lambda}: N ≥ FW taken, but P(N < FW) = {p:e}"
+                    );
+                    well += 1;
+                }
+                lambda *= 1.01;
+            }
+            assert!(
+                skipped > 10 && well > 10,
+                "{skipped} skipped, {well} at the well"
+            );
+        }
+        assert!(certain(&lander, 17670.283530319506).0);
     }
 
     #[test]
