@@ -245,7 +245,8 @@ fn ratio_law_azimuth_closed_form_matches_the_adaptive_path_across_the_transition
                     let rho = k * u;
                     let d = (1.0 + 1.0 / (rho * rho)).sqrt();
                     let view = SphereView::new(1.0, d);
-                    for w in [Weighting::Irradiance] {
+                    {
+                        let w = Weighting::Irradiance;
                         let fp = Footprint {
                             view,
                             rect: Rect::centred(u),
