@@ -62,13 +62,18 @@ fn value_bias_1e_13_fails_every_uniform_config() {
     }
 }
 
+/// An error estimate 1e-6 too small is caught where the true error is above the check's
+/// rounding floor (16ε + 8 ulps): sunlit-frames (tolerance 1e-9: its body irradiance is off by
+/// 1.2e-13 against an allowance of 6e-15 once the estimate is scaled). half-moon was in this
+/// list until its frames became exact to rounding (every frame within 1.2e-15 of the reference
+/// with `--verify all`, below the floor: issue 15's closed forms), so no estimate fault can
+/// show there.
 #[test]
 fn estimate_scale_1e_6_fails_a_sunlit_config() {
-    for name in ["half-moon", "sunlit-frames"] {
-        let (code, out) = check(name, "estimate-scale=1e-6", &[]);
-        assert_eq!(code, 1, "{name}: {out}");
-        assert!(out.contains("FAIL"), "{name}: {out}");
-    }
+    let name = "sunlit-frames";
+    let (code, out) = check(name, "estimate-scale=1e-6", &[]);
+    assert_eq!(code, 1, "{name}: {out}");
+    assert!(out.contains("FAIL"), "{name}: {out}");
 }
 
 #[test]

@@ -99,6 +99,47 @@ fn compare(surface_of: &dyn Fn(f64) -> Surface, phases: &[f64], weightings: &[We
     println!("worst |new − old|/value {worst_rel:.2e}; worst true error / (estimate + reference error + 8ε) {worst_ratio:.2e}");
 }
 
+/// The centred pixel of `fp` by `pixel_value` against the adaptive path at 1e-14: within 1e-12
+/// relative and within the error estimate (the reference's own error allowed on top). Returns
+/// the relative error.
+fn pixel_matches_the_truth(fp: &Footprint, case: &str) -> f64 {
+    let norm = fp.weighting.rect_integral(&fp.rect);
+    let new = fp.pixel_value(TOL);
+    let truth = fp.integral(1e-14);
+    let tv = truth.value / norm;
+    assert!(new.converged, "{case}");
+    let err = (new.value - tv).abs();
+    let floor = 8.0 * f64::EPSILON * tv.abs();
+    assert!(err <= TOL * tv.abs() + floor, "{case}: {err:e}");
+    assert!(
+        err <= new.error + truth.error / norm + floor,
+        "{case}: true error {err:e} > estimate {:e}",
+        new.error
+    );
+    err / tv.abs().max(1e-300)
+}
+
+/// The whole disk of `fp` by `disk_integral` against the adaptive integral over a square
+/// around the disk at 1e-14, as [`pixel_matches_the_truth`].
+fn disk_matches_the_truth(fp: &Footprint, case: &str) -> f64 {
+    let disk = fp.disk_integral(TOL);
+    let dt = Footprint {
+        rect: Rect::centred(2.0 * fp.view.tan_alpha),
+        weighting: Weighting::Irradiance,
+        ..*fp
+    }
+    .integral(1e-14);
+    let err = (disk.value - dt.value).abs();
+    let floor = 8.0 * f64::EPSILON * dt.value.abs();
+    assert!(err <= TOL * dt.value.abs() + floor, "{case} disk: {err:e}");
+    assert!(
+        err <= disk.error + dt.error + floor,
+        "{case} disk: true error {err:e} > estimate {:e}",
+        disk.error
+    );
+    err / dt.value.abs().max(1e-300)
+}
+
 #[test]
 fn lambert_fixed_rules_match_the_adaptive_path() {
     let lambert = |_g: f64| Surface::Lambertian {
@@ -186,36 +227,8 @@ fn lambert_closed_form_radial_integral_matches_the_adaptive_path_across_the_tran
                     sun: Some(sun(g)),
                 };
                 let case = format!("g={g} u={u:e} ρ/u={k}");
-                let norm = Weighting::Irradiance.rect_integral(&fp.rect);
-                let new = fp.pixel_value(TOL);
-                let truth = fp.integral(1e-14);
-                let tv = truth.value / norm;
-                assert!(new.converged, "{case}");
-                let err = (new.value - tv).abs();
-                let floor = 8.0 * f64::EPSILON * tv.abs();
-                assert!(err <= TOL * tv.abs() + floor, "{case}: {err:e}");
-                assert!(
-                    err <= new.error + truth.error / norm + floor,
-                    "{case}: true error {err:e} > estimate {:e}",
-                    new.error
-                );
-                worst.0 = worst.0.max(err / tv.abs().max(1e-300));
-                // the whole disk
-                let disk = fp.disk_integral(TOL);
-                let dt = Footprint {
-                    rect: Rect::centred(2.0 * view.tan_alpha),
-                    ..fp
-                }
-                .integral(1e-14);
-                let err = (disk.value - dt.value).abs();
-                let floor = 8.0 * f64::EPSILON * dt.value.abs();
-                assert!(err <= TOL * dt.value.abs() + floor, "{case} disk: {err:e}");
-                assert!(
-                    err <= disk.error + dt.error + floor,
-                    "{case} disk: true error {err:e} > estimate {:e}",
-                    disk.error
-                );
-                worst.1 = worst.1.max(err / dt.value.abs().max(1e-300));
+                worst.0 = worst.0.max(pixel_matches_the_truth(&fp, &case));
+                worst.1 = worst.1.max(disk_matches_the_truth(&fp, &case));
             }
         }
     }
@@ -228,8 +241,8 @@ fn lambert_closed_form_radial_integral_matches_the_adaptive_path_across_the_tran
 #[test]
 fn ratio_law_azimuth_closed_form_matches_the_adaptive_path_across_the_transition() {
     // The azimuth integral in closed form (integrate::footprint_arcs: Lommel–Seeliger and
-    // lunar-Lambert, every weighting, centred pixel and whole disk) on a dense sweep of the
-    // transition window and its neighbours, phases 0–179.999°, against the adaptive polar path
+    // lunar-Lambert, irradiance weighting, centred pixel and whole disk) across the transition
+    // window and its neighbours, phases 30° and 120°, against the adaptive polar path
     // (φ outer, ψ inner) at 1e-14: the value within 1e-12 relative and the error estimate
     // covering the true error. The adaptive reference at 1e-14 costs seconds per case for
     // these laws, so this sweep is small; the broad one (3 laws, every weighting, d/R 1.001 …
@@ -245,50 +258,16 @@ fn ratio_law_azimuth_closed_form_matches_the_adaptive_path_across_the_transition
                     let rho = k * u;
                     let d = (1.0 + 1.0 / (rho * rho)).sqrt();
                     let view = SphereView::new(1.0, d);
-                    {
-                        let w = Weighting::Irradiance;
-                        let fp = Footprint {
-                            view,
-                            rect: Rect::centred(u),
-                            weighting: w,
-                            surface: &surface,
-                            sun: Some(sun(g)),
-                        };
-                        let case = format!("{name} {w:?} g={g} u={u:e} ρ/u={k}");
-                        let norm = w.rect_integral(&fp.rect);
-                        let new = fp.pixel_value(TOL);
-                        let truth = fp.integral(1e-14);
-                        let tv = truth.value / norm;
-                        assert!(new.converged, "{case}");
-                        let err = (new.value - tv).abs();
-                        let floor = 8.0 * f64::EPSILON * tv.abs();
-                        assert!(err <= TOL * tv.abs() + floor, "{case}: {err:e}");
-                        assert!(
-                            err <= new.error + truth.error / norm + floor,
-                            "{case}: true error {err:e} > estimate {:e}",
-                            new.error
-                        );
-                        worst.0 = worst.0.max(err / tv.abs().max(1e-300));
-                    }
                     let fp = Footprint {
                         view,
-                        rect: Rect::centred(2.0 * view.tan_alpha),
+                        rect: Rect::centred(u),
                         weighting: Weighting::Irradiance,
                         surface: &surface,
                         sun: Some(sun(g)),
                     };
-                    let disk = fp.disk_integral(TOL);
-                    let dt = fp.integral(1e-14);
-                    let case = format!("{name} g={g} u={u:e} ρ/u={k} disk");
-                    let err = (disk.value - dt.value).abs();
-                    let floor = 8.0 * f64::EPSILON * dt.value.abs();
-                    assert!(err <= TOL * dt.value.abs() + floor, "{case}: {err:e}");
-                    assert!(
-                        err <= disk.error + dt.error + floor,
-                        "{case}: true error {err:e} > estimate {:e}",
-                        disk.error
-                    );
-                    worst.1 = worst.1.max(err / dt.value.abs().max(1e-300));
+                    let case = format!("{name} g={g} u={u:e} ρ/u={k}");
+                    worst.0 = worst.0.max(pixel_matches_the_truth(&fp, &case));
+                    worst.1 = worst.1.max(disk_matches_the_truth(&fp, &case));
                 }
             }
         }
