@@ -516,15 +516,32 @@ impl Problem<'_, '_> {
                     mid,
                     b,
                 ));
+                // and the rest in two, [¼, ½] and [½, 1] of the region: each then lies at least
+                // its own half-length from the χ ln χ point (Bernstein ϱ ≥ 5.8), where one
+                // panel [¼, 1] (ϱ = 3) left G10 2e-10 off and cost a bisection
+                let cut2 = 0.5 * p.hi;
+                let mid2 = Emission::new(cut2.cos(), cut2.sin());
                 panels.push((
                     Panel {
                         lo: cut,
+                        hi: cut2,
+                        limb: false,
+                        map_lo: false,
+                        map_hi: false,
+                        ..p
+                    },
+                    mid2,
+                    mid,
+                ));
+                panels.push((
+                    Panel {
+                        lo: cut2,
                         limb: false,
                         map_lo: false,
                         ..p
                     },
                     a,
-                    mid,
+                    mid2,
                 ));
             } else if p.hi > p.lo {
                 panels.push((p, a, b));
