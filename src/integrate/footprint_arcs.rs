@@ -397,11 +397,6 @@ impl Panel {
 }
 
 impl Problem<'_, '_> {
-    /// ψ at image radius r (the limb beyond ρ).
-    fn psi_at(&self, r: f64) -> Emission {
-        self.fp.psi_of_r(r)
-    }
-
     /// The regions and panels of the ψ integral (the breakpoints of the module docs), as the
     /// regions and the breakpoints in the quadrature variable τ (region i is τ ∈ [i, i + 1]).
     ///
@@ -423,12 +418,12 @@ impl Problem<'_, '_> {
             Some((hx, hy)) => {
                 for e in [hx, hy] {
                     if e < rho {
-                        pts.push((self.psi_at(e), true));
+                        pts.push((self.fp.psi_of_r(e), true));
                     }
                 }
                 let rc = hx.hypot(hy);
                 if rc < rho {
-                    self.psi_at(rc)
+                    self.fp.psi_of_r(rc)
                 } else {
                     limb
                 }
@@ -502,7 +497,7 @@ impl Problem<'_, '_> {
                 }
             };
             if p.limb && p.hi > 0.0 {
-                // the χ ln χ term in a panel of its own, a quarter of the region: the limb map
+                // the χ ln χ term in a panel of its own, the first quarter of the region: the limb map
                 // squeezes the region's far end, where a √ end would then converge slowly
                 // (G10 missed by 7e-8 on the whole region, 6e-15 on the quarter)
                 let cut = 0.25 * p.hi;

@@ -100,6 +100,15 @@ pub fn ziggurat() -> &'static Ziggurat {
 /// 2⁻⁵³.
 const TWO_M53: f64 = 1.0 / 9_007_199_254_740_992.0;
 
+impl PixelStream {
+    /// A standard normal deviate by the ziggurat ([`standard`]: exact, usually one 64-bit
+    /// word). Kept here beside the sampler, so that the stream (`rng`) does not import it.
+    #[inline]
+    pub fn normal(&mut self) -> f64 {
+        standard(self)
+    }
+}
+
 /// One standard normal deviate from `rng` (usually one 64-bit word).
 #[inline]
 pub fn standard(rng: &mut PixelStream) -> f64 {

@@ -121,13 +121,6 @@ impl PixelStream {
     pub fn uniform(&mut self) -> f64 {
         ((self.next_u64() >> 11) as f64 + 0.5) * (1.0 / 9_007_199_254_740_992.0)
     }
-
-    /// A standard normal deviate by the ziggurat ([`super::normal::standard`]: exact, usually
-    /// one 64-bit word).
-    #[inline]
-    pub fn normal(&mut self) -> f64 {
-        super::normal::standard(self)
-    }
 }
 
 #[cfg(test)]
