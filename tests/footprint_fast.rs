@@ -23,14 +23,30 @@ fn sun(g: f64) -> glam::DVec3 {
     .direction()
 }
 
+/// d/R at which the disk's image radius ρ is k times the pixel half-width u (f = 1).
+fn distance_at(k: f64, u: f64) -> f64 {
+    let rho = k * u;
+    (1.0 + 1.0 / (rho * rho)).sqrt()
+}
+
+/// The centred pixel of half-width u with the disk at ρ = k·u, irradiance weighting.
+fn transition_footprint(surface: &Surface, g: f64, k: f64, u: f64) -> Footprint<'_> {
+    Footprint {
+        view: SphereView::new(1.0, distance_at(k, u)),
+        rect: Rect::centred(u),
+        weighting: Weighting::Irradiance,
+        surface,
+        sun: Some(sun(g)),
+    }
+}
+
 /// (d/R, u = a/f) pairs: every regime, near the surface and far away, tiny and huge pixels.
 fn geometries() -> Vec<(f64, f64)> {
     let mut out = Vec::new();
     for &u in &[1e-9, 1e-4, 1e-2, 0.5] {
         // ρ/u = k: deep plateau, plateau edge, transition, falloff edge, deep falloff
         for &k in &[50.0, 1.5, 1.3, 1.05, 0.9, 0.2] {
-            let rho: f64 = k * u;
-            out.push(((1.0 + 1.0 / (rho * rho)).sqrt(), u));
+            out.push((distance_at(k, u), u));
         }
     }
     // near the surface and very far
@@ -216,16 +232,7 @@ fn lambert_closed_form_radial_integral_matches_the_adaptive_path_across_the_tran
             for i in 0..=10 {
                 // ρ/u from 0.95 (falloff) through the transition (1 … √2) to 1.6 (plateau)
                 let k = 0.95 + (1.6 - 0.95) * i as f64 / 10.0;
-                let rho = k * u;
-                let d = (1.0 + 1.0 / (rho * rho)).sqrt();
-                let view = SphereView::new(1.0, d);
-                let fp = Footprint {
-                    view,
-                    rect: Rect::centred(u),
-                    weighting: Weighting::Irradiance,
-                    surface: &surface,
-                    sun: Some(sun(g)),
-                };
+                let fp = transition_footprint(&surface, g, k, u);
                 let case = format!("g={g} u={u:e} ρ/u={k}");
                 worst.0 = worst.0.max(pixel_matches_the_truth(&fp, &case));
                 worst.1 = worst.1.max(disk_matches_the_truth(&fp, &case));
@@ -255,16 +262,7 @@ fn ratio_law_azimuth_closed_form_matches_the_adaptive_path_across_the_transition
             for &u in &[1e-2, 0.1] {
                 for i in 0..=4 {
                     let k = 0.95 + (1.6 - 0.95) * i as f64 / 4.0;
-                    let rho = k * u;
-                    let d = (1.0 + 1.0 / (rho * rho)).sqrt();
-                    let view = SphereView::new(1.0, d);
-                    let fp = Footprint {
-                        view,
-                        rect: Rect::centred(u),
-                        weighting: Weighting::Irradiance,
-                        surface: &surface,
-                        sun: Some(sun(g)),
-                    };
+                    let fp = transition_footprint(&surface, g, k, u);
                     let case = format!("{name} g={g} u={u:e} ρ/u={k}");
                     worst.0 = worst.0.max(pixel_matches_the_truth(&fp, &case));
                     worst.1 = worst.1.max(disk_matches_the_truth(&fp, &case));
