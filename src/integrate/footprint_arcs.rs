@@ -41,7 +41,7 @@
 //! the tolerance the caller falls back to the polar path and counts these evaluations.
 
 use super::footprint::{Emission, Footprint};
-use super::gauss_kronrod::{integrate_with_error, Estimate, Tolerance};
+use super::gauss_kronrod::{integrate_nodes, Estimate, Nodes, Tolerance, K21};
 use crate::camera::Weighting;
 use crate::scene::surface::Surface;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
@@ -52,6 +52,10 @@ const EPS: f64 = f64::EPSILON;
 /// reaches the limb (see [`scaled_integral`]); below it the layer χ ~ μ₀ at the limb is
 /// narrower than the limb panel.
 const MIN_LIMB_MU0: f64 = 0.05;
+
+/// How far from π/4 a breakpoint may take over as the point where the variable changes from
+/// ψ to χ (`Problem::panels`).
+const SWITCH_WINDOW: f64 = 0.25;
 
 /// The radiance law as c_r·μ₀/(μ₀ + μ) + c_l·μ₀ on the lit side (relative to its maximum).
 #[derive(Debug, Clone, Copy)]
@@ -105,6 +109,7 @@ impl End {
 }
 
 /// Per node: the circle's constants for the antiderivative.
+#[derive(Debug, Clone, Copy)]
 struct Circle {
     a_coef: f64,
     b_coef: f64,
@@ -224,6 +229,8 @@ struct Problem<'f, 'a> {
     /// The sun's azimuth on the image plane, as a unit vector (1, 0) when s⊥ = 0.
     cs: f64,
     ss: f64,
+    /// atan2(ss, cs): the sun's azimuth, once a frame.
+    phis: f64,
     /// Half-widths of the centred pixel; None for the whole disk.
     half: Option<(f64, f64)>,
     /// The region is symmetric about the sun's azimuth: integrate φ′ ∈ [0, φ_t], twice.
@@ -305,6 +312,7 @@ pub(super) fn scaled_integral(
         sz: s.z,
         cs,
         ss,
+        phis: ss.atan2(cs),
         half,
         mirror,
     };
@@ -315,11 +323,9 @@ pub(super) fn scaled_integral(
             ..Estimate::default()
         }));
     }
-    let e = integrate_with_error(
-        |tau| {
-            let i = (tau.floor() as usize).min(panels.len() - 1);
-            prob.mapped(&panels[i], tau - i as f64)
-        },
+    let e = integrate_nodes(
+        &K21,
+        |taus, out| prob.mapped(&panels, taus, out),
         &breaks,
         Tolerance {
             rel: rel_tol.max(4.0 * EPS),
@@ -338,8 +344,24 @@ pub(super) fn scaled_integral(
     }))
 }
 
-/// One panel of the ψ integral: x from `lo` to `hi`, x = ψ or χ = π/2 − ψ (`in_chi`); `limb`
-/// for the panel that ends at the limb (χ = 0) of a law with the χ ln χ term.
+/// A node's circle (stage one of [`Problem::mapped`]).
+#[derive(Debug, Clone, Copy, Default)]
+struct Geom {
+    sin_gamma: f64,
+    cos_gamma: f64,
+    mu: f64,
+    /// The image radius tan θ.
+    r: f64,
+    /// J(ψ) of the weighting.
+    jac: f64,
+    /// dx/dτ of the panel's map.
+    dx: f64,
+}
+
+/// One panel of the ψ integral in the variable u = tan(x/2) from `lo` to `hi`, x = ψ or
+/// χ = π/2 − ψ (`in_chi`): sin x and cos x are then rational in u, with no trigonometric call
+/// at the nodes (`Problem::mapped`). `limb` for the panel that ends at the limb (χ = 0) of a
+/// law with the χ ln χ term (u ln u in u).
 #[derive(Debug, Clone, Copy)]
 struct Panel {
     lo: f64,
@@ -364,21 +386,21 @@ impl Panel {
         }
     }
 
-    /// The region's variable x at t ∈ [−1, 1], and dx/dτ.
+    /// The region's variable u at t ∈ [−1, 1], and du/dτ.
     #[inline]
-    fn x_at(&self, t: f64) -> (f64, f64) {
+    fn u_at(&self, t: f64) -> (f64, f64) {
         let (y, dy) = self.end_map(t);
         if self.limb {
-            // x = χ from 0 at the limb: x = hi·u², u = (1 + y)/2
-            let u = 0.5 * (1.0 + y);
-            (self.hi * u * u, self.hi * u * dy)
+            // u = tan(χ/2) from 0 at the limb: u = hi·w², w = (1 + y)/2
+            let w = 0.5 * (1.0 + y);
+            (self.hi * w * w, self.hi * w * dy)
         } else {
             let (c, h) = (0.5 * (self.lo + self.hi), 0.5 * (self.hi - self.lo));
             (c + h * y, h * dy)
         }
     }
 
-    /// The inverse of [`Panel::x_at`]: t ∈ [−1, 1] at x (y = t(3 − t²)/2 is sin 3θ at
+    /// The inverse of [`Panel::u_at`]: t ∈ [−1, 1] at u = `x` (y = t(3 − t²)/2 is sin 3θ at
     /// t = 2 sin θ).
     fn local_t(&self, x: f64) -> f64 {
         let y = if self.limb {
@@ -439,7 +461,25 @@ impl Problem<'_, '_> {
                 pts.push((Emission::new(eta.cos(), den), true));
             }
         }
-        pts.push((Emission::new(1.0, 1.0), false)); // π/4
+        // where the variable changes from ψ to χ: the breakpoint nearest to π/4 within
+        // (π/8, 3π/8), else π/4 itself (a panel fewer where a breakpoint lies there: measured
+        // 266 → 232 evaluations a transition frame of `LUNACAM_BENCH=sunlit`). Either variable
+        // keeps its digits on its side of any such point, and u = tan(x/2) ≤ tan(3π/16).
+        let (lo8, hi8) = (FRAC_PI_4 - SWITCH_WINDOW, FRAC_PI_4 + SWITCH_WINDOW);
+        let switch = pts
+            .iter()
+            .map(|p| p.0)
+            .filter(|e| e.psi > lo8 && e.psi < hi8 && !top.less(*e))
+            .min_by(|a, b| {
+                (a.psi - FRAC_PI_4)
+                    .abs()
+                    .total_cmp(&(b.psi - FRAC_PI_4).abs())
+            });
+        let switch = switch.unwrap_or_else(|| {
+            let e = Emission::new(1.0, 1.0); // π/4
+            pts.push((e, false));
+            e
+        });
         let mut kinks: Vec<Emission> = Vec::new();
         if self.half.is_some() {
             if let Some(s) = self.fp.sun {
@@ -475,10 +515,10 @@ impl Problem<'_, '_> {
         let at_limb = top.chi == 0.0;
         for w in merged.windows(2) {
             let ((a, sa), (b, sb)) = (w[0], w[1]);
-            let p = if b.psi <= FRAC_PI_4 {
+            let p = if !switch.less(b) {
                 Panel {
-                    lo: a.psi,
-                    hi: b.psi,
+                    lo: a.u_psi,
+                    hi: b.u_psi,
                     in_chi: false,
                     limb: false,
                     map_lo: sa,
@@ -488,8 +528,8 @@ impl Problem<'_, '_> {
                 // in χ the region runs from b (smaller χ) to a
                 let limb = at_limb && b.chi == 0.0 && self.fp.surface.depends_on_mu();
                 Panel {
-                    lo: b.chi,
-                    hi: a.chi,
+                    lo: b.u_chi,
+                    hi: a.u_chi,
                     in_chi: true,
                     limb,
                     map_lo: sb || limb,
@@ -501,7 +541,7 @@ impl Problem<'_, '_> {
                 // squeezes the region's far end, where a √ end would then converge slowly
                 // (G10 missed by 7e-8 on the whole region, 6e-15 on the quarter)
                 let cut = 0.25 * p.hi;
-                let mid = Emission::new(cut.cos(), cut.sin());
+                let mid = Emission::new((1.0 - cut) * (1.0 + cut), 2.0 * cut);
                 panels.push((
                     Panel {
                         hi: cut,
@@ -515,7 +555,7 @@ impl Problem<'_, '_> {
                 // its own half-length from the χ ln χ point (Bernstein ϱ ≥ 5.8), where one
                 // panel [¼, 1] (ϱ = 3) left G10 2e-10 off and cost a bisection
                 let cut2 = 0.5 * p.hi;
-                let mid2 = Emission::new(cut2.cos(), cut2.sin());
+                let mid2 = Emission::new((1.0 - cut2) * (1.0 + cut2), 2.0 * cut2);
                 panels.push((
                     Panel {
                         lo: cut,
@@ -546,7 +586,7 @@ impl Problem<'_, '_> {
         for (i, (p, a, b)) in panels.iter().enumerate() {
             for k in &kinks {
                 if a.less(*k) && k.less(*b) {
-                    let x = if p.in_chi { k.chi } else { k.psi };
+                    let x = if p.in_chi { k.u_chi } else { k.u_psi };
                     let tau = i as f64 + 0.5 * (1.0 + p.local_t(x));
                     if tau > i as f64 && tau < (i + 1) as f64 {
                         breaks.push(tau);
@@ -559,17 +599,42 @@ impl Problem<'_, '_> {
         (panels.into_iter().map(|p| p.0).collect(), breaks)
     }
 
-    /// The region's integrand at τ ∈ (0, 1), times dx/dτ, with its rounding bound.
-    fn mapped(&self, p: &Panel, tau: f64) -> (f64, f64) {
-        let (x, dx) = p.x_at(2.0 * tau - 1.0);
-        let (sx, cx) = x.sin_cos();
-        let (sin_psi, cos_psi) = if p.in_chi { (cx, sx) } else { (sx, cx) };
-        let (v, r) = self.node(sin_psi, cos_psi);
-        (v * dx, r * dx.abs())
+    /// The integrand times dx/dτ, with its rounding bound, at a panel's nodes τ (region i is
+    /// τ ∈ [i, i + 1]). In three passes over the nodes, the circles' geometry, their constants
+    /// and lit ends, and then their azimuth integrals: each node is a serial chain of square roots, divisions and library
+    /// calls, and the passes let consecutive nodes' chains overlap (the processor runs them
+    /// side by side; node by node it waited on each).
+    fn mapped(&self, panels: &[Panel], taus: &Nodes, out: &mut [(f64, f64)]) {
+        let mut geom = [Geom::default(); 21];
+        for (g, &tau) in geom.iter_mut().zip(taus) {
+            // τ ≥ 0: the cast truncates, as floor would (without a library call)
+            let i = (tau as usize).min(panels.len() - 1);
+            let p = &panels[i];
+            let (u, du) = p.u_at(2.0 * (tau - i as f64) - 1.0);
+            // x = 2 atan u: sin x = 2u/(1 + u²), cos x = (1 − u²)/(1 + u²), dx = 2 du/(1 + u²)
+            // (u ≤ tan(3π/16) on every panel: no cancellation in 1 − u²)
+            let q = 1.0 / (1.0 + u * u);
+            let (sx, cx, dx) = (2.0 * u * q, (1.0 - u) * (1.0 + u) * q, 2.0 * q * du);
+            let (sin_psi, cos_psi) = if p.in_chi { (cx, sx) } else { (sx, cx) };
+            *g = self.geometry(sin_psi, cos_psi, dx);
+        }
+        let mut circles: [Option<(Circle, End)>; 21] = [None; 21];
+        for (c, g) in circles.iter_mut().zip(&geom) {
+            *c = self.circle(g);
+        }
+        for ((o, g), c) in out.iter_mut().zip(&geom).zip(&circles) {
+            let (phi, round) = match c {
+                Some((circle, lit_hi)) => self.azimuth_integral(circle, *lit_hi, g.r),
+                None => (0.0, 0.0),
+            };
+            // J·Φ, then × dx/dτ (the order of the products as node by node)
+            *o = ((g.jac * phi) * g.dx, (g.jac * round) * g.dx.abs());
+        }
     }
 
-    /// J(ψ)·Φ(ψ) at the node (sin ψ, cos ψ), with its rounding bound.
-    fn node(&self, sin_psi: f64, cos_psi: f64) -> (f64, f64) {
+    /// The circle of the node (sin ψ, cos ψ): its γ, μ, image radius and J(ψ).
+    #[inline]
+    fn geometry(&self, sin_psi: f64, cos_psi: f64, dx: f64) -> Geom {
         let (sa, ca) = (self.sa, self.ca);
         let cos_psi = cos_psi.max(0.0);
         let sin_theta = sa * sin_psi;
@@ -586,17 +651,25 @@ impl Problem<'_, '_> {
                 jac / (c2 * c2)
             }
         };
-        let (phi, round) =
-            self.azimuth_integral(sin_gamma, cos_gamma, cos_psi, sin_theta / cos_theta);
-        (jac * phi, jac * round)
+        Geom {
+            sin_gamma,
+            cos_gamma,
+            mu: cos_psi,
+            r: sin_theta / cos_theta,
+            jac,
+            dx,
+        }
     }
 
-    /// Φ(ψ) = ∫ (L/L_max) dφ over the lit arcs of the circle inside the region, and its rounding.
-    fn azimuth_integral(&self, sin_gamma: f64, cos_gamma: f64, mu: f64, r: f64) -> (f64, f64) {
+    /// Stage two of a node: the circle's constants for the antiderivative and the end of its
+    /// lit arc; None where the whole circle is dark.
+    #[inline]
+    fn circle(&self, g: &Geom) -> Option<(Circle, End)> {
+        let (sin_gamma, cos_gamma, mu) = (g.sin_gamma, g.cos_gamma, g.mu);
         let a_coef = self.s_perp * sin_gamma;
         let b_coef = self.sz * cos_gamma;
         if a_coef + b_coef <= 0.0 {
-            return (0.0, 0.0); // the whole circle is dark
+            return None; // the whole circle is dark
         }
         let a = a_coef + b_coef + mu;
         let k = (b_coef + mu - a_coef) / a;
@@ -629,6 +702,12 @@ impl Problem<'_, '_> {
                 slack: 0.0,
             }
         };
+        Some((circle, lit_hi))
+    }
+
+    /// Stage three: Φ(ψ) = ∫ (L/L_max) dφ over the lit arcs of the circle inside the region,
+    /// and its rounding, from stage two's circle and lit end; `r` is the image radius.
+    fn azimuth_integral(&self, circle: &Circle, lit_hi: End, r: f64) -> (f64, f64) {
         let lit_lo = if self.mirror {
             End::zero()
         } else {
@@ -668,7 +747,12 @@ impl Problem<'_, '_> {
         } else {
             (1.0, 0.0, 0.0, 0.0)
         };
-        let eb = if r > hy {
+        let eb = if hy == hx {
+            // a square: the mirror image of φ_a in the diagonal (φ_b = π/2 − φ_a, by one
+            // rounding of a value ≥ π/4 where the arc is not empty), without a second
+            // square root and atan2
+            (ea.1, ea.0, FRAC_PI_2 - ea.2, ea.3)
+        } else if r > hy {
             let w = ((r - hy) * (r + hy)).sqrt();
             (
                 w / r,
@@ -695,8 +779,7 @@ impl Problem<'_, '_> {
             ),
             ((eb.0, -eb.1, -eb.2, eb.3), (ea.0, -ea.1, -ea.2, ea.3)),
         ];
-        let (cs, ss) = (self.cs, self.ss);
-        let phis = ss.atan2(cs);
+        let (cs, ss, phis) = (self.cs, self.ss, self.phis);
         let to_sun = |e: (f64, f64, f64, f64)| -> End {
             let mut ang = e.2 - phis;
             if ang > PI {

@@ -46,7 +46,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::footprint::Footprint;
-use super::gauss_kronrod::{Estimate, WG, WGK, XGK};
+use super::gauss_kronrod::{Estimate, Kronrod, K15, K21};
 use crate::camera::Weighting;
 use crate::scene::surface::Surface;
 use std::f64::consts::{FRAC_PI_4, PI};
@@ -413,7 +413,9 @@ impl Problem<'_, '_> {
         }
         let mut quad = (k - g).abs();
         if resasc != 0.0 && quad != 0.0 {
-            quad = resasc * (200.0 * quad / resasc).powf(1.5).min(1.0);
+            // x^{3/2} as x·√x (pow was 1 % of a sunlit frame)
+            let x = 200.0 * quad / resasc;
+            quad = resasc * (x * x.sqrt()).min(1.0);
         }
         let w = (h * th).abs() * p.mult;
         Segment {
@@ -426,53 +428,6 @@ impl Problem<'_, '_> {
         }
     }
 }
-
-/// A Gauss–Kronrod pair: the non-negative Kronrod nodes (descending, 0 last), their weights,
-/// and the Gauss weights of the odd-indexed nodes.
-struct Kronrod {
-    x: &'static [f64],
-    wk: &'static [f64],
-    wg: &'static [f64],
-}
-
-/// The 10-point Gauss rule in the 21-point Kronrod rule (QUADPACK dqk21).
-const K21: Kronrod = Kronrod {
-    x: &XGK,
-    wk: &WGK,
-    wg: &WG,
-};
-
-/// The 7-point Gauss rule in the 15-point Kronrod rule (QUADPACK dqk15; exactness through
-/// degree 22 checked by `kronrod_15_is_exact_through_degree_22`).
-#[allow(clippy::excessive_precision)] // QUADPACK's published digits, kept verbatim
-const K15: Kronrod = Kronrod {
-    x: &[
-        0.991_455_371_120_812_639_206_854_697_526_329,
-        0.949_107_912_342_758_524_526_189_684_047_851,
-        0.864_864_423_359_769_072_789_712_788_640_926,
-        0.741_531_185_599_394_439_863_864_773_280_788,
-        0.586_087_235_467_691_130_294_144_845_693_013,
-        0.405_845_151_377_397_166_906_606_412_076_961,
-        0.207_784_955_007_898_467_600_689_403_773_245,
-        0.0,
-    ],
-    wk: &[
-        0.022_935_322_010_529_224_963_732_008_058_970,
-        0.063_092_092_629_978_553_290_700_663_189_204,
-        0.104_790_010_322_250_183_839_876_322_541_518,
-        0.140_653_259_715_525_918_745_189_590_510_238,
-        0.169_004_726_639_267_902_826_583_426_598_550,
-        0.190_350_578_064_785_409_913_256_402_421_014,
-        0.204_432_940_075_298_892_414_161_999_234_649,
-        0.209_482_141_084_727_828_012_999_174_891_714,
-    ],
-    wg: &[
-        0.129_484_966_168_869_693_270_611_432_679_082,
-        0.279_705_391_489_276_667_901_467_771_423_780,
-        0.381_830_050_505_118_944_950_369_775_488_975,
-        0.417_959_183_673_469_387_755_102_040_816_327,
-    ],
-};
 
 /// The panels of the azimuth integral (into `prob.panels`) and the part of the uncut
 /// integral that is a closed form (returned); None if the pixel is degenerate.
@@ -647,44 +602,6 @@ mod tests {
                 }
                 .direction(),
             ),
-        }
-    }
-
-    #[test]
-    fn kronrod_15_is_exact_through_degree_22() {
-        // the constants typed from QUADPACK: K15 integrates x^p exactly for p ≤ 22, its Gauss
-        // part (7 points) for p ≤ 13, and neither beyond (a wrong digit shows as a failure)
-        let rule = |f: &dyn Fn(f64) -> f64, gauss: bool| {
-            let last = K15.x.len() - 1;
-            let mut sum = 0.0;
-            for (j, &x) in K15.x.iter().enumerate() {
-                let v = if j == last { f(0.0) } else { f(-x) + f(x) };
-                sum += v * if gauss {
-                    if j % 2 == 1 {
-                        K15.wg[j / 2]
-                    } else {
-                        0.0
-                    }
-                } else {
-                    K15.wk[j]
-                };
-            }
-            sum
-        };
-        for p in (0..=24).step_by(2) {
-            let exact = 2.0 / (p as f64 + 1.0);
-            let f = |x: f64| x.powi(p);
-            let (k, g) = (rule(&f, false), rule(&f, true));
-            assert_eq!(
-                (k - exact).abs() < 1e-15,
-                p <= 22,
-                "K15, x^{p}: {k} vs {exact}"
-            );
-            assert_eq!(
-                (g - exact).abs() < 1e-15,
-                p <= 12,
-                "G7, x^{p}: {g} vs {exact}"
-            );
         }
     }
 

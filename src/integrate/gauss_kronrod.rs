@@ -53,6 +53,53 @@ pub(crate) const WG: [f64; 5] = [
     0.295_524_224_714_752_870_173_892_994_651_338,
 ];
 
+/// A Gauss–Kronrod pair: the non-negative Kronrod nodes (descending, 0 last), their weights,
+/// and the Gauss weights of the odd-indexed nodes.
+pub(crate) struct Kronrod {
+    pub(crate) x: &'static [f64],
+    pub(crate) wk: &'static [f64],
+    pub(crate) wg: &'static [f64],
+}
+
+/// The 10-point Gauss rule in the 21-point Kronrod rule (QUADPACK dqk21).
+pub(crate) const K21: Kronrod = Kronrod {
+    x: &XGK,
+    wk: &WGK,
+    wg: &WG,
+};
+
+/// The 7-point Gauss rule in the 15-point Kronrod rule (QUADPACK dqk15; exactness through
+/// degree 22 checked by `kronrod_15_is_exact_through_degree_22`).
+#[allow(clippy::excessive_precision)] // QUADPACK's published digits, kept verbatim
+pub(crate) const K15: Kronrod = Kronrod {
+    x: &[
+        0.991_455_371_120_812_639_206_854_697_526_329,
+        0.949_107_912_342_758_524_526_189_684_047_851,
+        0.864_864_423_359_769_072_789_712_788_640_926,
+        0.741_531_185_599_394_439_863_864_773_280_788,
+        0.586_087_235_467_691_130_294_144_845_693_013,
+        0.405_845_151_377_397_166_906_606_412_076_961,
+        0.207_784_955_007_898_467_600_689_403_773_245,
+        0.0,
+    ],
+    wk: &[
+        0.022_935_322_010_529_224_963_732_008_058_970,
+        0.063_092_092_629_978_553_290_700_663_189_204,
+        0.104_790_010_322_250_183_839_876_322_541_518,
+        0.140_653_259_715_525_918_745_189_590_510_238,
+        0.169_004_726_639_267_902_826_583_426_598_550,
+        0.190_350_578_064_785_409_913_256_402_421_014,
+        0.204_432_940_075_298_892_414_161_999_234_649,
+        0.209_482_141_084_727_828_012_999_174_891_714,
+    ],
+    wg: &[
+        0.129_484_966_168_869_693_270_611_432_679_082,
+        0.279_705_391_489_276_667_901_467_771_423_780,
+        0.381_830_050_505_118_944_950_369_775_488_975,
+        0.417_959_183_673_469_387_755_102_040_816_327,
+    ],
+};
+
 /// Result of an adaptive integration.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Estimate {
@@ -85,44 +132,72 @@ struct Panel {
     error: f64,
 }
 
-/// One 21-point Kronrod panel on [a, b] of an integrand returning (value, own error).
-fn kronrod_panel<F: FnMut(f64) -> (f64, f64)>(f: &mut F, a: f64, b: f64) -> Panel {
+/// A panel's nodes, ascending, for a rule with h = `x.len()` non-negative nodes (n = 2h − 1
+/// in all): index j < h − 1 is centre − half·x\[j\], h − 1 the centre, n − 1 − j is
+/// centre + half·x\[j\]. (At most 21, for K21.)
+pub type Nodes = [f64];
+
+/// One Kronrod panel on [a, b] by `rule` of an integrand that takes the panel's nodes at once
+/// ([`Nodes`]) and returns (value, own error) at each: a caller can then evaluate the nodes
+/// stage by stage, so that their independent chains of square roots, divisions and library
+/// calls overlap in the processor instead of running one after the other. The sums run in
+/// the same order for every rule (for K21 as QUADPACK's dqk21).
+fn kronrod_panel<F: FnMut(&Nodes, &mut [(f64, f64)])>(
+    rule: &Kronrod,
+    f: &mut F,
+    a: f64,
+    b: f64,
+) -> Panel {
     let centre = 0.5 * (a + b);
     let half = 0.5 * (b - a);
-    let mut fv = [0.0f64; 21];
-    let mut own_err = 0.0;
-    let (fc, ec) = f(centre);
-    fv[10] = fc;
-    own_err += WGK[10] * ec;
-    for j in 0..10 {
-        let dx = half * XGK[j];
-        let (f1, e1) = f(centre - dx);
-        let (f2, e2) = f(centre + dx);
-        fv[j] = f1;
-        fv[20 - j] = f2;
-        own_err += WGK[j] * (e1 + e2);
+    let last = rule.x.len() - 1;
+    let n = 2 * last + 1;
+    let mut xs = [centre; 21];
+    for j in 0..last {
+        let dx = half * rule.x[j];
+        xs[j] = centre - dx;
+        xs[n - 1 - j] = centre + dx;
     }
-    let mut resk = WGK[10] * fc;
-    let mut resabs = WGK[10] * fc.abs();
-    let mut resg = 0.0;
-    for j in 0..10 {
-        resk += WGK[j] * (fv[j] + fv[20 - j]);
-        resabs += WGK[j] * (fv[j].abs() + fv[20 - j].abs());
+    let mut out = [(0.0f64, 0.0f64); 21];
+    f(&xs[..n], &mut out[..n]);
+    let fv: [f64; 21] = std::array::from_fn(|i| out[i].0);
+    let fc = fv[last];
+    let (wc, gc) = (
+        rule.wk[last],
+        if last % 2 == 1 {
+            rule.wg[last / 2]
+        } else {
+            0.0
+        },
+    );
+    let mut own_err = wc * out[last].1;
+    for j in 0..last {
+        own_err += rule.wk[j] * (out[j].1 + out[n - 1 - j].1);
+    }
+    let mut resk = wc * fc;
+    let mut resabs = wc * fc.abs();
+    let mut resg = gc * fc;
+    for j in 0..last {
+        let (f1, f2) = (fv[j], fv[n - 1 - j]);
+        resk += rule.wk[j] * (f1 + f2);
+        resabs += rule.wk[j] * (f1.abs() + f2.abs());
         if j % 2 == 1 {
-            resg += WG[j / 2] * (fv[j] + fv[20 - j]);
+            resg += rule.wg[j / 2] * (f1 + f2);
         }
     }
     let mean = 0.5 * resk;
-    let mut resasc = WGK[10] * (fc - mean).abs();
-    for j in 0..10 {
-        resasc += WGK[j] * ((fv[j] - mean).abs() + (fv[20 - j] - mean).abs());
+    let mut resasc = wc * (fc - mean).abs();
+    for j in 0..last {
+        resasc += rule.wk[j] * ((fv[j] - mean).abs() + (fv[n - 1 - j] - mean).abs());
     }
     let hl = half.abs();
     let mut err = ((resk - resg) * half).abs();
     let resasc = resasc * hl;
     let resabs = resabs * hl;
     if resasc != 0.0 && err != 0.0 {
-        err = resasc * (200.0 * err / resasc).powf(1.5).min(1.0);
+        // x^{3/2} as x·√x (pow was 1 % of a sunlit frame)
+        let x = 200.0 * err / resasc;
+        err = resasc * (x * x.sqrt()).min(1.0);
     }
     if resabs > f64::MIN_POSITIVE / (10.0 * f64::EPSILON) {
         err = err.max(10.0 * f64::EPSILON * resabs);
@@ -143,13 +218,34 @@ pub fn integrate_with_error<F: FnMut(f64) -> (f64, f64)>(
     breakpoints: &[f64],
     tol: Tolerance,
 ) -> Estimate {
+    integrate_nodes(
+        &K21,
+        |xs, out| {
+            for (x, o) in xs.iter().zip(out.iter_mut()) {
+                *o = f(*x);
+            }
+        },
+        breakpoints,
+        tol,
+    )
+}
+
+/// [`integrate_with_error`] by `rule`, with an integrand that takes a panel's nodes at once
+/// ([`Nodes`]).
+pub(crate) fn integrate_nodes<F: FnMut(&Nodes, &mut [(f64, f64)])>(
+    rule: &Kronrod,
+    mut f: F,
+    breakpoints: &[f64],
+    tol: Tolerance,
+) -> Estimate {
     let mut panels: Vec<Panel> = Vec::with_capacity(32);
     for w in breakpoints.windows(2) {
         if w[1] > w[0] {
-            panels.push(kronrod_panel(&mut f, w[0], w[1]));
+            panels.push(kronrod_panel(rule, &mut f, w[0], w[1]));
         }
     }
-    let mut evaluations = 21 * panels.len() as u64;
+    let per_panel = 2 * rule.x.len() as u64 - 1;
+    let mut evaluations = per_panel * panels.len() as u64;
     let total = |p: &[Panel]| {
         (
             compensated_sum(p.iter().map(|q| q.value)),
@@ -179,9 +275,9 @@ pub fn integrate_with_error<F: FnMut(f64) -> (f64, f64)>(
         if !(mid > p.a && mid < p.b) {
             break; // the panel cannot be split further in f64
         }
-        panels[worst] = kronrod_panel(&mut f, p.a, mid);
-        panels.push(kronrod_panel(&mut f, mid, p.b));
-        evaluations += 42;
+        panels[worst] = kronrod_panel(rule, &mut f, p.a, mid);
+        panels.push(kronrod_panel(rule, &mut f, mid, p.b));
+        evaluations += 2 * per_panel;
         let (v, e) = total(&panels);
         value = v;
         error = e;
@@ -210,12 +306,64 @@ mod tests {
         max_panels: 500,
     };
 
+    /// One panel of a node-by-node integrand.
+    fn panel_of<G: FnMut(f64) -> (f64, f64)>(g: &mut G, a: f64, b: f64) -> Panel {
+        kronrod_panel(
+            &K21,
+            &mut |xs: &Nodes, out: &mut [(f64, f64)]| {
+                for (x, o) in xs.iter().zip(out.iter_mut()) {
+                    *o = g(*x);
+                }
+            },
+            a,
+            b,
+        )
+    }
+
+    #[test]
+    fn kronrod_15_is_exact_through_degree_22() {
+        // the constants typed from QUADPACK: K15 integrates x^p exactly for p ≤ 22, its Gauss
+        // part (7 points) for p ≤ 13, and neither beyond (a wrong digit shows as a failure)
+        let rule = |f: &dyn Fn(f64) -> f64, gauss: bool| {
+            let last = K15.x.len() - 1;
+            let mut sum = 0.0;
+            for (j, &x) in K15.x.iter().enumerate() {
+                let v = if j == last { f(0.0) } else { f(-x) + f(x) };
+                sum += v * if gauss {
+                    if j % 2 == 1 {
+                        K15.wg[j / 2]
+                    } else {
+                        0.0
+                    }
+                } else {
+                    K15.wk[j]
+                };
+            }
+            sum
+        };
+        for p in (0..=24).step_by(2) {
+            let exact = 2.0 / (p as f64 + 1.0);
+            let f = |x: f64| x.powi(p);
+            let (k, g) = (rule(&f, false), rule(&f, true));
+            assert_eq!(
+                (k - exact).abs() < 1e-15,
+                p <= 22,
+                "K15, x^{p}: {k} vs {exact}"
+            );
+            assert_eq!(
+                (g - exact).abs() < 1e-15,
+                p <= 12,
+                "G7, x^{p}: {g} vs {exact}"
+            );
+        }
+    }
+
     #[test]
     fn kronrod_rule_is_exact_for_polynomials_up_to_degree_31() {
         // ∫_{-1}^{1} x^k dx = 2/(k+1) for even k, 0 for odd k; one panel, no subdivision.
         for k in 0..=31 {
             let mut f = |x: f64| (x.powi(k), 0.0);
-            let p = kronrod_panel(&mut f, -1.0, 1.0);
+            let p = panel_of(&mut f, -1.0, 1.0);
             let exact = if k % 2 == 0 {
                 2.0 / (k as f64 + 1.0)
             } else {
@@ -229,11 +377,11 @@ mod tests {
     fn gauss_rule_is_exact_to_degree_19_and_kronrod_error_is_small_there() {
         // The embedded Gauss rule integrates x^18 exactly; K − G then vanishes to rounding.
         let mut f = |x: f64| (x.powi(18), 0.0);
-        let p = kronrod_panel(&mut f, -1.0, 1.0);
+        let p = panel_of(&mut f, -1.0, 1.0);
         assert!(p.error < 1e-14, "{}", p.error);
         // x^20 is beyond the Gauss rule: K − G is non-zero and the estimate covers the truth.
         let mut g = |x: f64| (x.powi(40), 0.0);
-        let q = kronrod_panel(&mut g, -1.0, 1.0);
+        let q = panel_of(&mut g, -1.0, 1.0);
         assert!((q.value - 2.0 / 41.0).abs() <= q.error);
     }
 
