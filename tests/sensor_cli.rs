@@ -89,7 +89,12 @@ fn lander_camera_columns_match_their_definitions() {
         let out = dir.path().join(name);
         run(&cfg, &out, &[]);
         check_columns(&cfg, &out);
-        assert!(out.join("sensor.png").is_file(), "{name}: the DN figure");
+        // the DN figure is curve.png's and curve.svg's lower panel; sensor.png (the same
+        // panel alone) is the demo's
+        let svg = std::fs::read_to_string(out.join("curve.svg")).unwrap();
+        assert!(svg.contains("expected DN ± 1σ"), "{name}: the DN panel");
+        assert!(out.join("curve.png").is_file(), "{name}: curve.png");
+        assert!(!out.join("sensor.png").exists(), "{name}: run draws no sensor.png");
         let j = read_json(&out.join("run.json"));
         let lim = &j["sensor"]["limits"];
         assert!(
@@ -137,6 +142,8 @@ fn without_a_sensor_nothing_changes() {
     let j = read_json(&dir.path().join("o/run.json"));
     assert!(j.get("sensor").is_none() && j["plan"].get("sensor").is_none());
     assert!(!dir.path().join("o/sensor.png").exists());
+    let svg = std::fs::read_to_string(dir.path().join("o/curve.svg")).unwrap();
+    assert!(!svg.contains("expected DN"), "no DN panel without a sensor");
 }
 
 fn dn_column(out: &Path) -> Vec<String> {

@@ -51,7 +51,8 @@ pub struct Demo {
 
 /// The demo's sensor products (only with `[sensor]`).
 pub struct SensorDemo {
-    /// `sensor.png`: the DN curve over the plan's frames (as `lunacam run` draws it).
+    /// `sensor.png`: the DN curve over the plan's frames (the DN panel `lunacam run` draws below
+    /// curve.png's radiance, as a figure of its own for slides).
     pub curve_png: Vec<u8>,
     /// `dn_view_1.png` … : the 9×9 camera pixels around the centre as the sensor records them,
     /// at Figure 8's distances.

@@ -1,6 +1,7 @@
 //! The run's figures: the frames kept for the plots ([`PlotSample`], filled as the frames
-//! stream) and curve.png, curve.svg and sensor.png drawn from them. Separate from the flow: it
-//! only turns a finished run into figures.
+//! stream) and curve.png and curve.svg drawn from them (with a sensor, both gain the DN panel;
+//! the DN figure alone, sensor.png, is the demo's: it would draw the same panel again).
+//! Separate from the flow: it only turns a finished run into figures.
 
 use super::record::RunReport;
 use crate::camera::regime::Regime;
@@ -105,14 +106,6 @@ pub(super) fn write_plots(
         sensor: series,
     };
     out.write("curve.png", &plot::curve_png(&p, 1600, 1000)?)?;
-    if let Some(series) = series {
-        let sp_plot = plot::SensorPlot {
-            title: format!("{}: what the camera records", plan.name),
-            distance_m: &s.distance,
-            dn: series,
-        };
-        out.write("sensor.png", &plot::sensor_png(&sp_plot, 1600, 1000)?)?;
-    }
     out.write("curve.svg", plot::curve_svg(&p, 1600, 1000)?.as_bytes())?;
     Ok(())
 }

@@ -294,7 +294,7 @@ where
     Ok(())
 }
 
-fn draw_curve<DB: DrawingBackend>(
+pub(super) fn draw_curve<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     p: &CurvePlot,
     st: &Sty,

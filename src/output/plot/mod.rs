@@ -62,6 +62,7 @@ pub use sensor::{sensor_png, DnSeries, SensorPlot};
 use std::io::Cursor;
 
 use anyhow::{anyhow, bail, Result};
+use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -94,10 +95,10 @@ where
     check_size(width, height)?;
     ensure_font()?;
     let st = Sty::new(width, height);
+    // white already: `root.fill(&WHITE)` would write the 4.8 MB of a 1600 × 1000 figure again
     let mut buf = vec![255u8; width as usize * height as usize * 3];
     {
         let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
-        root.fill(&WHITE)?;
         draw(&root, &st)?;
         root.present()?;
     }
@@ -112,7 +113,19 @@ where
     let img = image::RgbImage::from_raw(width, height, buf)
         .ok_or_else(|| anyhow!("bitmap buffer has the wrong size"))?;
     let mut out = Cursor::new(Vec::new());
-    img.write_to(&mut out, image::ImageFormat::Png)?;
+    // Paeth on every row rather than image's default (adaptive: each row filtered all five
+    // ways and the smallest kept), with the same fast deflate (fdeflate). Measured on curve.png
+    // of configs/lander-camera.toml (1600 × 1000, with the DN panel), by callgrind: adaptive
+    // 32 M instructions filtering + 13 M deflating, 400 169 bytes; Paeth 14 M + 13 M, 413 472
+    // bytes (+3 %); Up 2 M + 20 M, 907 343 bytes; Sub 893 061 bytes; none 3.3 MB. (Adaptive
+    // chose Paeth for 551 of its 1000 rows, Up for 384.) Paeth keeps the size and halves the
+    // encoder's work. The decoded pixels are the drawn ones whatever the filter (a unit test
+    // decodes them).
+    img.write_with_encoder(PngEncoder::new_with_quality(
+        &mut out,
+        CompressionType::Fast,
+        FilterType::Paeth,
+    ))?;
     Ok(out.into_inner())
 }
 

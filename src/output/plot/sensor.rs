@@ -1,7 +1,7 @@
 //! What the camera records, in DN: the expected DN with a ±1σ band, one noisy sample per
 //! frame, the ADC full scale, the noise floor, and where saturation ends and SNR = 1. One
 //! panel ([`draw_dn_panel`]) and its key ([`dn_legend_items`]), drawn alone as `sensor.png`
-//! and below the radiance panel of curve.png.
+//! (by `lunacam demo`) and below the radiance panel of curve.png and curve.svg (`lunacam run`).
 
 use super::axes::{house_mesh, with_keys};
 use super::legend::{draw_header, LegendItem, Swatch};
