@@ -214,11 +214,18 @@ where
             .collect::<Vec<_>>(),
         MEAN.stroke_width(st.line),
     )))?;
+    // One dot per pixel it lands on: of a long run's 4000 plotted frames most fall on a pixel
+    // already dotted (the saturated plateau's frames at 4095 DN, neighbours in log d), and an
+    // identical opaque dot drawn there again adds only another pass of its anti-aliased rim,
+    // at the cost of a whole circle in curve.png and an element in curve.svg.
     let r = (st.marker / 2).max(2);
-    chart.draw_series(
-        idx.iter()
-            .map(|&(i, x)| Circle::new((x, s.dn[i].clamp(0.0, ymax)), r, INK.filled())),
-    )?;
+    let mut dotted = std::collections::BTreeSet::new();
+    let dots: Vec<(f64, f64)> = idx
+        .iter()
+        .map(|&(i, x)| (x, s.dn[i].clamp(0.0, ymax)))
+        .filter(|p| dotted.insert(chart.backend_coord(p)))
+        .collect();
+    chart.draw_series(dots.into_iter().map(|p| Circle::new(p, r, INK.filled())))?;
     Ok(())
 }
 
