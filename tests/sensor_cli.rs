@@ -94,7 +94,10 @@ fn lander_camera_columns_match_their_definitions() {
         let svg = std::fs::read_to_string(out.join("curve.svg")).unwrap();
         assert!(svg.contains("expected DN ± 1σ"), "{name}: the DN panel");
         assert!(out.join("curve.png").is_file(), "{name}: curve.png");
-        assert!(!out.join("sensor.png").exists(), "{name}: run draws no sensor.png");
+        assert!(
+            !out.join("sensor.png").exists(),
+            "{name}: run draws no sensor.png"
+        );
         let j = read_json(&out.join("run.json"));
         let lim = &j["sensor"]["limits"];
         assert!(

@@ -119,13 +119,18 @@ fn the_png_holds_the_drawn_pixels() {
     let exact = s.v.clone();
     let p = plot(&s, Some(&exact));
     let png = curve_png(&p, 1600, 1000).unwrap();
-    let drawn =
-        super::render_rgb(1600, 1000, |root, st| super::curve::draw_curve(root, &p, st)).unwrap();
+    let drawn = super::render_rgb(1600, 1000, |root, st| {
+        super::curve::draw_curve(root, &p, st)
+    })
+    .unwrap();
     let decoded = image::load_from_memory_with_format(&png, image::ImageFormat::Png)
         .unwrap()
         .to_rgb8();
     assert_eq!(decoded.dimensions(), (1600, 1000));
-    assert!(decoded.as_raw() == &drawn, "curve.png is not the drawn bitmap");
+    assert!(
+        decoded.as_raw() == &drawn,
+        "curve.png is not the drawn bitmap"
+    );
     assert_eq!(&drawn[..3], &[255, 255, 255], "the page is white");
     let inked = drawn.iter().filter(|&&b| b != 255).count();
     assert!(inked > 10_000, "{inked} bytes drawn: the figure is there");
