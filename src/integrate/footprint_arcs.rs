@@ -191,6 +191,7 @@ impl Circle {
         let angs = hi.ang.abs() + lo.ang.abs();
         let mut v = 0.0;
         let mut r = 0.0;
+        let mut g_round = 0.0;
         if law.c_lin != 0.0 {
             v += law.c_lin * (self.a_coef * (hi.s - lo.s) + self.b_coef * dphi);
             r += law.c_lin * (self.a_coef * (hi.s.abs() + lo.s.abs()) + self.b_coef.abs() * angs);
@@ -199,11 +200,13 @@ impl Circle {
             let (dg, sens) = self.delta_g(lo, hi);
             let dj = 2.0 / self.a * dg;
             v += law.c_ratio * (dphi - self.mu * dj);
-            r += law.c_ratio * (angs + self.mu * dj.abs() + self.mu * 2.0 / self.a * sens);
+            r += law.c_ratio * (angs + self.mu * dj.abs());
+            // G's rounding through that of k is absolute already (`dk` carries its ε)
+            g_round = law.c_ratio * self.mu * 2.0 / self.a * sens;
         }
         // each end's own position error times the radiance there (≤ 1; 0 at the terminator)
         let slack = |e: &End| if e.terminator { 0.0 } else { e.slack };
-        (v, 8.0 * EPS * r + slack(lo) + slack(hi))
+        (v, 8.0 * EPS * r + g_round + slack(lo) + slack(hi))
     }
 }
 
