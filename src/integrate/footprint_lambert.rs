@@ -335,17 +335,22 @@ struct Problem<'f, 'a> {
 }
 
 impl Problem<'_, '_> {
-    /// The integrand of panel `p` at azimuth φ.
-    #[inline]
-    fn eval(&mut self, p: Panel, phi: f64) -> Val {
+    /// The integrand of panel `p` at one azimuth φ (counted as an evaluation).
+    fn probe(&mut self, p: Panel, phi: f64) -> Val {
         self.evaluations += 1;
+        let (sp, cp) = phi.sin_cos();
+        self.eval(p, sp, cp)
+    }
+
+    /// The integrand of panel `p` at azimuth φ with (sin φ, cos φ) = (`sp`, `cp`).
+    #[inline]
+    fn eval(&self, p: Panel, sp: f64, cp: f64) -> Val {
         if p.uncut {
             // the edge x = a of the centred square, φ ∈ [0, π/4]
-            let r = self.fp.rect.x1 / phi.cos();
+            let r = self.fp.rect.x1 / cp;
             let (s, m) = self.l.exit(r);
             return self.l.uncut(s, m);
         }
-        let (sp, cp) = phi.sin_cos();
         let (s, m) = if p.whole {
             (1.0, 0.0)
         } else {
@@ -369,27 +374,36 @@ impl Problem<'_, '_> {
         let p = self.panels[panel];
         let (c, h) = (0.5 * (p.a + p.b), 0.5 * (p.b - p.a));
         let (tc, th) = (0.5 * (t0 + t1), 0.5 * (t1 - t0));
-        let at = |this: &mut Self, x: f64| {
-            let (y, dy) = p.map.map(tc + th * x);
-            let f = this.eval(p, c + h * y);
-            Val {
-                v: f.v * dy,
-                e: f.e * dy,
-            }
-        };
         let last = rule.x.len() - 1;
-        let (mut k, mut g, mut r) = (0.0, 0.0, 0.0);
-        // the values at −x and +x of node j at 2j and 2j + 1
+        // the nodes in two passes, their azimuths' sines and cosines and then the closed
+        // forms: node by node each waited on its own chain of library calls and divisions,
+        // pass by pass the processor overlaps consecutive nodes'. Node j at 2j (−x) and
+        // 2j + 1 (+x); the centre (x = 0) at 2·last: slots 0 ..= 2·last.
+        let slots = 2 * last + 1;
+        self.evaluations += slots as u64;
+        let mut trig = [(0.0f64, 0.0f64, 0.0f64); 21];
+        for (slot, t) in trig.iter_mut().enumerate().take(slots) {
+            let x = rule.x[slot / 2];
+            let xx = if slot % 2 == 0 { -x } else { x };
+            let (y, dy) = p.map.map(tc + th * xx);
+            let (sp, cp) = (c + h * y).sin_cos();
+            *t = (sp, cp, dy);
+        }
         let mut fv = [Val::default(); 22];
-        for (j, (&x, &wk)) in rule.x.iter().zip(rule.wk).enumerate() {
+        for (f, &(sp, cp, dy)) in fv.iter_mut().zip(&trig).take(slots) {
+            let e = self.eval(p, sp, cp);
+            *f = Val {
+                v: e.v * dy,
+                e: e.e * dy,
+            };
+        }
+        let (mut k, mut g, mut r) = (0.0, 0.0, 0.0);
+        for (j, &wk) in rule.wk.iter().enumerate() {
             let (v, e) = if j == last {
-                let f = at(self, 0.0);
-                fv[2 * j] = f;
+                let f = fv[2 * j];
                 (f.v, f.e)
             } else {
-                let (f1, f2) = (at(self, -x), at(self, x));
-                fv[2 * j] = f1;
-                fv[2 * j + 1] = f2;
+                let (f1, f2) = (fv[2 * j], fv[2 * j + 1]);
                 (f1.v + f2.v, f1.e + f2.e)
             };
             k += wk * v;
@@ -542,7 +556,7 @@ pub(super) fn scaled_integral(
         // tell which
         if !p.uncut {
             let (c, h) = (0.5 * (p.a + p.b), 0.5 * (p.b - p.a));
-            if prob.eval(p, c - 0.5 * h).v == 0.0 && prob.eval(p, c + 0.5 * h).v == 0.0 {
+            if prob.probe(p, c - 0.5 * h).v == 0.0 && prob.probe(p, c + 0.5 * h).v == 0.0 {
                 continue;
             }
         }
