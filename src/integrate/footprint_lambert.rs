@@ -67,13 +67,40 @@ pub const MAX_SEGMENTS: usize = 64;
 const ROUND: f64 = 32.0 * f64::EPSILON;
 
 /// (½ choose j) for j = 0, 1, …
-fn half_binomial(j: usize) -> f64 {
+const fn half_binomial(j: usize) -> f64 {
     let mut c = 1.0;
-    for i in 0..j {
+    let mut i = 0;
+    while i < j {
         c *= (0.5 - i as f64) / (i as f64 + 1.0);
+        i += 1;
     }
     c
 }
+
+/// (½ choose j), j < [`MAX_TERMS`], evaluated once at compile time (a frame recomputed them,
+/// O(j) divisions each: ~300 divisions a frame).
+const HALF_BINOMIAL: [f64; MAX_TERMS] = {
+    let mut t = [0.0; MAX_TERMS];
+    let mut j = 0;
+    while j < MAX_TERMS {
+        t[j] = half_binomial(j);
+        j += 1;
+    }
+    t
+};
+
+/// (½ choose j)(−1)ʲ/(2j + 3): B's series in s², at compile time (the same operations as at
+/// run time, so the same values).
+const B_SERIES: [f64; B_TERMS] = {
+    let mut t = [0.0; B_TERMS];
+    let mut j = 0;
+    while j < B_TERMS {
+        let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
+        t[j] = sign * half_binomial(j) / (2 * j + 3) as f64;
+        j += 1;
+    }
+    t
+};
 
 /// Per-frame constants of the closed form.
 struct Lambert {
@@ -88,10 +115,10 @@ struct Lambert {
     /// (½ choose j) εʲ/(2j + 3): C's series in m²
     c: [f64; MAX_TERMS],
     nc: usize,
-    /// (½ choose j)(−1)ʲ/(2j + 3): B's series in s²
-    bser: [f64; B_TERMS],
     /// The full ray's s_z term, C + k·D from the centre to the limb.
     g_full: f64,
+    /// A(1): A at the limb, where every ray of the whole disk exits.
+    a_full: f64,
 }
 
 /// A closed-form value and a bound on its rounding error.
@@ -134,15 +161,15 @@ impl Lambert {
             na: 0,
             c: [0.0; MAX_TERMS],
             nc: 0,
-            bser: [0.0; B_TERMS],
             g_full: 0.0,
+            a_full: 0.0,
         };
         // terms while they exceed 2⁻⁶⁰ of the first (1/3): the rest sum to less than
         // 2⁻⁵⁹ of it, since |x| ≤ 1/10 and |(½ choose j)| ≤ 1/2
         let terms = |x: f64, out: &mut [f64; MAX_TERMS]| -> usize {
             let mut p = 1.0;
             for (j, o) in out.iter_mut().enumerate() {
-                *o = half_binomial(j) * p / (2 * j + 3) as f64;
+                *o = HALF_BINOMIAL[j] * p / (2 * j + 3) as f64;
                 if o.abs() < (1.0 / 3.0) * 2f64.powi(-60) {
                     return j + 1;
                 }
@@ -155,11 +182,8 @@ impl Lambert {
         if l.nc == MAX_TERMS || l.na == MAX_TERMS {
             return None;
         }
-        for (j, o) in l.bser.iter_mut().enumerate() {
-            let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
-            *o = sign * half_binomial(j) / (2 * j + 3) as f64;
-        }
         l.g_full = ca * l.c[..l.nc].iter().sum::<f64>() + 0.25 * k;
+        l.a_full = l.a_of(1.0);
         Some(l)
     }
 
@@ -180,7 +204,7 @@ impl Lambert {
         if s < B_SERIES_BELOW {
             let s2 = s * s;
             let mut acc = 0.0;
-            for &c in self.bser.iter().rev() {
+            for &c in B_SERIES.iter().rev() {
                 acc = acc * s2 + c;
             }
             return acc * s2 * s;
@@ -262,7 +286,13 @@ impl Lambert {
         if !(st * m_out < s_out * mt) {
             return Val::default();
         }
-        let (a2, a1) = (self.a_of(s_out), self.a_of(st));
+        // at the limb (m = 0, s = 1) A is the frame's A(1)
+        let a2 = if m_out == 0.0 {
+            self.a_full
+        } else {
+            self.a_of(s_out)
+        };
+        let a1 = self.a_of(st);
         let (b2, b1) = self.b_pair(s_out, m_out, st, mt);
         // at the limb (the whole disk, most of a transition pixel's dark rays) C + kD is the
         // full ray's, computed once
@@ -554,7 +584,9 @@ pub(super) fn scaled_integral(
         // between consecutive breakpoints the terminator crosses no edge and not the limb, so
         // a ray's dark piece exists on the whole panel or on none of it: two interior rays
         // tell which
-        if !p.uncut {
+        // (a dark panel of the whole disk always has its dark pieces: the terminator is
+        // visible there by construction)
+        if !p.uncut && !p.whole {
             let (c, h) = (0.5 * (p.a + p.b), 0.5 * (p.b - p.a));
             if prob.probe(p, c - 0.5 * h).v == 0.0 && prob.probe(p, c + 0.5 * h).v == 0.0 {
                 continue;
