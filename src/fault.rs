@@ -11,7 +11,10 @@
 //!   by S;
 //! - `body-bias=REL`: every whole-body irradiance is multiplied by 1 + REL;
 //! - `boundary-bias=REL`: the boundary distances are multiplied by 1 + REL;
-//! - `boundary-time-bias=REL`: the boundary times are multiplied by 1 + REL.
+//! - `boundary-time-bias=REL`: the boundary times are multiplied by 1 + REL;
+//! - `commit-abort=N`: the process aborts (as a kill: no destructor, no flush) at the N-th
+//!   checkpoint of an output folder's commit (`OutputDir::commit`, 1 …
+//!   [`COMMIT_CHECKPOINTS`]), for the tests of what a kill at each step leaves.
 //!
 //! An unknown or malformed entry aborts the program (a fault test must not pass silently
 //! because its fault was misspelt).
@@ -33,7 +36,12 @@ pub struct Faults {
     pub boundary_bias: f64,
     /// `boundary-time-bias`: relative bias of the boundary times.
     pub boundary_time_bias: f64,
+    /// `commit-abort`: the commit checkpoint at which to abort.
+    pub commit_abort: Option<u32>,
 }
+
+/// The number of checkpoints in `OutputDir::commit` (`commit-abort=N` takes 1 ..= this).
+pub const COMMIT_CHECKPOINTS: u32 = 7;
 
 impl Faults {
     /// Parse `LUNACAM_FAULT`'s syntax.
@@ -54,6 +62,20 @@ impl Faults {
                 "body-bias" => f.body_bias = num(value)?,
                 "boundary-bias" => f.boundary_bias = num(value)?,
                 "boundary-time-bias" => f.boundary_time_bias = num(value)?,
+                "commit-abort" => {
+                    f.commit_abort = Some(
+                        value
+                            .trim()
+                            .parse::<u32>()
+                            .ok()
+                            .filter(|n| (1..=COMMIT_CHECKPOINTS).contains(n))
+                            .ok_or_else(|| {
+                                format!(
+                                    "LUNACAM_FAULT: `{item}`: the checkpoint is 1 ..= {COMMIT_CHECKPOINTS}"
+                                )
+                            })?,
+                    )
+                }
                 "frame-bias" => {
                     let (i, rel) = value.split_once(':').ok_or_else(|| {
                         format!("LUNACAM_FAULT: `{item}` is not frame-bias=INDEX:REL")
@@ -139,6 +161,21 @@ pub fn boundary_time(t: f64) -> f64 {
     t
 }
 
+/// Hook at checkpoint `n` of an output folder's commit: aborts the process there under
+/// `commit-abort=n`.
+#[cfg(feature = "fault-injection")]
+#[inline]
+pub fn commit_checkpoint(n: u32) {
+    if faults().commit_abort == Some(n) {
+        std::process::abort();
+    }
+}
+
+/// Hook at a commit checkpoint: nothing without the `fault-injection` feature.
+#[cfg(not(feature = "fault-injection"))]
+#[inline(always)]
+pub fn commit_checkpoint(_n: u32) {}
+
 /// Whether this build can inject faults.
 pub const ENABLED: bool = cfg!(feature = "fault-injection");
 
@@ -155,5 +192,11 @@ mod tests {
         assert!(Faults::parse("value-bas=1").is_err());
         assert!(Faults::parse("frame-bias=1e-9").is_err());
         assert_eq!(Faults::parse("").unwrap(), Faults::default());
+        assert_eq!(
+            Faults::parse("commit-abort=3").unwrap().commit_abort,
+            Some(3)
+        );
+        assert!(Faults::parse("commit-abort=0").is_err());
+        assert!(Faults::parse("commit-abort=99").is_err());
     }
 }

@@ -157,3 +157,78 @@ fn a_misspelt_fault_is_refused() {
     let (code, _) = check("lecture", "valeu-bias=1e-9", &[]);
     assert_eq!(code, 2);
 }
+
+/// A `lunacam run` killed at every checkpoint of its output folder's commit (`commit-abort=N`:
+/// an abort, as a kill) leaves nothing lost: whenever run.json shows, no staging folder is
+/// left (a finished run must not look interrupted), and the next lunacam on the folder (`run`,
+/// with `--resume` when the staging folder holds a resume state) leaves the results of a
+/// clean run, byte for byte, and no bookkeeping of the killed commit.
+#[test]
+fn a_run_killed_at_every_commit_checkpoint_loses_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |out: &Path, fault: Option<u32>, resume: bool| {
+        let mut cmd = Command::cargo_bin("lunacam").unwrap();
+        cmd.arg("run")
+            .arg(config("lecture"))
+            .arg("--out")
+            .arg(out)
+            .arg("-q");
+        if resume {
+            cmd.arg("--resume");
+        }
+        match fault {
+            Some(n) => cmd.env("LUNACAM_FAULT", format!("commit-abort={n}")),
+            None => cmd.env_remove("LUNACAM_FAULT"),
+        };
+        cmd.output().unwrap()
+    };
+    let clean = dir.path().join("clean");
+    assert!(run(&clean, None, false).status.success());
+    let control = |o: &Path| o.join(".lunacam");
+    for n in 1..=lunacam::fault::COMMIT_CHECKPOINTS {
+        let o = dir.path().join(format!("killed-{n}"));
+        let r = run(&o, Some(n), false);
+        assert_eq!(
+            r.status.code(),
+            None,
+            "checkpoint {n}: the run was to abort"
+        );
+        let staging = control(&o).join("staging-run");
+        if o.join("run.json").exists() {
+            assert!(
+                !staging.exists(),
+                "checkpoint {n}: run.json beside a staging folder"
+            );
+        }
+        let resume = staging.join("resume.json").is_file();
+        let r = run(&o, None, resume);
+        let err = String::from_utf8_lossy(&r.stderr);
+        // a resume completes; a plain run refuses to overwrite the results, saying that the
+        // killed commit was just completed, or (killed after its last step) that they exist
+        assert!(
+            r.status.success()
+                || err.contains("has just been completed")
+                || (n == lunacam::fault::COMMIT_CHECKPOINTS && err.contains("already holds")),
+            "checkpoint {n}: {err}"
+        );
+        for f in ["curve.csv", "curve.png", "curve.svg"] {
+            assert_eq!(
+                std::fs::read(o.join(f)).unwrap(),
+                std::fs::read(clean.join(f)).unwrap(),
+                "checkpoint {n}: {f}"
+            );
+        }
+        assert!(o.join("run.json").is_file(), "checkpoint {n}: run.json");
+        for gone in [
+            "staging-run",
+            "backup-run",
+            "committing-run",
+            "summary-run.json",
+        ] {
+            assert!(
+                !control(&o).join(gone).exists(),
+                "checkpoint {n}: {gone} left"
+            );
+        }
+    }
+}

@@ -66,6 +66,9 @@ pub struct OutputDir {
     finished: bool,
     /// The target did not exist before this run.
     created_target: bool,
+    /// Whether opening the folder completed a commit of this command that a killed lunacam
+    /// had left half done (its results are then complete: said in the refusals below).
+    completed_commit: bool,
     _lock: File,
 }
 
@@ -107,6 +110,13 @@ impl OutputDir {
                 .copied()
                 .filter(|f| dir.root.join(f).symlink_metadata().is_ok())
                 .collect();
+            if !existing.is_empty() && dir.completed_commit {
+                return Err(fail(format!(
+                    "the output folder {} holds {}: an earlier `lunacam {command}` was stopped while moving its finished results in, and that move has just been completed (the results are whole); pass --force to compute them again, or choose another folder with --out DIR",
+                    target.display(),
+                    existing.join(", ")
+                )));
+            }
             if !existing.is_empty() {
                 return Err(fail(format!(
                     "the output folder {} already holds {} from an earlier run; lunacam never overwrites silently: pass --force to replace the files it writes there (others are kept), or choose another folder with --out DIR",
@@ -150,6 +160,12 @@ impl OutputDir {
             )));
         }
         let mut dir = OutputDir::open(target, command, force, true)?;
+        if !dir.staging.join(RESUME_FILE).is_file() && dir.completed_commit {
+            return Err(fail(format!(
+                "--resume: the interrupted run in {} had finished computing and was stopped while moving its results in; that move has just been completed, so there is nothing left to continue (its results are whole)",
+                target.display()
+            )));
+        }
         if !dir.staging.join(RESUME_FILE).is_file() {
             return Err(fail(format!(
                 "--resume: there is no interrupted run to continue for {} (no {}); run without --resume",
@@ -191,7 +207,7 @@ impl OutputDir {
             }
         }
         let lock = take_lock(&control, target, command)?;
-        let dir = OutputDir {
+        let mut dir = OutputDir {
             target: target.to_path_buf(),
             staging: control.join(format!("staging-{command}")),
             control,
@@ -201,6 +217,7 @@ impl OutputDir {
             resumable,
             finished: true,
             created_target,
+            completed_commit: false,
             _lock: lock,
         };
         dir.recover_commits().map_err(|e| {
@@ -275,6 +292,17 @@ impl OutputDir {
 
     fn marker_path(&self) -> PathBuf {
         self.control.join(format!("committing-{}", self.command))
+    }
+
+    /// The command's summary (`run.json` for `run`): moved in last, after the staging folder
+    /// is gone, so that a folder showing it is a finished one.
+    fn summary(&self) -> PathBuf {
+        PathBuf::from(format!("{}.json", self.command))
+    }
+
+    /// Where the summary waits between leaving the staging folder and entering the results.
+    fn pending_summary_path(&self) -> PathBuf {
+        self.control.join(format!("summary-{}.json", self.command))
     }
 
     /// The files the same command's last complete run recorded (those still present).
@@ -356,6 +384,7 @@ impl OutputDir {
             }
             moved_out.push(p.clone());
         }
+        crate::fault::commit_checkpoint(1);
         // the manifest: the new files, and the stale ones kept (without --force)
         let mut listed: Vec<String> = new.iter().map(|p| p.display().to_string()).collect();
         listed.extend(kept_stale.iter().map(|p| p.display().to_string()));
@@ -367,22 +396,48 @@ impl OutputDir {
             let _ = self.roll_back(&moved_out, &[]);
             return Err(anyhow::Error::from(e).context("writing the commit marker (rolled back)"));
         }
+        crate::fault::commit_checkpoint(2);
         let mut moved_in = Vec::new();
-        for p in &new {
+        let summary = self.summary();
+        let rolled_back = |e: anyhow::Error, this: &Self, moved_in: &[PathBuf]| {
+            let _ = this.roll_back(&moved_out, moved_in);
+            e.context(format!(
+                "moving the new results into {} (rolled back: the earlier results are in place; the new ones are kept in {})",
+                this.target.display(),
+                this.staging.display()
+            ))
+        };
+        for p in new.iter().filter(|p| **p != summary) {
             if let Err(e) = move_file(&self.staging, &self.root, p) {
-                let _ = self.roll_back(&moved_out, &moved_in);
-                return Err(e.context(format!(
-                    "moving the new results into {} (rolled back: the earlier results are in place; the new ones are kept in {})",
-                    self.target.display(),
-                    self.staging.display()
-                )));
+                return Err(rolled_back(e, &self, &moved_in));
             }
             moved_in.push(p.clone());
         }
+        crate::fault::commit_checkpoint(3);
+        // the summary last, and the staging folder (now only the resume state) removed before
+        // it: a folder that shows run.json is finished, whenever the process is killed (before
+        // the summary is in, the marker has the next lunacam on this folder finish the commit)
+        if new.contains(&summary) {
+            let pending = self.pending_summary_path();
+            if let Err(e) = std::fs::rename(self.staging.join(&summary), &pending) {
+                return Err(rolled_back(e.into(), &self, &moved_in));
+            }
+            crate::fault::commit_checkpoint(4);
+            let _ = std::fs::remove_dir_all(&self.staging);
+            crate::fault::commit_checkpoint(5);
+            if let Err(e) = std::fs::rename(&pending, self.root.join(&summary)) {
+                let _ = std::fs::create_dir_all(&self.staging);
+                let _ = std::fs::rename(&pending, self.staging.join(&summary));
+                return Err(rolled_back(e.into(), &self, &moved_in));
+            }
+            moved_in.push(summary.clone());
+        }
+        crate::fault::commit_checkpoint(6);
         let tmp = self.control.join("manifest.part");
         std::fs::write(&tmp, &listed)?;
         std::fs::rename(&tmp, self.manifest_path())?;
         std::fs::remove_file(self.marker_path())?;
+        crate::fault::commit_checkpoint(7);
         // past this point the new results are in place: the rest only tidies up
         self.finished = true;
         let _ = std::fs::remove_dir_all(&backup);
@@ -418,7 +473,7 @@ impl OutputDir {
     }
 
     /// A commit that a killed process left half done (any command's: we hold the lock).
-    fn recover_commits(&self) -> Result<()> {
+    fn recover_commits(&mut self) -> Result<()> {
         for entry in std::fs::read_dir(&self.control)? {
             let name = entry?.file_name().to_string_lossy().to_string();
             let Some(cmd) = name.strip_prefix("backup-") else {
@@ -434,9 +489,15 @@ impl OutputDir {
                         move_file(&staging, &self.root, &p)?;
                     }
                 }
+                // the summary, if it was on its way in (see `commit`)
+                let pending = self.control.join(format!("summary-{cmd}.json"));
+                if pending.is_file() {
+                    std::fs::rename(&pending, self.root.join(format!("{cmd}.json")))?;
+                }
                 let listed = std::fs::read_to_string(&marker)?;
                 std::fs::write(self.control.join(format!("manifest-{cmd}.txt")), listed)?;
                 std::fs::remove_file(&marker)?;
+                self.completed_commit |= cmd == self.command;
                 let _ = std::fs::remove_dir_all(&staging);
             } else {
                 // not yet past phase 1: put the earlier results back
@@ -730,6 +791,41 @@ mod tests {
             assert!(!d.path().join(CONTROL_DIR).join(gone).exists(), "{gone}");
         }
         drop(dir);
+    }
+
+    #[test]
+    fn a_commit_killed_with_its_summary_on_the_way_in_is_completed_by_the_next_run() {
+        // killed between the staging folder's removal and the summary's last move
+        let d = folder(&[
+            (".lunacam/backup-run/curve.csv", "old"),
+            (".lunacam/committing-run", "curve.csv\nrun.json\n"),
+            (".lunacam/summary-run.json", "new"),
+            ("curve.csv", "new"),
+        ]);
+        let dir = OutputDir::open(d.path(), "demo", false, false).unwrap();
+        assert_eq!(read(&d, "run.json"), "new");
+        assert_eq!(read(&d, "curve.csv"), "new");
+        for gone in ["backup-run", "committing-run", "summary-run.json"] {
+            assert!(!d.path().join(CONTROL_DIR).join(gone).exists(), "{gone}");
+        }
+        drop(dir);
+    }
+
+    #[test]
+    fn a_finished_commit_shows_its_summary_only_without_a_staging_folder() {
+        // the order of `commit`: whoever sees run.json sees no staging folder (a run killed
+        // just after it would otherwise look interrupted: `--resume` asked for a finished run)
+        let d = folder(&[]);
+        let mut dir = OutputDir::open(d.path(), "run", false, true).unwrap();
+        std::fs::create_dir_all(&dir.staging).unwrap();
+        std::fs::write(dir.staging.join("curve.csv"), "c").unwrap();
+        std::fs::write(dir.staging.join("run.json"), "r").unwrap();
+        std::fs::write(dir.staging.join(RESUME_FILE), "{}").unwrap();
+        dir.force = false;
+        dir.commit().unwrap();
+        assert_eq!(read(&d, "run.json"), "r");
+        assert!(!d.path().join(CONTROL_DIR).join("staging-run").exists());
+        assert!(!d.path().join(CONTROL_DIR).join("summary-run.json").exists());
     }
 
     #[test]
