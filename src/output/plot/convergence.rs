@@ -80,7 +80,7 @@ fn conv_points(s: &ConvergenceSeries) -> (Vec<Option<(f64, f64)>>, bool) {
     (pts, exact)
 }
 
-fn draw_convergence<DB: DrawingBackend>(
+pub(super) fn draw_convergence<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
     panels: &[ConvergencePanel],

@@ -45,6 +45,7 @@ mod convergence;
 mod curve;
 pub mod figure8;
 mod geom;
+mod glyphs;
 mod inset;
 mod legend;
 mod panel;
@@ -66,6 +67,7 @@ use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use glyphs::GlyphBitmap;
 use style::Sty;
 use text::ensure_font;
 
@@ -87,10 +89,11 @@ fn check_size(width: u32, height: u32) -> Result<()> {
     Ok(())
 }
 
-/// Draws a `width × height` figure into an RGB buffer (3 bytes a pixel, white background).
+/// Draws a `width × height` figure into an RGB buffer (3 bytes a pixel, white background);
+/// text from cached glyphs ([`glyphs`]: the pixels plotters' bitmap backend draws).
 fn render_rgb<F>(width: u32, height: u32, draw: F) -> Result<Vec<u8>>
 where
-    F: for<'b> FnOnce(&DrawingArea<BitMapBackend<'b>, Shift>, &Sty) -> Result<()>,
+    F: for<'b> FnOnce(&DrawingArea<GlyphBitmap<'b>, Shift>, &Sty) -> Result<()>,
 {
     check_size(width, height)?;
     ensure_font()?;
@@ -98,7 +101,7 @@ where
     // white already: `root.fill(&WHITE)` would write the 4.8 MB of a 1600 × 1000 figure again
     let mut buf = vec![255u8; width as usize * height as usize * 3];
     {
-        let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
+        let root = GlyphBitmap::with_buffer(&mut buf, (width, height)).into_drawing_area();
         draw(&root, &st)?;
         root.present()?;
     }
@@ -107,7 +110,7 @@ where
 
 fn render_png<F>(width: u32, height: u32, draw: F) -> Result<Vec<u8>>
 where
-    F: for<'b> FnOnce(&DrawingArea<BitMapBackend<'b>, Shift>, &Sty) -> Result<()>,
+    F: for<'b> FnOnce(&DrawingArea<GlyphBitmap<'b>, Shift>, &Sty) -> Result<()>,
 {
     let buf = render_rgb(width, height, draw)?;
     let img = image::RgbImage::from_raw(width, height, buf)
@@ -154,7 +157,7 @@ pub(crate) fn caption_strip(width: u32, text: &str) -> Result<Vec<u8>> {
     let height = (size * 1.8).round() as u32;
     let mut buf = vec![255u8; width as usize * height as usize * 3];
     {
-        let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
+        let root = GlyphBitmap::with_buffer(&mut buf, (width, height)).into_drawing_area();
         root.fill(&WHITE)?;
         let mut s = size;
         let style = loop {

@@ -136,6 +136,78 @@ fn the_png_holds_the_drawn_pixels() {
     assert!(inked > 10_000, "{inked} bytes drawn: the figure is there");
 }
 
+/// A figure drawn on plotters' own bitmap backend, its text glyph by glyph (what
+/// [`super::render_rgb`] draws with cached glyphs).
+fn plotters_rgb<F>(width: u32, height: u32, draw: F) -> Vec<u8>
+where
+    F: for<'b> FnOnce(
+        &plotters::prelude::DrawingArea<
+            plotters::prelude::BitMapBackend<'b>,
+            plotters::coord::Shift,
+        >,
+        &super::style::Sty,
+    ) -> anyhow::Result<()>,
+{
+    use plotters::prelude::*;
+    super::text::ensure_font().unwrap();
+    let st = super::style::Sty::new(width, height);
+    let mut buf = vec![255u8; width as usize * height as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (width, height)).into_drawing_area();
+        draw(&root, &st).unwrap();
+        root.present().unwrap();
+    }
+    buf
+}
+
+#[test]
+fn cached_glyphs_draw_the_pixels_plotters_draws() {
+    // the curve figure (landscape with a secondary axis, portrait, with a DN panel: rotated
+    // axis titles, bold titles, sizes fitted to the width, boxed labels) and the convergence
+    // figure, each drawn twice: glyphs from the cache (one cold pass, then warm) and plotters'
+    // own text; the bitmaps are the same byte for byte
+    let s = synth(400);
+    let exact = s.v.clone();
+    let dn: Vec<f64> = (0..400)
+        .map(|i| (4095.0 - 9.0 * i as f64).max(100.0))
+        .collect();
+    let sigma: Vec<f64> = dn.iter().map(|d| d.sqrt()).collect();
+    let mut with_dn = plot(&s, Some(&exact));
+    with_dn.sensor = Some(super::DnSeries {
+        dn: &dn,
+        dn_mean: &dn,
+        sigma_dn: &sigma,
+        full_scale_dn: 4095.0,
+        noise_floor_dn: 104.0,
+        saturation_distance_m: Some(s.d[40]),
+        snr1_distance_m: Some(s.d[300]),
+    });
+    let plain = plot(&s, None);
+    for (p, w, h) in [
+        (&with_dn, 1600, 1000),
+        (&plain, 700, 1000),
+        (&with_dn, 800, 500),
+    ] {
+        let want = plotters_rgb(w, h, |root, st| super::curve::draw_curve(root, p, st));
+        for pass in 0..2 {
+            let got =
+                super::render_rgb(w, h, |root, st| super::curve::draw_curve(root, p, st)).unwrap();
+            assert!(got == want, "curve {w}x{h}, pass {pass}: the text differs");
+        }
+    }
+    let panels = conv_panels();
+    let want = plotters_rgb(1600, 900, |root, st| {
+        super::convergence::draw_convergence(root, "convergence", &panels, st)
+    });
+    let got = super::render_rgb(1600, 900, |root, st| {
+        super::convergence::draw_convergence(root, "convergence", &panels, st)
+    })
+    .unwrap();
+    assert!(got == want, "convergence: the text differs");
+    let inked = want.iter().filter(|&&b| b != 255).count();
+    assert!(inked > 10_000, "{inked} bytes drawn: the figure is there");
+}
+
 #[test]
 fn curve_degenerate() {
     // One frame.

@@ -1,0 +1,266 @@
+//! The bitmap figures' text from a cache of rasterised glyphs.
+//!
+//! plotters draws text with ab_glyph glyph by glyph: every glyph of every label is outlined
+//! and rasterised again (`OutlinedGlyph::draw`), and every pixel of its box is handed to the
+//! backend, covered or not. Measured by callgrind on configs/lander-camera.toml (400 frames,
+//! with the DN panel), text was 34.6 M of the run's 118.7 M instructions, most of curve.png's
+//! drawing. [`GlyphBitmap`] wraps plotters' [`BitMapBackend`] and draws text the way plotters
+//! does (`DrawingBackend::draw_text` with `FontDataInternal::draw` of plotters' ab_glyph
+//! font table), step for step, except that a glyph's coverage at a size is rasterised once per
+//! thread and kept: its covered pixels (coverage > 0) and their coverage, the glyph's box top,
+//! id and advance. A glyph is rasterised at the origin and placed at whole pixels (plotters
+//! truncates its offsets), so its coverage does not depend on where it is drawn, and the
+//! pixels are blended in the same order with the same colour and coverage: the bitmap is the
+//! one plotters draws, byte for byte (a unit test draws every figure both ways and compares).
+//! Everything else, and text of another font family, goes to the bitmap backend unchanged.
+
+use ab_glyph::{Font, FontRef, GlyphId, ScaleFont};
+use plotters::prelude::BitMapBackend;
+use plotters::style::text_anchor::{HPos, VPos};
+use plotters_backend::{
+    BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingBackend, DrawingErrorKind,
+    FontStyle,
+};
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::sync::OnceLock;
+
+use super::text::FONT;
+
+/// A glyph at one size: what plotters computes for it each time it is drawn.
+struct Glyph {
+    id: GlyphId,
+    /// Horizontal advance \[px\].
+    advance: f32,
+    /// The top of its pixel box, and its covered pixels (x, y within the box, coverage); none
+    /// for a glyph without an outline (a space).
+    outline: Option<(f32, Vec<(i32, i32, f32)>)>,
+}
+
+/// The cache's key: face (0 regular, 1 bold, 2 oblique), size's bits, character.
+type Key = (u8, u32, char);
+
+/// Glyphs kept per thread at most (a new figure size adds a few hundred); past it the cache
+/// starts again.
+const MAX_GLYPHS: usize = 16_384;
+
+thread_local! {
+    static GLYPHS: RefCell<HashMap<Key, Glyph>> = RefCell::new(HashMap::new());
+}
+
+/// The faces [`super::text::ensure_font`] registers, parsed from the same bytes: regular,
+/// bold, oblique (`None` if one does not parse; plotters draws the text then).
+fn faces() -> Option<&'static [FontRef<'static>; 3]> {
+    static FACES: OnceLock<Option<[FontRef<'static>; 3]>> = OnceLock::new();
+    FACES
+        .get_or_init(|| {
+            Some([
+                FontRef::try_from_slice(dejavu::sans::regular()).ok()?,
+                FontRef::try_from_slice(dejavu::sans::bold()).ok()?,
+                FontRef::try_from_slice(dejavu::sans::oblique()).ok()?,
+            ])
+        })
+        .as_ref()
+}
+
+/// The face plotters' font table gives for `style` of [`FONT`] (as registered by
+/// `ensure_font`: italic and oblique are both the oblique face).
+fn face_index(style: FontStyle) -> u8 {
+    match style {
+        FontStyle::Normal => 0,
+        FontStyle::Bold => 1,
+        FontStyle::Italic | FontStyle::Oblique => 2,
+    }
+}
+
+fn rasterise<F: Font>(font: &F, size: f32, c: char) -> Glyph {
+    let scaled = font.as_scaled(size);
+    let glyph = scaled.scaled_glyph(c);
+    let id = glyph.id;
+    let advance = scaled.h_advance(id);
+    let outline = scaled.outline_glyph(glyph).map(|q| {
+        let top = q.px_bounds().min.y;
+        let mut px = Vec::new();
+        // an uncovered pixel is blended with alpha 0, which the bitmap backend skips
+        q.draw(|x, y, a| {
+            if a > 0.0 {
+                px.push((x as i32, y as i32, a));
+            }
+        });
+        (top, px)
+    });
+    Glyph {
+        id,
+        advance,
+        outline,
+    }
+}
+
+/// plotters' bitmap backend with cached glyphs (see the module's text).
+pub(crate) struct GlyphBitmap<'a> {
+    inner: BitMapBackend<'a>,
+}
+
+impl<'a> GlyphBitmap<'a> {
+    /// An RGB bitmap over `buf` (3 bytes a pixel), as [`BitMapBackend::with_buffer`].
+    pub(crate) fn with_buffer(buf: &'a mut [u8], size: (u32, u32)) -> Self {
+        GlyphBitmap {
+            inner: BitMapBackend::with_buffer(buf, size),
+        }
+    }
+}
+
+type Error<'a> = DrawingErrorKind<<BitMapBackend<'a> as DrawingBackend>::ErrorType>;
+
+impl<'a> DrawingBackend for GlyphBitmap<'a> {
+    type ErrorType = <BitMapBackend<'a> as DrawingBackend>::ErrorType;
+
+    fn get_size(&self) -> (u32, u32) {
+        self.inner.get_size()
+    }
+
+    fn ensure_prepared(&mut self) -> Result<(), Error<'a>> {
+        self.inner.ensure_prepared()
+    }
+
+    fn present(&mut self) -> Result<(), Error<'a>> {
+        self.inner.present()
+    }
+
+    fn draw_pixel(&mut self, point: BackendCoord, color: BackendColor) -> Result<(), Error<'a>> {
+        self.inner.draw_pixel(point, color)
+    }
+
+    fn draw_line<S: BackendStyle>(
+        &mut self,
+        from: BackendCoord,
+        to: BackendCoord,
+        style: &S,
+    ) -> Result<(), Error<'a>> {
+        self.inner.draw_line(from, to, style)
+    }
+
+    fn draw_rect<S: BackendStyle>(
+        &mut self,
+        upper_left: BackendCoord,
+        bottom_right: BackendCoord,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), Error<'a>> {
+        self.inner.draw_rect(upper_left, bottom_right, style, fill)
+    }
+
+    fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        path: I,
+        style: &S,
+    ) -> Result<(), Error<'a>> {
+        self.inner.draw_path(path, style)
+    }
+
+    fn draw_circle<S: BackendStyle>(
+        &mut self,
+        center: BackendCoord,
+        radius: u32,
+        style: &S,
+        fill: bool,
+    ) -> Result<(), Error<'a>> {
+        self.inner.draw_circle(center, radius, style, fill)
+    }
+
+    fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        vert: I,
+        style: &S,
+    ) -> Result<(), Error<'a>> {
+        self.inner.fill_polygon(vert, style)
+    }
+
+    fn estimate_text_size<S: BackendTextStyle>(
+        &self,
+        text: &str,
+        style: &S,
+    ) -> Result<(u32, u32), Error<'a>> {
+        self.inner.estimate_text_size(text, style)
+    }
+
+    fn blit_bitmap(
+        &mut self,
+        pos: BackendCoord,
+        size: (u32, u32),
+        src: &[u8],
+    ) -> Result<(), Error<'a>> {
+        self.inner.blit_bitmap(pos, size, src)
+    }
+
+    /// `DrawingBackend::draw_text` as plotters has it, the glyphs from the cache.
+    fn draw_text<S: BackendTextStyle>(
+        &mut self,
+        text: &str,
+        style: &S,
+        pos: BackendCoord,
+    ) -> Result<(), Error<'a>> {
+        let faces = match faces() {
+            Some(f) if style.family().as_str() == FONT => f,
+            _ => return self.inner.draw_text(text, style, pos),
+        };
+        let color = style.color();
+        if color.alpha == 0.0 {
+            return Ok(());
+        }
+        let ((min_x, min_y), (max_x, max_y)) = style
+            .layout_box(text)
+            .map_err(|e| DrawingErrorKind::FontError(Box::new(e)))?;
+        let (width, height) = (max_x - min_x, max_y - min_y);
+        let dx = match style.anchor().h_pos {
+            HPos::Left => 0,
+            HPos::Right => -width,
+            HPos::Center => -width / 2,
+        };
+        let dy = match style.anchor().v_pos {
+            VPos::Top => 0,
+            VPos::Center => -height / 2,
+            VPos::Bottom => -height,
+        };
+        let trans = style.transform();
+        let (w, h) = self.get_size();
+        // FontDataInternal::draw: the glyphs of `text` at `size as f32`, kerned, each placed at
+        // whole pixels
+        let size = style.size();
+        let face_no = face_index(style.style());
+        let face = &faces[face_no as usize];
+        let scaled = face.as_scaled(size as f32);
+        let inner = &mut self.inner;
+        GLYPHS.with(|cache| {
+            let mut cache = cache.borrow_mut();
+            if cache.len() > MAX_GLYPHS {
+                cache.clear();
+            }
+            let mut x_shift = 0f32;
+            let mut prev: Option<GlyphId> = None;
+            for c in text.chars() {
+                let g = cache
+                    .entry((face_no, (size as f32).to_bits(), c))
+                    .or_insert_with(|| rasterise(face, size as f32, c));
+                if let Some(p) = prev {
+                    x_shift += scaled.kern(p, g.id);
+                }
+                prev = Some(g.id);
+                if let Some((top, px)) = &g.outline {
+                    let y_shift = ((size as f32) / 2.0 + top) as i32;
+                    let x_shift = x_shift as i32;
+                    for &(x, y, a) in px {
+                        let (x, y) =
+                            trans.transform(x + x_shift + dx - min_x, y + y_shift + dy - min_y);
+                        let (x, y) = (pos.0 + x, pos.1 + y);
+                        if x >= 0 && x < w as i32 && y >= 0 && y < h as i32 {
+                            inner.draw_pixel((x, y), color.mix(f64::from(a)))?;
+                        }
+                    }
+                }
+                x_shift += g.advance;
+            }
+            Ok(())
+        })
+    }
+}
