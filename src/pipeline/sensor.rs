@@ -5,7 +5,7 @@
 
 use crate::camera::regime::{falloff_start_distance, plateau_end_distance, Regime};
 use crate::camera::sensor::exposure::{self, Limits};
-use crate::camera::sensor::noise::{noiseless_dn, sample_dn, DrawKey};
+use crate::camera::sensor::noise::{certain_dn, noiseless_dn, sample_dn, DrawKey};
 use crate::camera::sensor::psf::{
     airy_centre_fraction, centre_stencil, convolve_frame, gaussian_disk_fraction, Kernel,
 };
@@ -16,6 +16,19 @@ use crate::pipeline::evaluator::PixelEvaluator;
 use crate::pipeline::render::{FrameImage, FrameRenderer, Grid};
 use crate::trajectory::TrajectoryPlan;
 use serde::Serialize;
+use std::cell::Cell;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// A number per [`SensorEvaluator`] made, for the per-thread reuse of [`SensorEvaluator::record`].
+static EVALUATORS: AtomicU64 = AtomicU64::new(0);
+
+thread_local! {
+    /// Per worker thread, the last frame of the fixed-exposure path whose DN needed no draw:
+    /// (evaluator, pixel value's bits, its record). The next frame with a bit-identical pixel
+    /// value (a saturated plateau's) reuses the record: the same arithmetic on the same value,
+    /// and a DN that did not depend on the frame's draws.
+    static LAST_CERTAIN: Cell<Option<(u64, u64, SensorRecord)>> = const { Cell::new(None) };
+}
 
 /// What the sensor recorded in one frame (the centre pixel).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,6 +62,8 @@ pub struct SensorEvaluator<'a> {
     /// computed once: each frame is then a few multiplications, one square root and (with
     /// noise) its draws.
     fixed: Option<FixedExposure>,
+    /// This evaluator's number ([`EVALUATORS`]): a thread's reused record is its own.
+    id: u64,
 }
 
 /// Photon-transfer constants of a run with a fixed exposure, no PSF and no motion blur.
@@ -102,6 +117,7 @@ impl<'a> SensorEvaluator<'a> {
             _ => None,
         };
         Some(SensorEvaluator {
+            id: EVALUATORS.fetch_add(1, Ordering::Relaxed),
             fixed,
             plan,
             sensor,
@@ -225,18 +241,10 @@ impl<'a> SensorEvaluator<'a> {
         distance_m: f64,
         pixel_value: f64,
     ) -> SensorRecord {
-        let expected = match &self.fixed {
-            // The same arithmetic as below with the run's constants (bit for bit: the
-            // `sensor_cli` tests compare both paths).
-            Some(f) => Expected::with_floor(
-                &self.sensor,
-                self.rate_per_radiance * pixel_value * f.exposure_s,
-                f.exposure_s,
-                f.dark_e,
-                f.floor_var_e2,
-            ),
-            None => self.record_expected(eval, time_s, distance_m, pixel_value),
-        };
+        if let Some(f) = &self.fixed {
+            return self.record_fixed(f, frame, pixel_value);
+        }
+        let expected = self.record_expected(eval, time_s, distance_m, pixel_value);
         let dn = if self.sensor.noise {
             sample_dn(
                 &self.sensor,
@@ -250,6 +258,56 @@ impl<'a> SensorEvaluator<'a> {
             )
         } else {
             noiseless_dn(&self.sensor, expected.signal_e, expected.dark_e)
+        };
+        SensorRecord { expected, dn }
+    }
+
+    /// [`SensorEvaluator::record`] with a fixed exposure, no PSF and no blur: a frame whose
+    /// pixel value is bit for bit the last one this thread recorded with a DN that needed no
+    /// draw (noiseless, or full scale for certain) gets that record again, which is what the
+    /// arithmetic would give (the `sensor_cli` and `reproducible` tests compare runs on any
+    /// number of threads and resumed ones, byte for byte); other frames are computed and drawn.
+    fn record_fixed(&self, f: &FixedExposure, frame: u64, pixel_value: f64) -> SensorRecord {
+        let bits = pixel_value.to_bits();
+        if let Some((id, b, r)) = LAST_CERTAIN.get() {
+            if id == self.id && b == bits {
+                return r;
+            }
+        }
+        // The same arithmetic as `record_expected` with the run's constants (bit for bit: the
+        // `sensor_cli` tests compare both paths).
+        let expected = Expected::with_floor(
+            &self.sensor,
+            self.rate_per_radiance * pixel_value * f.exposure_s,
+            f.exposure_s,
+            f.dark_e,
+            f.floor_var_e2,
+        );
+        let certain = if self.sensor.noise {
+            certain_dn(&self.sensor, expected.signal_e, expected.dark_e)
+        } else {
+            Some(noiseless_dn(
+                &self.sensor,
+                expected.signal_e,
+                expected.dark_e,
+            ))
+        };
+        let dn = match certain {
+            Some(dn) => {
+                let r = SensorRecord { expected, dn };
+                LAST_CERTAIN.set(Some((self.id, bits, r)));
+                return r;
+            }
+            None => sample_dn(
+                &self.sensor,
+                expected.signal_e,
+                expected.dark_e,
+                DrawKey {
+                    seed: self.sensor.seed,
+                    frame: frame as u32,
+                    pixel: self.centre_index,
+                },
+            ),
         };
         SensorRecord { expected, dn }
     }

@@ -84,6 +84,15 @@ pub fn sample_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) 
     quantise(sensor, electrons + read)
 }
 
+/// The DN of `signal_e`, `dark_e` when no draw can change it: full scale for certain
+/// ([`CERTAIN_SIGMAS`]), the one [`sample_dn`] returns then whatever its key; else None.
+#[inline]
+pub fn certain_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64) -> Option<f64> {
+    certain(sensor, signal_e + dark_e)
+        .0
+        .then(|| sensor.full_scale_dn())
+}
+
 /// What is certain for a Poisson mean `lambda` ([`CERTAIN_SIGMAS`]): (the DN is full scale
 /// whatever the draws, N ≥ FW).
 #[inline]
