@@ -27,14 +27,17 @@ use std::sync::OnceLock;
 
 use super::text::FONT;
 
+/// A rasterised glyph: the top of its pixel box, and its covered pixels (x, y within the box,
+/// coverage).
+type Coverage = (f32, Vec<(i32, i32, f32)>);
+
 /// A glyph at one size: what plotters computes for it each time it is drawn.
 struct Glyph {
     id: GlyphId,
     /// Horizontal advance \[px\].
     advance: f32,
-    /// The top of its pixel box, and its covered pixels (x, y within the box, coverage); none
-    /// for a glyph without an outline (a space).
-    outline: Option<(f32, Vec<(i32, i32, f32)>)>,
+    /// Its coverage; none for a glyph without an outline (a space).
+    outline: Option<Coverage>,
 }
 
 /// The cache's key: face (0 regular, 1 bold, 2 oblique), size's bits, character.
