@@ -27,9 +27,11 @@ use std::sync::OnceLock;
 
 use super::text::FONT;
 
-/// A rasterised glyph: the top of its pixel box, and its covered pixels (x, y within the box,
-/// coverage).
-type Coverage = (f32, Vec<(i32, i32, f32)>);
+/// A covered pixel of a glyph: x, y within its box, its coverage, and the coverage as the
+/// bitmap backend quantises it for an opaque colour ([`quantised`]).
+type Covered = (i32, i32, f32, u16);
+/// A rasterised glyph: the top of its pixel box, and its covered pixels.
+type Coverage = (f32, Vec<Covered>);
 
 /// A glyph at one size: what plotters computes for it each time it is drawn.
 struct Glyph {
@@ -87,7 +89,7 @@ fn rasterise<F: Font>(font: &F, size: f32, c: char) -> Glyph {
         // an uncovered pixel is blended with alpha 0, which the bitmap backend skips
         q.draw(|x, y, a| {
             if a > 0.0 {
-                px.push((x as i32, y as i32, a));
+                px.push((x as i32, y as i32, a, quantised(f64::from(a))));
             }
         });
         (top, px)
@@ -99,16 +101,66 @@ fn rasterise<F: Font>(font: &F, size: f32, c: char) -> Glyph {
     }
 }
 
-/// plotters' bitmap backend with cached glyphs (see the module's text).
+/// The bitmap backend's blend weight for `alpha` (`RGBPixel::draw_pixel`): [`OPAQUE`] where it
+/// writes the colour, else ⌊256·alpha⌋ (0 where it leaves the pixel).
+fn quantised(alpha: f64) -> u16 {
+    if alpha >= 1.0 - 1.0 / 256.0 {
+        OPAQUE
+    } else if alpha <= 0.0 {
+        0
+    } else {
+        (alpha * 256.0).floor() as u16
+    }
+}
+
+/// [`quantised`]'s "write the colour".
+const OPAQUE: u16 = 257;
+
+/// `plotters_bitmap`'s blend of one channel, weight `a` of 256.
+fn blend(prev: &mut u8, new: u8, a: u64) {
+    if new > *prev {
+        *prev += (u64::from(new - *prev) * a / 256) as u8
+    } else {
+        *prev -= (u64::from(*prev - new) * a / 256) as u8
+    }
+}
+
+/// plotters' bitmap backend with cached glyphs (see the module's text): the RGB buffer, and a
+/// bitmap backend over it for each drawing call but text.
 pub(crate) struct GlyphBitmap<'a> {
-    inner: BitMapBackend<'a>,
+    buf: &'a mut [u8],
+    size: (u32, u32),
 }
 
 impl<'a> GlyphBitmap<'a> {
-    /// An RGB bitmap over `buf` (3 bytes a pixel), as [`BitMapBackend::with_buffer`].
+    /// An RGB bitmap over `buf` (3 bytes a pixel), as [`BitMapBackend::with_buffer`] (which
+    /// panics if `buf` is too small: checked here too).
     pub(crate) fn with_buffer(buf: &'a mut [u8], size: (u32, u32)) -> Self {
-        GlyphBitmap {
-            inner: BitMapBackend::with_buffer(buf, size),
+        drop(BitMapBackend::with_buffer(buf, size));
+        GlyphBitmap { buf, size }
+    }
+
+    /// plotters' bitmap backend over the buffer (holding no state of its own between calls).
+    fn inner(&mut self) -> BitMapBackend<'_> {
+        BitMapBackend::with_buffer(self.buf, self.size)
+    }
+
+    /// `RGBPixel::draw_pixel` of `rgb` at (x, y) inside the bitmap, weight `q` ([`quantised`]).
+    #[inline]
+    fn blend_pixel(&mut self, (x, y): (i32, i32), (r, g, b): (u8, u8, u8), q: u16) {
+        let base = (y as usize * self.size.0 as usize + x as usize) * 3;
+        let Some(px) = self.buf.get_mut(base..base + 3) else {
+            return;
+        };
+        match q {
+            OPAQUE => px.copy_from_slice(&[r, g, b]),
+            0 => {}
+            q => {
+                let q = u64::from(q);
+                blend(&mut px[0], r, q);
+                blend(&mut px[1], g, q);
+                blend(&mut px[2], b, q);
+            }
         }
     }
 }
@@ -119,19 +171,19 @@ impl<'a> DrawingBackend for GlyphBitmap<'a> {
     type ErrorType = <BitMapBackend<'a> as DrawingBackend>::ErrorType;
 
     fn get_size(&self) -> (u32, u32) {
-        self.inner.get_size()
+        self.size
     }
 
     fn ensure_prepared(&mut self) -> Result<(), Error<'a>> {
-        self.inner.ensure_prepared()
+        self.inner().ensure_prepared()
     }
 
     fn present(&mut self) -> Result<(), Error<'a>> {
-        self.inner.present()
+        self.inner().present()
     }
 
     fn draw_pixel(&mut self, point: BackendCoord, color: BackendColor) -> Result<(), Error<'a>> {
-        self.inner.draw_pixel(point, color)
+        self.inner().draw_pixel(point, color)
     }
 
     fn draw_line<S: BackendStyle>(
@@ -140,7 +192,7 @@ impl<'a> DrawingBackend for GlyphBitmap<'a> {
         to: BackendCoord,
         style: &S,
     ) -> Result<(), Error<'a>> {
-        self.inner.draw_line(from, to, style)
+        self.inner().draw_line(from, to, style)
     }
 
     fn draw_rect<S: BackendStyle>(
@@ -150,7 +202,8 @@ impl<'a> DrawingBackend for GlyphBitmap<'a> {
         style: &S,
         fill: bool,
     ) -> Result<(), Error<'a>> {
-        self.inner.draw_rect(upper_left, bottom_right, style, fill)
+        self.inner()
+            .draw_rect(upper_left, bottom_right, style, fill)
     }
 
     fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
@@ -158,7 +211,7 @@ impl<'a> DrawingBackend for GlyphBitmap<'a> {
         path: I,
         style: &S,
     ) -> Result<(), Error<'a>> {
-        self.inner.draw_path(path, style)
+        self.inner().draw_path(path, style)
     }
 
     fn draw_circle<S: BackendStyle>(
@@ -168,7 +221,7 @@ impl<'a> DrawingBackend for GlyphBitmap<'a> {
         style: &S,
         fill: bool,
     ) -> Result<(), Error<'a>> {
-        self.inner.draw_circle(center, radius, style, fill)
+        self.inner().draw_circle(center, radius, style, fill)
     }
 
     fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
@@ -176,15 +229,7 @@ impl<'a> DrawingBackend for GlyphBitmap<'a> {
         vert: I,
         style: &S,
     ) -> Result<(), Error<'a>> {
-        self.inner.fill_polygon(vert, style)
-    }
-
-    fn estimate_text_size<S: BackendTextStyle>(
-        &self,
-        text: &str,
-        style: &S,
-    ) -> Result<(u32, u32), Error<'a>> {
-        self.inner.estimate_text_size(text, style)
+        self.inner().fill_polygon(vert, style)
     }
 
     fn blit_bitmap(
@@ -193,7 +238,7 @@ impl<'a> DrawingBackend for GlyphBitmap<'a> {
         size: (u32, u32),
         src: &[u8],
     ) -> Result<(), Error<'a>> {
-        self.inner.blit_bitmap(pos, size, src)
+        self.inner().blit_bitmap(pos, size, src)
     }
 
     /// `DrawingBackend::draw_text` as plotters has it, the glyphs from the cache.
@@ -205,7 +250,7 @@ impl<'a> DrawingBackend for GlyphBitmap<'a> {
     ) -> Result<(), Error<'a>> {
         let faces = match faces() {
             Some(f) if style.family().as_str() == FONT => f,
-            _ => return self.inner.draw_text(text, style, pos),
+            _ => return self.inner().draw_text(text, style, pos),
         };
         let color = style.color();
         if color.alpha == 0.0 {
@@ -233,7 +278,7 @@ impl<'a> DrawingBackend for GlyphBitmap<'a> {
         let face_no = face_index(style.style());
         let face = &faces[face_no as usize];
         let scaled = face.as_scaled(size as f32);
-        let inner = &mut self.inner;
+        let opaque = color.alpha == 1.0;
         GLYPHS.with(|cache| {
             let mut cache = cache.borrow_mut();
             if cache.len() > MAX_GLYPHS {
@@ -252,12 +297,19 @@ impl<'a> DrawingBackend for GlyphBitmap<'a> {
                 if let Some((top, px)) = &g.outline {
                     let y_shift = ((size as f32) / 2.0 + top) as i32;
                     let x_shift = x_shift as i32;
-                    for &(x, y, a) in px {
+                    for &(x, y, a, q) in px {
                         let (x, y) =
                             trans.transform(x + x_shift + dx - min_x, y + y_shift + dy - min_y);
                         let (x, y) = (pos.0 + x, pos.1 + y);
                         if x >= 0 && x < w as i32 && y >= 0 && y < h as i32 {
-                            inner.draw_pixel((x, y), color.mix(f64::from(a)))?;
+                            // the colour mixed with the coverage (`BackendColor::mix`), as the
+                            // bitmap backend blends it; an opaque colour's weight is cached
+                            let q = if opaque {
+                                q
+                            } else {
+                                quantised(color.mix(f64::from(a)).alpha)
+                            };
+                            self.blend_pixel((x, y), color.rgb, q);
                         }
                     }
                 }
