@@ -157,3 +157,53 @@ fn a_misspelt_fault_is_refused() {
     let (code, _) = check("lecture", "valeu-bias=1e-9", &[]);
     assert_eq!(code, 2);
 }
+
+/// The Lommel–Seeliger plateau of the bug reports A and B (`ph_90_plateau`, `ph_150_plateau`):
+/// d/R 1.5…70 at phase `g`, tolerance 1e-12.
+fn lommel_seeliger_plateau(dir: &Path, g: f64) -> PathBuf {
+    let path = dir.join(format!("ph_{g}_plateau.toml"));
+    let text = format!(
+        "name = \"ph\"\n[body]\nradius_m = 1737.4e3\n[surface]\nmodel = \"lommel-seeliger\"\n\
+         albedo = 0.12\n[sun]\nirradiance_w_m2 = 1361.0\nphase_angle_deg = {g}\n[camera]\n\
+         focal_length_m = 0.05\npixel_pitch_m = 1.0e-3\n[trajectory]\nkind = \"linear\"\n\
+         start_distance_m = 1.74e6\nspeed_m_s = 1000.0\n[frames]\ncount = 200\nspacing = \"log\"\n\
+         from_distance_m = 2606100.0\nto_distance_m = 121618000.0\n[integrator]\n\
+         method = \"adaptive\"\ntolerance = 1e-12\n"
+    );
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// `lunacam check PATH` with LUNACAM_FAULT = `fault`: (exit code, stdout).
+fn check_path(path: &Path, fault: &str) -> (i32, String) {
+    let mut cmd = Command::cargo_bin("lunacam").unwrap();
+    cmd.arg("check").arg(path);
+    if fault.is_empty() {
+        cmd.env_remove("LUNACAM_FAULT");
+    } else {
+        cmd.env("LUNACAM_FAULT", fault);
+    }
+    let out = cmd.output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+    )
+}
+
+#[test]
+fn the_body_check_passes_a_correct_lommel_seeliger_crescent_and_catches_1e_11() {
+    // Bugs A and B: at g = 150° the value's estimate missed the crescent's sensitivity to the
+    // rounding of its geometry, at g = 90° the reference was 4.3e-13 off with a smaller
+    // estimate; both failed `body-irradiance` on correct values. Now both pass, and a bias of
+    // 1e-11 of the whole body's irradiance still fails the check.
+    let dir = tempfile::tempdir().unwrap();
+    for g in [90.0, 150.0] {
+        let path = lommel_seeliger_plateau(dir.path(), g);
+        let (code, out) = check_path(&path, "");
+        assert_eq!(code, 0, "g={g}: {out}");
+        assert!(out.contains("pass body-irradiance"), "g={g}: {out}");
+        let (code, out) = check_path(&path, "body-bias=1e-11");
+        assert_eq!(code, 1, "g={g}: {out}");
+        assert!(out.contains("FAIL body-irradiance"), "g={g}: {out}");
+    }
+}

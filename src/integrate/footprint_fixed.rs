@@ -18,6 +18,7 @@
 
 use super::footprint::{emission_pieces, emission_pieces_u, Footprint, PixelValue, Ray};
 use super::gauss_kronrod::{integrate_with_error, Estimate, Tolerance};
+use crate::camera::regime::SphereView;
 use crate::camera::{Rect, Weighting};
 use crate::numeric::gauss_legendre::gauss_legendre;
 use crate::scene::surface::Surface;
@@ -363,11 +364,113 @@ pub(super) fn scaled_integral(fp: &Footprint, rel_tol: f64, whole_disk: bool) ->
         value += v;
         error += e;
     }
+    if whole_disk {
+        // the geometry's own rounding (a thin crescent's value is ill-conditioned in it): no
+        // quadrature removes it, so the tolerance is met only if it fits too
+        let base: f64 = first.iter().sum();
+        let geometry = prep.geometry_rounding(rungs[0], base, &mut evaluations);
+        if geometry > 0.0 {
+            error += geometry;
+            converged &= error <= rel_tol * value.abs();
+        }
+    }
     Estimate {
         value: value * prep.mult,
         error: error * prep.mult,
         evaluations,
         converged,
+    }
+}
+
+/// Below this largest μ₀ over the visible cap the whole disk's lit part is a thin crescent
+/// and [`Prepared::geometry_rounding`] is measured; above it the value's sensitivity to the
+/// geometry is of order one (≲ 3/μ₀: below 100ε of the value).
+const THIN_CRESCENT_MU0: f64 = 0.05;
+
+/// The finite-difference step of [`Prepared::geometry_rounding`], relative: small beside the
+/// crescent's width wherever the sensitivity matters (w ≳ 1e-6 rad), large beside the
+/// rounding of the rule's value (its noise, ~ε of it, enters the term as ε/H of that).
+const GEOMETRY_STEP: f64 = 1.0 / (1u64 << 27) as f64;
+
+/// The largest μ₀ over the visible cap (the sub-camera point's cap of half-angle π/2 − α):
+/// 1 when the sub-solar point is on it, else μ₀ at the limb point nearest the sun.
+fn cap_max_mu0(fp: &Footprint, s: glam::DVec3) -> f64 {
+    let g = s.x.hypot(s.y).atan2(s.z);
+    let gamma_max = 0.5 * PI - fp.view.angular_radius_rad();
+    if g <= gamma_max {
+        1.0
+    } else {
+        (g - gamma_max).cos().max(0.0)
+    }
+}
+
+impl Prepared<'_, '_> {
+    /// The whole disk's error from the rounding of the geometry it is computed from, which no
+    /// quadrature removes: the angular radius α (from sin α = R/d, cos α and tan α, each
+    /// rounded) to an ε of the smaller of α and π/2 − α, and the sun's direction to
+    /// ε·(a + |s⊥ s_z|) rad, a the angle `Sun::direction` reduced it to (its distance from
+    /// 0°, 90° or 180°) and |s⊥ s_z| the rounding of its two components. Where the lit part is
+    /// a thin crescent of width w = (π − g) − α (the terminator just inside the limb) the value
+    /// goes as w^{5/2}, and its relative sensitivity to either angle is 5/(2w) per radian: 2e3
+    /// at w = 1e-3, so that an ε of either moves it by ~1e-13 relative while every rung
+    /// agrees to 1e-16 (bug A: Lommel–Seeliger at g = 150°, d/R = 2.043, a true error 10× the
+    /// quadrature estimate). Measured by one-sided differences of the rung `rung` (the
+    /// ladder's first, whose value `base` is known) under each perturbation, scaled from the
+    /// step H to the rounding: (|ΔI_α| + |ΔI_g|)·ε/H. Only where the crescent is thin
+    /// (`THIN_CRESCENT_MU0`); its evaluations are counted.
+    fn geometry_rounding(&self, rung: (usize, usize), base: f64, evaluations: &mut u64) -> f64 {
+        let fp = self.fp;
+        let Some(s) = fp.sun.filter(|_| fp.surface.is_sunlit()) else {
+            return 0.0;
+        };
+        if self.axial || cap_max_mu0(fp, s) >= THIN_CRESCENT_MU0 {
+            return 0.0;
+        }
+        let h = GEOMETRY_STEP;
+        let whole = |view: SphereView, sun: glam::DVec3, evaluations: &mut u64| -> f64 {
+            let p = Footprint {
+                view,
+                rect: Rect::centred(2.0 * view.tan_alpha),
+                sun: Some(sun),
+                ..*fp
+            };
+            let prep = Prepared::new(&p, true);
+            let v: f64 = (0..prep.panels.len())
+                .map(|k| prep.panel_rung(k, rung, evaluations))
+                .sum();
+            // the scaled integral is over sin²α: compare the integrals themselves
+            let r = view.sin_alpha / fp.view.sin_alpha;
+            v * r * r
+        };
+        // α moved by H of the smaller of α and π/2 − α (each angle from the one that keeps
+        // its digits, as `SphereView` has them)
+        let alpha = fp.view.angular_radius_rad();
+        let (sa, ca) = if alpha <= 0.25 * PI {
+            (alpha * (1.0 + h)).sin_cos()
+        } else {
+            let (c, s) = ((0.5 * PI - alpha) * (1.0 - h)).sin_cos();
+            (s, c)
+        };
+        let moved = SphereView {
+            sin_alpha: sa,
+            cos_alpha: ca,
+            tan_alpha: sa / ca,
+            one_minus_cos_alpha: sa * sa / (1.0 + ca),
+        };
+        let d_alpha = (whole(moved, s, evaluations) - base).abs();
+        // the sun turned away from the camera by H·(a + |s⊥ s_z|)
+        let perp = s.x.hypot(s.y);
+        let g = perp.atan2(s.z);
+        let a = g.min((g - 0.5 * PI).abs()).min(PI - g);
+        let (st, ct) = (h * (a + perp * s.z.abs())).sin_cos();
+        let e_perp = if perp > 0.0 {
+            glam::DVec3::new(s.x / perp, s.y / perp, 0.0)
+        } else {
+            glam::DVec3::X
+        };
+        let turned = e_perp * (perp * ct + s.z * st) + glam::DVec3::Z * (s.z * ct - perp * st);
+        let d_sun = (whole(fp.view, turned, evaluations) - base).abs();
+        (d_alpha + d_sun) * (f64::EPSILON / h)
     }
 }
 

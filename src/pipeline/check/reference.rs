@@ -98,8 +98,72 @@ pub fn body_irradiance(view: SphereView, surface: &Surface, sun: Option<DVec3>) 
     let scale = surface.max_radiance();
     Reference {
         value: scale * hi,
-        error: scale * ((hi - lo).abs() + 16.0 * f64::EPSILON * hi.abs()),
+        error: scale
+            * ((hi - lo).abs() + 16.0 * f64::EPSILON * hi.abs() + geometry_rounding(&p, lo)),
     }
+}
+
+/// The whole disk's error from the rounding of its geometry, which neither rule sees: the
+/// angular radius α to an ε of the smaller of α and π/2 − α, the sun's direction to
+/// ε·(a + |s⊥ s_z|) rad (a its angle from the nearest of 0°, 90°, 180°, from which
+/// `Sun::direction` computes it; |s⊥ s_z| the rounding of its components). Where the lit
+/// part is a thin crescent (the largest μ₀ on the visible cap below 0.05) the value goes as
+/// the crescent's width w to the 5/2 and moves by ~5ε/(2w) relative for an ε of either angle
+/// (1e-13 at w = 1e-3), far beyond |I₃₀ − I₂₀|. Measured as the product does
+/// (`footprint_fixed`), by one-sided differences of the 20-node rule (value `base`) with a
+/// step H, scaled to the rounding: (|ΔI_α| + |ΔI_g|)·ε/H; written here again, on this
+/// reference's own integral.
+fn geometry_rounding(p: &Problem, base: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let Some(s) = p.sun.filter(|_| p.surface.is_sunlit()) else {
+        return 0.0;
+    };
+    let perp = s.x.hypot(s.y);
+    let g = perp.atan2(s.z);
+    let alpha = p.view.sin_alpha.atan2(p.view.cos_alpha);
+    let gamma_max = FRAC_PI_2 - alpha;
+    if g <= gamma_max || (g - gamma_max).cos() >= 0.05 {
+        return 0.0;
+    }
+    let h = 1.0 / (1u64 << 27) as f64;
+    let whole = |view: SphereView, sun: DVec3| {
+        let r = 2.0 * view.tan_alpha;
+        let q = Problem {
+            view,
+            rect: Rect {
+                x0: -r,
+                x1: r,
+                y0: -r,
+                y1: r,
+            },
+            sun: Some(sun),
+            ..*p
+        };
+        integral(&q, rule(N_LO))
+    };
+    let (sa, ca) = if alpha <= 0.25 * PI {
+        (alpha * (1.0 + h)).sin_cos()
+    } else {
+        let (c, s) = (gamma_max * (1.0 - h)).sin_cos();
+        (s, c)
+    };
+    let moved = SphereView {
+        sin_alpha: sa,
+        cos_alpha: ca,
+        tan_alpha: sa / ca,
+        one_minus_cos_alpha: sa * sa / (1.0 + ca),
+    };
+    let d_alpha = (whole(moved, s) - base).abs();
+    let a = g.min((g - FRAC_PI_2).abs()).min(PI - g);
+    let (st, ct) = (h * (a + perp * s.z.abs())).sin_cos();
+    let e_perp = if perp > 0.0 {
+        DVec3::new(s.x / perp, s.y / perp, 0.0)
+    } else {
+        DVec3::X
+    };
+    let turned = e_perp * (perp * ct + s.z * st) + DVec3::Z * (s.z * ct - perp * st);
+    let d_sun = (whole(p.view, turned) - base).abs();
+    (d_alpha + d_sun) * (f64::EPSILON / h)
 }
 
 /// Solutions t ∈ (−π, π] of A·cos t + B·sin t = C.
@@ -134,6 +198,66 @@ fn limb_grading(half: f64, sin_alpha: f64, pts: &mut Vec<f64>) {
         let x = half * h.cos();
         pts.extend([-x, x]);
         h *= 2.0;
+    }
+}
+
+/// Points x_c ± w·4^−k·/2 (w the distance from x_c to the range's end on that side, down to
+/// `CORNER_FLOOR`·ρ) around each abscissa x_c in [xa, xb] where the terminator meets the
+/// limb. A ratio law's μ₀/(μ₀ + μ) is 0/0 at that corner of the lit region: on the chords
+/// beside it the limb layer (`layer_grading`) is ∝ |x − x_c| wide, and its integral gives the
+/// outer integrand an (x − x_c)·ln|x − x_c| term, which the cubic map alone leaves to
+/// converge as a power of the node count: |I₃₀ − I₂₀| was then 3.3e-13 of the value while
+/// I₃₀ was 4.3e-13 off (bug B: Lommel–Seeliger at g = 90°, where the terminator is the
+/// line x = 0 and the chords beside it are lit from end to end, so that no terminator cut
+/// shortens their layers either). On the geometric panels [δ, 4δ] the corner is 2/3 of a
+/// half-width beyond the end (the rules converge as 3^−2n: 1e-19 at 20 nodes); on the last
+/// panel, 1e-6·ρ wide, the (x − x_c)·ln term is ~1e-11 of the value and the rule's error on
+/// it a small part of that.
+const CORNER_FLOOR: f64 = 1e-6;
+
+fn corner_grading(corners: &[f64], xa: f64, xb: f64, rho: f64, pts: &mut Vec<f64>) {
+    for &xc in corners {
+        if !(xc >= xa && xc <= xb) {
+            continue;
+        }
+        for (end, dir) in [(xb, 1.0), (xa, -1.0)] {
+            let span = (end - xc) * dir;
+            if span <= 0.0 {
+                continue;
+            }
+            let mut h = 0.5 * span;
+            while h > CORNER_FLOOR * rho {
+                pts.push(xc + dir * h);
+                h *= 0.25;
+            }
+        }
+    }
+}
+
+/// Panel ends in η graded toward each lit end of the chord at x (η = ±π/2, the limb) down to
+/// the width of a ratio law's layer there: near the limb μ = cos β·cos η/q ≈ cos β·h/q (h =
+/// π/2 − |η|), so μ₀/(μ₀ + μ) changes on h ~ μ₀·q/cos β, with a pole that far beyond the
+/// end. `limb_grading` stops at sin α/4, which is that width away from the terminator; next
+/// to the corner where the terminator meets the limb μ₀ at the chord's end goes to 0, and so
+/// does the layer (see `corner_grading`). The points are in η, not y: y = c·cos h would round
+/// to the end for h < 1e-8.
+fn layer_grading(x: f64, c: f64, cb: f64, rho: f64, d: f64, s: DVec3, pts: &mut Vec<f64>) {
+    let q2 = 1.0 + rho * rho;
+    for sign in [-1.0, 1.0] {
+        // the limb point (x, ±c): σ = 0, n = D·(x, y, ρ²)/q²
+        let mu0 = d * (x * s.x + sign * c * s.y + rho * rho * s.z) / q2;
+        if mu0 <= 0.0 || cb <= 0.0 {
+            continue;
+        }
+        let width = mu0 * q2.sqrt() / cb;
+        // from the sin α/4 of `limb_grading` down to half the layer's width (at most 60)
+        let mut h = 0.125 / d;
+        let mut n = 0;
+        while h > 0.5 * width && n < 60 {
+            pts.push(sign * (std::f64::consts::FRAC_PI_2 - h));
+            h *= 0.25;
+            n += 1;
+        }
     }
 }
 
@@ -180,6 +304,7 @@ fn integral(p: &Problem, r: &[(f64, f64)]) -> f64 {
         cuts.push(0.0);
     }
     // the terminator: P(t) = cos t·e1 + sin t·e2 on the great circle s·P = 0
+    let mut corners = Vec::new();
     if sunlit {
         let e1 = if s.x.hypot(s.y) > 0.0 {
             DVec3::new(s.y, -s.x, 0.0).normalize()
@@ -195,7 +320,12 @@ fn integral(p: &Problem, r: &[(f64, f64)]) -> f64 {
         for e in edges {
             ts.extend(harmonic_roots(e1.y + e * e1.z, e2.y + e * e2.z, e * d));
         }
-        ts.extend(harmonic_roots(e1.z, e2.z, v.sin_alpha));
+        // the terminator meeting the limb: the corners of the lit region where a ratio law's
+        // μ₀/(μ₀ + μ) is 0/0 (see `corner_grading`)
+        for t in harmonic_roots(e1.z, e2.z, v.sin_alpha) {
+            corners.push(image_x(t));
+            ts.push(t);
+        }
         ts.extend(harmonic_roots(
             e2.x,
             -e1.x,
@@ -213,6 +343,7 @@ fn integral(p: &Problem, r: &[(f64, f64)]) -> f64 {
     let limb_layer = sunlit && !matches!(p.surface, Surface::Lambertian { .. });
     if limb_layer {
         limb_grading(rho, v.sin_alpha, &mut cuts);
+        corner_grading(&corners, xa, xb, rho, &mut cuts);
     }
     cuts.retain(|x| *x >= xa && *x <= xb && x.is_finite());
     cuts.sort_by(f64::total_cmp);
@@ -247,13 +378,20 @@ fn integral(p: &Problem, r: &[(f64, f64)]) -> f64 {
                 ycuts.extend(chord_terminator(x, s, d, v.sin_alpha));
             }
             ycuts.retain(|y| *y >= ya && *y <= yb && y.is_finite());
-            ycuts.sort_by(f64::total_cmp);
-            ycuts.dedup();
+            // the panel ends in η = asin(y/c), the inner variable
+            let eta = |y: f64| (y / c).clamp(-1.0, 1.0).asin();
+            let (eta_a, eta_b) = (eta(ya), eta(yb));
+            let mut ecuts: Vec<f64> = ycuts.iter().map(|&y| eta(y)).collect();
+            if limb_layer {
+                layer_grading(x, c, cb, rho, d, s, &mut ecuts);
+                ecuts.retain(|e| *e >= eta_a && *e <= eta_b);
+            }
+            ecuts.sort_by(f64::total_cmp);
+            ecuts.dedup();
             let sb2 = (0.5 * b).sin();
             let mut inner = 0.0;
-            for yw in ycuts.windows(2) {
-                let e0 = (yw[0] / c).clamp(-1.0, 1.0).asin();
-                let e1 = (yw[1] / c).clamp(-1.0, 1.0).asin();
+            for ew in ecuts.windows(2) {
+                let (e0, e1) = (ew[0], ew[1]);
                 let (ec, eh) = (0.5 * (e0 + e1), 0.5 * (e1 - e0));
                 if eh <= 0.0 {
                     continue;
