@@ -13,7 +13,7 @@
 //!
 //! The references are the whole disk's irradiance ∫ L cos θ dω for the f64 inputs exactly
 //! (R = 1737.4e3 m, the f64 distance d, the phase g in degrees; albedo 0.12, E = 1361 W m⁻²,
-//! L = (0.12·1361/(4π))·μ₀/(μ₀ + μ)), computed with mpmath at 22–30 digits by nested
+//! L = (0.12·1361/(4π))·μ₀/(μ₀ + μ)), computed with mpmath at 30 and 40 digits (the same to 22) by nested
 //! tanh-sinh quadrature over the visible cap in colatitude t about the sub-camera point and
 //! azimuth p, the t range split at the terminator's tangency tan t = |cos g/sin g| (the
 //! script /work/bugs/ls_disk2.py of the bug report, with D = d/R formed from the f64 d;
@@ -34,13 +34,13 @@ const CASES: [(f64, f64, f64, bool); 7] = [
     // bug A: frame 16 of ph_150_plateau (true error 3.4e-19, estimate was 4.7e-20)
     (150.0, 3549625.831675607, 1.931951324531367263607e-5, true),
     // frame 15 there: the crescent 1.2e-3 rad wide (sensitivity 2e3 per radian)
-    (150.0, 3481734.151937181, 5.540125188550449011699e-8, true),
-    (160.0, 5212200.0, 5.249240648133755589014e-6, true),
-    (170.0, 10305446.472536162, 4.245680555844614974651e-7, true),
+    (150.0, 3481734.151937181, 5.540125188550449034882e-8, true),
+    (160.0, 5212200.0, 5.249240648133755590621e-6, true),
+    (170.0, 10305446.472536162, 4.245680555844614975565e-7, true),
     // 2e-4 rad wide: the estimate was 21× too small (now 5.6e-13 relative)
-    (175.0, 19994232.681205884, 9.275960096184696032233e-11, true),
+    (175.0, 19994232.681205884, 9.27596009618469601189e-11, true),
     // 3e-6 rad: ill-conditioned beyond the tolerance (1.9e-12 relative true error)
-    (178.0, 49787931.17883221, 4.853987270470041003647e-16, false),
+    (178.0, 49787931.17883221, 4.853987270470051143516e-16, false),
     // bug B: frame 48 of ph_90_plateau (the reference was 4.3e-13 off, its estimate 3.3e-13)
     (90.0, 6585148.546857985, 0.4809556425038487264082, true),
 ];

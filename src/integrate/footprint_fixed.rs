@@ -416,7 +416,9 @@ impl Prepared<'_, '_> {
     /// agrees to 1e-16 (bug A: Lommel–Seeliger at g = 150°, d/R = 2.043, a true error 10× the
     /// quadrature estimate). Measured by one-sided differences of the rung `rung` (the
     /// ladder's first, whose value `base` is known) under each perturbation, scaled from the
-    /// step H to the rounding: (|ΔI_α| + |ΔI_g|)·ε/H. Only where the crescent is thin
+    /// step H to the rounding and added as independent errors: √(ΔI_α² + ΔI_g²)·ε/H (their
+    /// plain sum flagged a Lambertian crescent unconverged at 1e-12 where the true error was
+    /// 6e-15). Only where the crescent is thin
     /// (`THIN_CRESCENT_MU0`); its evaluations are counted.
     fn geometry_rounding(&self, rung: (usize, usize), base: f64, evaluations: &mut u64) -> f64 {
         let fp = self.fp;
@@ -470,7 +472,8 @@ impl Prepared<'_, '_> {
         };
         let turned = e_perp * (perp * ct + s.z * st) + glam::DVec3::Z * (s.z * ct - perp * st);
         let d_sun = (whole(fp.view, turned, evaluations) - base).abs();
-        (d_alpha + d_sun) * (f64::EPSILON / h)
+        // the two roundings are independent: their root sum of squares
+        d_alpha.hypot(d_sun) * (f64::EPSILON / h)
     }
 }
 

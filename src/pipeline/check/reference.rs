@@ -111,8 +111,8 @@ pub fn body_irradiance(view: SphereView, surface: &Surface, sun: Option<DVec3>) 
 /// the crescent's width w to the 5/2 and moves by ~5ε/(2w) relative for an ε of either angle
 /// (1e-13 at w = 1e-3), far beyond |I₃₀ − I₂₀|. Measured as the product does
 /// (`footprint_fixed`), by one-sided differences of the 20-node rule (value `base`) with a
-/// step H, scaled to the rounding: (|ΔI_α| + |ΔI_g|)·ε/H; written here again, on this
-/// reference's own integral.
+/// step H, scaled to the rounding, as independent errors: √(ΔI_α² + ΔI_g²)·ε/H; written
+/// here again, on this reference's own integral.
 fn geometry_rounding(p: &Problem, base: f64) -> f64 {
     use std::f64::consts::{FRAC_PI_2, PI};
     let Some(s) = p.sun.filter(|_| p.surface.is_sunlit()) else {
@@ -163,7 +163,7 @@ fn geometry_rounding(p: &Problem, base: f64) -> f64 {
     };
     let turned = e_perp * (perp * ct + s.z * st) + DVec3::Z * (s.z * ct - perp * st);
     let d_sun = (whole(p.view, turned) - base).abs();
-    (d_alpha + d_sun) * (f64::EPSILON / h)
+    d_alpha.hypot(d_sun) * (f64::EPSILON / h)
 }
 
 /// Solutions t ∈ (−π, π] of A·cos t + B·sin t = C.
