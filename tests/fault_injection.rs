@@ -11,10 +11,16 @@ fn config(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("configs/{name}.toml"))
 }
 
-/// `lunacam check CONFIG [extra]` with LUNACAM_FAULT = `fault`: (exit code, stdout).
+/// `lunacam check CONFIG [extra]` (a shipped config) with LUNACAM_FAULT = `fault`: (exit
+/// code, stdout).
 fn check(name: &str, fault: &str, extra: &[&str]) -> (i32, String) {
+    check_path_with(&config(name), fault, extra)
+}
+
+/// `lunacam check PATH [extra]` with LUNACAM_FAULT = `fault`: (exit code, stdout).
+fn check_path_with(path: &Path, fault: &str, extra: &[&str]) -> (i32, String) {
     let mut cmd = Command::cargo_bin("lunacam").unwrap();
-    cmd.arg("check").arg(config(name)).args(extra);
+    cmd.arg("check").arg(path).args(extra);
     if fault.is_empty() {
         cmd.env_remove("LUNACAM_FAULT");
     } else {
@@ -251,18 +257,7 @@ fn lommel_seeliger_plateau(dir: &Path, g: f64) -> PathBuf {
 
 /// `lunacam check PATH` with LUNACAM_FAULT = `fault`: (exit code, stdout).
 fn check_path(path: &Path, fault: &str) -> (i32, String) {
-    let mut cmd = Command::cargo_bin("lunacam").unwrap();
-    cmd.arg("check").arg(path);
-    if fault.is_empty() {
-        cmd.env_remove("LUNACAM_FAULT");
-    } else {
-        cmd.env("LUNACAM_FAULT", fault);
-    }
-    let out = cmd.output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-    )
+    check_path_with(path, fault, &[])
 }
 
 #[test]

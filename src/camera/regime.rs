@@ -45,6 +45,25 @@ impl SphereView {
     pub fn angular_radius_rad(&self) -> f64 {
         self.sin_alpha.atan2(self.cos_alpha)
     }
+
+    /// This view with α moved by `h` of the smaller of α and π/2 − α (each angle from the one
+    /// that keeps its digits): the step of the estimates' one-sided differences for the
+    /// rounding of α (`footprint_fixed`, the check's reference).
+    pub fn alpha_nudged(&self, h: f64) -> SphereView {
+        let alpha = self.angular_radius_rad();
+        let (sa, ca) = if alpha <= 0.25 * std::f64::consts::PI {
+            (alpha * (1.0 + h)).sin_cos()
+        } else {
+            let (c, s) = ((std::f64::consts::FRAC_PI_2 - alpha) * (1.0 - h)).sin_cos();
+            (s, c)
+        };
+        SphereView {
+            sin_alpha: sa,
+            cos_alpha: ca,
+            tan_alpha: sa / ca,
+            one_minus_cos_alpha: sa * sa / (1.0 + ca),
+        }
+    }
 }
 
 /// Which part of the curve a frame is in, by the outline radius ρ against the half pitch a.

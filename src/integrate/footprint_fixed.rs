@@ -444,33 +444,10 @@ impl Prepared<'_, '_> {
             let r = view.sin_alpha / fp.view.sin_alpha;
             v * r * r
         };
-        // α moved by H of the smaller of α and π/2 − α (each angle from the one that keeps
-        // its digits, as `SphereView` has them)
-        let alpha = fp.view.angular_radius_rad();
-        let (sa, ca) = if alpha <= 0.25 * PI {
-            (alpha * (1.0 + h)).sin_cos()
-        } else {
-            let (c, s) = ((0.5 * PI - alpha) * (1.0 - h)).sin_cos();
-            (s, c)
-        };
-        let moved = SphereView {
-            sin_alpha: sa,
-            cos_alpha: ca,
-            tan_alpha: sa / ca,
-            one_minus_cos_alpha: sa * sa / (1.0 + ca),
-        };
-        let d_alpha = (whole(moved, s, evaluations) - base).abs();
-        // the sun turned away from the camera by H·(a + |s⊥ s_z|)
-        let perp = s.x.hypot(s.y);
-        let g = perp.atan2(s.z);
-        let a = g.min((g - 0.5 * PI).abs()).min(PI - g);
-        let (st, ct) = (h * (a + perp * s.z.abs())).sin_cos();
-        let e_perp = if perp > 0.0 {
-            glam::DVec3::new(s.x / perp, s.y / perp, 0.0)
-        } else {
-            glam::DVec3::X
-        };
-        let turned = e_perp * (perp * ct + s.z * st) + glam::DVec3::Z * (s.z * ct - perp * st);
+        // α moved by H of the smaller of α and π/2 − α, and the sun turned away from the
+        // camera by H·(a + |s⊥ s_z|)
+        let d_alpha = (whole(fp.view.alpha_nudged(h), s, evaluations) - base).abs();
+        let turned = crate::scene::sun::turned_by_rounding(s, h);
         let d_sun = (whole(fp.view, turned, evaluations) - base).abs();
         // the two roundings are independent: their root sum of squares
         d_alpha.hypot(d_sun) * (f64::EPSILON / h)

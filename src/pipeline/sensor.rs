@@ -246,20 +246,25 @@ impl<'a> SensorEvaluator<'a> {
         }
         let expected = self.record_expected(eval, time_s, distance_m, pixel_value);
         let dn = if self.sensor.noise {
-            sample_dn(
-                &self.sensor,
-                expected.signal_e,
-                expected.dark_e,
-                DrawKey {
-                    seed: self.sensor.seed,
-                    frame: frame as u32,
-                    pixel: self.centre_index,
-                },
-            )
+            self.draw(&expected, frame)
         } else {
             noiseless_dn(&self.sensor, expected.signal_e, expected.dark_e)
         };
         SensorRecord { expected, dn }
+    }
+
+    /// One noisy sample of the centre pixel's DN for `expected`, keyed by (seed, frame, pixel).
+    fn draw(&self, expected: &Expected, frame: u64) -> f64 {
+        sample_dn(
+            &self.sensor,
+            expected.signal_e,
+            expected.dark_e,
+            DrawKey {
+                seed: self.sensor.seed,
+                frame: frame as u32,
+                pixel: self.centre_index,
+            },
+        )
     }
 
     /// [`SensorEvaluator::record`] with a fixed exposure, no PSF and no blur: a frame whose
@@ -298,16 +303,7 @@ impl<'a> SensorEvaluator<'a> {
                 LAST_CERTAIN.set(Some((self.id, bits, r)));
                 return r;
             }
-            None => sample_dn(
-                &self.sensor,
-                expected.signal_e,
-                expected.dark_e,
-                DrawKey {
-                    seed: self.sensor.seed,
-                    frame: frame as u32,
-                    pixel: self.centre_index,
-                },
-            ),
+            None => self.draw(&expected, frame),
         };
         SensorRecord { expected, dn }
     }

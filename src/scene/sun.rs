@@ -42,6 +42,25 @@ impl Sun {
     }
 }
 
+/// The sun direction `s` turned away from the camera (+z) by h·(a + |s⊥ s_z|) rad, a its angle
+/// from the nearest of 0°, 90°, 180° (from which [`Sun::direction`] computes it) and
+/// |s⊥ s_z| the rounding of its components: the step of the estimates' one-sided
+/// differences for the rounding of the sun's direction (`footprint_fixed`, the check's
+/// reference).
+pub fn turned_by_rounding(s: DVec3, h: f64) -> DVec3 {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let perp = s.x.hypot(s.y);
+    let g = perp.atan2(s.z);
+    let a = g.min((g - FRAC_PI_2).abs()).min(PI - g);
+    let (st, ct) = (h * (a + perp * s.z.abs())).sin_cos();
+    let e_perp = if perp > 0.0 {
+        DVec3::new(s.x / perp, s.y / perp, 0.0)
+    } else {
+        DVec3::X
+    };
+    e_perp * (perp * ct + s.z * st) + DVec3::Z * (s.z * ct - perp * st)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

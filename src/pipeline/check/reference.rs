@@ -81,15 +81,9 @@ pub fn pixel_value(p: &Problem) -> Reference {
 /// The whole disk's irradiance at the camera, ∫_disk L cos θ dω = ∫ L W dA with irradiance
 /// weighting over any rectangle holding the disk (f = 1) [W m⁻²].
 pub fn body_irradiance(view: SphereView, surface: &Surface, sun: Option<DVec3>) -> Reference {
-    let r = 2.0 * view.tan_alpha;
     let p = Problem {
         view,
-        rect: Rect {
-            x0: -r,
-            x1: r,
-            y0: -r,
-            y1: r,
-        },
+        rect: holding_the_disk(view),
         weighting: Weighting::Irradiance,
         surface,
         sun,
@@ -100,6 +94,17 @@ pub fn body_irradiance(view: SphereView, surface: &Surface, sun: Option<DVec3>) 
         value: scale * hi,
         error: scale
             * ((hi - lo).abs() + 16.0 * f64::EPSILON * hi.abs() + geometry_rounding(&p, lo)),
+    }
+}
+
+/// The square [−2 tan α, 2 tan α]² on the image plane (f = 1): it holds the whole disk.
+fn holding_the_disk(view: SphereView) -> Rect {
+    let r = 2.0 * view.tan_alpha;
+    Rect {
+        x0: -r,
+        x1: r,
+        y0: -r,
+        y1: r,
     }
 }
 
@@ -114,7 +119,7 @@ pub fn body_irradiance(view: SphereView, surface: &Surface, sun: Option<DVec3>) 
 /// step H, scaled to the rounding, as independent errors: √(ΔI_α² + ΔI_g²)·ε/H; written
 /// here again, on this reference's own integral.
 fn geometry_rounding(p: &Problem, base: f64) -> f64 {
-    use std::f64::consts::{FRAC_PI_2, PI};
+    use std::f64::consts::FRAC_PI_2;
     let Some(s) = p.sun.filter(|_| p.surface.is_sunlit()) else {
         return 0.0;
     };
@@ -127,41 +132,16 @@ fn geometry_rounding(p: &Problem, base: f64) -> f64 {
     }
     let h = 1.0 / (1u64 << 27) as f64;
     let whole = |view: SphereView, sun: DVec3| {
-        let r = 2.0 * view.tan_alpha;
         let q = Problem {
             view,
-            rect: Rect {
-                x0: -r,
-                x1: r,
-                y0: -r,
-                y1: r,
-            },
+            rect: holding_the_disk(view),
             sun: Some(sun),
             ..*p
         };
         integral(&q, rule(N_LO))
     };
-    let (sa, ca) = if alpha <= 0.25 * PI {
-        (alpha * (1.0 + h)).sin_cos()
-    } else {
-        let (c, s) = (gamma_max * (1.0 - h)).sin_cos();
-        (s, c)
-    };
-    let moved = SphereView {
-        sin_alpha: sa,
-        cos_alpha: ca,
-        tan_alpha: sa / ca,
-        one_minus_cos_alpha: sa * sa / (1.0 + ca),
-    };
-    let d_alpha = (whole(moved, s) - base).abs();
-    let a = g.min((g - FRAC_PI_2).abs()).min(PI - g);
-    let (st, ct) = (h * (a + perp * s.z.abs())).sin_cos();
-    let e_perp = if perp > 0.0 {
-        DVec3::new(s.x / perp, s.y / perp, 0.0)
-    } else {
-        DVec3::X
-    };
-    let turned = e_perp * (perp * ct + s.z * st) + DVec3::Z * (s.z * ct - perp * st);
+    let d_alpha = (whole(p.view.alpha_nudged(h), s) - base).abs();
+    let turned = crate::scene::sun::turned_by_rounding(s, h);
     let d_sun = (whole(p.view, turned) - base).abs();
     d_alpha.hypot(d_sun) * (f64::EPSILON / h)
 }
