@@ -13,21 +13,13 @@ impl<'a> Checker<'a> {
             "the Cartesian iterated Gauss–Legendre reference over a square holding the disk, irradiance weighting (W dA = cos θ dω)",
             "|value − reference| ≤ both error estimates + 8 ulps",
         );
-        let mut c = CheckResult {
-            frames_checked: s.checked,
-            measured: s.worst_rel,
-            tolerance: s.worst_allowance_rel,
-            failing_frames: s.failing.clone(),
-            ..c
-        };
         if s.checked == 0 {
             return c.not_applicable("no frame to check".into());
         }
-        c.failing_frames = s.failing.clone();
         let detail = format!(
             "{} frames checked; largest relative difference {:.1e}, largest relative allowance {:.1e}, reference's own error ≤ {:.1e} relative",
             s.checked, s.worst_rel, s.worst_allowance_rel, s.worst_reference_error_rel
         );
-        c.verdict(s.failures > 0, detail)
+        c.judged(s, detail)
     }
 }

@@ -34,15 +34,8 @@ impl<'a> Checker<'a> {
         if s.checked == 0 {
             return c.not_applicable("no falloff frame".into());
         }
-        CheckResult {
-            frames_checked: s.checked,
-            measured: s.worst_rel,
-            tolerance: s.worst_allowance_rel,
-            failing_frames: s.failing.clone(),
-            ..c
-        }
-        .verdict(
-            s.failures > 0,
+        c.judged(
+            s,
             format!(
                 "(d/R)²·value/L₀ over {} falloff frames equals π/G_pix to {:.1e} relative",
                 s.checked, s.worst_rel

@@ -175,6 +175,19 @@ impl CheckResult {
         self
     }
 
+    /// The verdict of a value/reference check from its accumulated `s`: the frames checked,
+    /// the worst relative difference against the worst relative allowance, the failing frames.
+    fn judged(self, s: &PairStats, detail: String) -> Self {
+        CheckResult {
+            frames_checked: s.checked,
+            measured: s.worst_rel,
+            tolerance: s.worst_allowance_rel,
+            failing_frames: s.failing.clone(),
+            ..self
+        }
+        .verdict(s.failures > 0, detail)
+    }
+
     fn verdict(mut self, failed: bool, detail: String) -> Self {
         self.status = if failed {
             CheckStatus::Fail

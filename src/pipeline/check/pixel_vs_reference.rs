@@ -25,17 +25,9 @@ impl<'a> Checker<'a> {
             reference,
             allowance,
         );
-        let mut c = CheckResult {
-            frames_checked: s.checked,
-            measured: s.worst_rel,
-            tolerance: s.worst_allowance_rel,
-            failing_frames: s.failing.clone(),
-            ..c
-        };
         if s.checked == 0 {
             return c.not_applicable("no frame to check".into());
         }
-        c.failing_frames = s.failing.clone();
         let detail = format!(
             "{}; largest relative difference {:.1e}, largest relative allowance {:.1e}, reference's own error ≤ {:.1e} relative",
             self.coverage_text(s),
@@ -43,6 +35,6 @@ impl<'a> Checker<'a> {
             s.worst_allowance_rel,
             s.worst_reference_error_rel,
         );
-        c.verdict(s.failures > 0, detail)
+        c.judged(s, detail)
     }
 }

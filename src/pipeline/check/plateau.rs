@@ -29,15 +29,8 @@ impl<'a> Checker<'a> {
         if s.checked == 0 {
             return c.not_applicable("no plateau frame".into());
         }
-        CheckResult {
-            frames_checked: s.checked,
-            measured: s.worst_rel,
-            tolerance: s.worst_allowance_rel,
-            failing_frames: s.failing.clone(),
-            ..c
-        }
-        .verdict(
-            s.failures > 0,
+        c.judged(
+            s,
             format!(
                 "{} plateau frames equal L₀ to {:.1e} relative",
                 s.checked, s.worst_rel
