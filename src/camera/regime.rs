@@ -41,6 +41,17 @@ impl SphereView {
         }
     }
 
+    /// The view of angular radius α given as sin α and cos α, each with its own digits (a
+    /// table's node: sin α from α near the far end, cos α from π/2 − α near the surface).
+    pub fn from_sin_cos(sin_alpha: f64, cos_alpha: f64) -> Self {
+        SphereView {
+            sin_alpha,
+            cos_alpha,
+            tan_alpha: sin_alpha / cos_alpha,
+            one_minus_cos_alpha: sin_alpha * sin_alpha / (1.0 + cos_alpha),
+        }
+    }
+
     /// Angular radius α of the sphere in radians (atan2 form: exact near α = π/2 too).
     pub fn angular_radius_rad(&self) -> f64 {
         self.sin_alpha.atan2(self.cos_alpha)

@@ -6,21 +6,73 @@ use crate::camera::Rect;
 use crate::config::Plan;
 use crate::integrate::exact::coverage;
 use crate::integrate::footprint::{Footprint, PixelValue};
+use crate::integrate::gauss_kronrod::Estimate;
+use crate::pipeline::distance_table::{DistanceTable, NODE_TOLERANCE};
+
+/// A run with at least this many frames interpolates the body irradiance across frames
+/// ([`DistanceTable`]): its pieces cost about 100–300 whole-disk quadratures to build, so
+/// from a few hundred frames on the table is the cheaper way, and from here on several
+/// times cheaper.
+pub const TABLE_MIN_FRAMES: u64 = 512;
 
 /// Everything needed to evaluate the centre pixel at a distance.
 pub struct PixelEvaluator<'a> {
     /// The run.
     pub plan: &'a Plan,
     sun_dir: Option<glam::DVec3>,
+    /// The body irradiance over sin²α as a function of α, for runs of many frames.
+    body_table: Option<DistanceTable>,
+    /// The centre pixel's value as a function of α where the pixel does not contain the
+    /// disk (transition and plateau), for runs of many frames by a quadrature method.
+    pixel_table: Option<DistanceTable>,
 }
 
 impl<'a> PixelEvaluator<'a> {
     /// The evaluator of `plan`'s centre pixel.
     pub fn new(plan: &'a Plan) -> Self {
+        let table = plan.frames.count >= TABLE_MIN_FRAMES;
+        Self::with_tables(plan, table)
+    }
+
+    /// The evaluator of `plan`'s centre pixel, interpolating across frames (`tables`) or not,
+    /// whatever the frame count (tests and studies compare the two).
+    pub fn with_tables(plan: &'a Plan, tables: bool) -> Self {
+        let sun_dir = plan.sun.map(|s| s.direction());
+        use crate::integrate::method::IntegratorMethod as M;
+        let tol = plan.integrator.tolerance;
+        let (mut body_table, mut pixel_table) = (None, None);
+        // a piece may spend what half the run's frames would at 300 evaluations each (about
+        // the most a smooth sunlit frame costs directly: 255 in the Lommel–Seeliger transition)
+        let budget = plan.frames.count / 2 * 300;
+        let range = frames_alpha_range(plan);
+        if let (Some(s), Some(range)) = (
+            sun_dir.filter(|_| tables && plan.surface.uniform_radiance().is_none()),
+            range,
+        ) {
+            // the visible cap's edge is tangent to the terminator at α* = min(g, π − g)
+            let alpha_star = s.x.hypot(s.y).atan2(s.z.abs());
+            body_table = Some(DistanceTable::new(&[alpha_star], range, tol, budget));
+            if matches!(plan.integrator.method, M::Auto | M::Adaptive) {
+                let mut breaks = pixel_events(plan.camera.half_pitch(), s);
+                breaks.push(alpha_star);
+                pixel_table = Some(DistanceTable::new(&breaks, range, tol, budget));
+            }
+        }
         PixelEvaluator {
             plan,
-            sun_dir: plan.sun.map(|s| s.direction()),
+            sun_dir,
+            body_table,
+            pixel_table,
         }
+    }
+
+    /// Quadrature evaluations spent building the across-frames tables so far.
+    pub fn table_evaluations(&self) -> u64 {
+        [&self.body_table, &self.pixel_table]
+            .iter()
+            .filter_map(|t| t.as_ref())
+            .map(|t| t.evaluations())
+            .sum()
     }
 
     /// The body seen from `distance_m` (centre to pinhole) \[m\]; must exceed the radius.
@@ -59,6 +111,17 @@ impl<'a> PixelEvaluator<'a> {
             let sa = view.sin_alpha;
             return PixelValue::exact(l0 * std::f64::consts::PI * sa * sa);
         }
+        if let Some(table) = &self.body_table {
+            if let Some((g, err)) = table.get(view, |v| self.body_over_sin2(v)) {
+                let s2 = view.sin_alpha * view.sin_alpha;
+                return PixelValue {
+                    value: s2 * g,
+                    error: s2 * err,
+                    evaluations: 0,
+                    converged: true,
+                };
+            }
+        }
         let e = self
             .footprint(*view)
             .disk_integral(self.plan.integrator.tolerance);
@@ -67,6 +130,20 @@ impl<'a> PixelEvaluator<'a> {
             error: e.error,
             evaluations: e.evaluations,
             converged: e.converged,
+        }
+    }
+
+    /// The body irradiance over sin²α by the quadrature, at a sixteenth of the tolerance: the
+    /// body table's nodes.
+    fn body_over_sin2(&self, view: &SphereView) -> Estimate {
+        let e = self
+            .footprint(*view)
+            .disk_integral(NODE_TOLERANCE * self.plan.integrator.tolerance);
+        let s2 = view.sin_alpha * view.sin_alpha;
+        Estimate {
+            value: e.value / s2,
+            error: e.error / s2,
+            ..e
         }
     }
 
@@ -101,8 +178,32 @@ impl<'a> PixelEvaluator<'a> {
         (self.pixel_by_method(view), body)
     }
 
-    /// The pixel by the plan's method, without the whole-disk shortcut.
+    /// The pixel by the plan's method, without the whole-disk shortcut: from the pixel table
+    /// where it holds the frame, else directly.
     fn pixel_by_method(&self, view: &SphereView) -> PixelValue {
+        if let Some(table) = &self.pixel_table {
+            let node = |v: &SphereView| {
+                let plan = crate::integrate::method::IntegratorPlan {
+                    tolerance: NODE_TOLERANCE * self.plan.integrator.tolerance,
+                    ..self.plan.integrator
+                };
+                let p = plan.pixel_value(&self.footprint(*v), || self.exact(v));
+                Estimate {
+                    value: p.value,
+                    error: p.error,
+                    evaluations: p.evaluations,
+                    converged: p.converged,
+                }
+            };
+            if let Some((value, error)) = table.get(view, node) {
+                return PixelValue {
+                    value,
+                    error,
+                    evaluations: 0,
+                    converged: true,
+                };
+            }
+        }
         self.plan
             .integrator
             .pixel_value(&self.footprint(*view), || self.exact(view))
@@ -145,6 +246,89 @@ impl<'a> PixelEvaluator<'a> {
             converged: body.converged,
         })
     }
+}
+
+/// The α of the run's first and last frames, widened by 1e-9 relative (the frames between lie
+/// in that range: distances spaced linearly or logarithmically between the ends, or times on
+/// a straight-line trajectory, whose distance is monotone): the part of α a run's tables
+/// cover, known from the plan alone. None for times along a ballistic trajectory (whose
+/// distance may rise and fall; those runs keep the direct path).
+pub fn frames_alpha_range(plan: &Plan) -> Option<(f64, f64)> {
+    use crate::config::FrameRange;
+    use crate::trajectory::TrajectoryPlan;
+    let n = plan.frames.count;
+    let (d0, d1) = match (plan.frames.range, &plan.trajectory) {
+        (FrameRange::Distance { .. }, _) => (plan.frames.value(0), plan.frames.value(n - 1)),
+        (
+            FrameRange::Time { .. },
+            TrajectoryPlan::Linear {
+                start_distance_m,
+                speed_m_s,
+            },
+        ) => {
+            let d = |t: f64| start_distance_m + speed_m_s * t;
+            (d(plan.frames.value(0)), d(plan.frames.value(n - 1)))
+        }
+        _ => return None,
+    };
+    let alpha = |d: f64| {
+        (d > plan.radius_m).then(|| SphereView::new(plan.radius_m, d).angular_radius_rad())
+    };
+    let (a0, a1) = (alpha(d0)?, alpha(d1)?);
+    Some((a0.min(a1) * (1.0 - 1e-9), a0.max(a1) * (1.0 + 1e-9)))
+}
+
+/// The angular radii α at which the centred square [−u, u]² changes how the limb and the
+/// terminator cut it, where the pixel value as a function of α has a power of a square root:
+/// the limb through the edges' midpoints (tan α = u) and through the corners (tan α = √2·u);
+/// the terminator through a corner, and tangent to an edge (with the sun in the x–z plane the
+/// terminator's extreme x lies on y = 0, so through the points (±u, 0)), each found as a root
+/// of μ₀ at that image point by bracketing on a grid and bisection to the last bit.
+pub fn pixel_events(u: f64, sun: glam::DVec3) -> Vec<f64> {
+    let mut out = vec![u.atan(), (std::f64::consts::SQRT_2 * u).atan()];
+    let hi = std::f64::consts::FRAC_PI_2 - crate::pipeline::distance_table::SURFACE_GAP;
+    for &(x, y) in &[(u, 0.0), (-u, 0.0), (u, u), (-u, u)] {
+        let r2: f64 = x * x + y * y;
+        let lo = r2.sqrt().atan(); // the point is on the disk for α above this
+                                   // μ₀ at image point (x, y) on the sphere of angular radius α (the hit point's normal
+                                   // in closed form, as footprint_interior has it)
+        let mu0 = |alpha: f64| {
+            let (sa, ca) = alpha.sin_cos();
+            let rho2 = (sa / ca) * (sa / ca);
+            let t = (r2 / rho2).min(1.0);
+            let sigma = (1.0 - t).sqrt();
+            let q2 = 1.0 + r2;
+            let d = 1.0 / sa;
+            let m = ((d - 1.0) + t / (1.0 + sigma)) / q2;
+            let n = glam::DVec3::new(m * x, m * y, (d * r2 + sigma) / q2);
+            n.dot(sun)
+        };
+        const GRID: usize = 512;
+        let at = |i: usize| lo + (hi - lo) * (i as f64 / GRID as f64).powi(2);
+        let mut prev = (at(1), mu0(at(1)));
+        for i in 2..=GRID {
+            let a = at(i);
+            let v = mu0(a);
+            if (v > 0.0) != (prev.1 > 0.0) {
+                let (mut l, mut h) = (prev.0, a);
+                let left_positive = prev.1 > 0.0;
+                for _ in 0..200 {
+                    let m = 0.5 * (l + h);
+                    if m <= l || m >= h {
+                        break;
+                    }
+                    if (mu0(m) > 0.0) == left_positive {
+                        l = m;
+                    } else {
+                        h = m;
+                    }
+                }
+                out.push(0.5 * (l + h));
+            }
+            prev = (a, v);
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -191,5 +375,117 @@ mod tests {
                 assert_eq!(pixel, eval.pixel_by_method(&view));
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod table_tests {
+    use super::*;
+    use crate::config::parse_plan;
+    use std::path::Path;
+
+    fn plan(law: &str, g: f64) -> Plan {
+        let toml = format!(
+            "name = \"t\"\n[body]\nradius_m = 1.0\n[surface]\nmodel = \"{law}\"\nalbedo = 0.12\n[sun]\nirradiance_w_m2 = 1361.0\nphase_angle_deg = {g}\n[camera]\nfocal_length_m = 0.05\npixel_pitch_m = 1.0e-3\n[trajectory]\nkind = \"linear\"\nstart_distance_m = 1.0000000005\nspeed_m_s = 1.0\n[frames]\ncount = 2000\nfrom_distance_m = 1.000000001\nto_distance_m = 1e8\n[integrator]\nmethod = \"adaptive\"\ntolerance = 1e-12\n"
+        );
+        parse_plan(&toml, Path::new("t.toml")).unwrap()
+    }
+
+    /// Frames from the tables against the same frames computed directly, d/R from 1 + 1e-9 to
+    /// 1e8 (body) and to 141 (pixel: plateau and transition of a pixel of half-width 0.01):
+    /// (frames served by the table, worst relative difference, worst difference over the
+    /// sum of the two estimates). Every difference must lie within 1e-12 relative and within
+    /// the two estimates.
+    fn compare(law: &str, g: f64) -> [(usize, f64, f64); 2] {
+        let p = plan(law, g);
+        let direct = PixelEvaluator::with_tables(&p, false);
+        let table = PixelEvaluator::new(&p);
+        let m = 400;
+        let mut out = [(0, 0.0f64, 0.0f64); 2];
+        for i in 0..m {
+            for (k, out) in out.iter_mut().enumerate() {
+                let d = if k == 0 {
+                    (1.0 + 1e-9) * 10f64.powf(8.0 * i as f64 / m as f64)
+                } else {
+                    (1.0 + 1e-9) * 141f64.powf(i as f64 / m as f64)
+                };
+                let v = direct.view(d);
+                let (a, b) = if k == 0 {
+                    (direct.body_irradiance(&v), table.body_irradiance(&v))
+                } else if direct.pixel_is_body(&v) {
+                    continue;
+                } else {
+                    (direct.pixel(&v), table.pixel(&v))
+                };
+                if b.evaluations > 0 {
+                    assert_eq!(a, b, "{law} g={g} d={d}: a frame left to the direct path");
+                    continue;
+                }
+                let diff = (a.value - b.value).abs();
+                let case = format!("{law} g={g} d={d} ({k}): {} vs {}", a.value, b.value);
+                assert!(diff <= 1e-12 * a.value.abs(), "{case}");
+                assert!(
+                    diff <= a.error + b.error,
+                    "{case}: estimates {} {}",
+                    a.error,
+                    b.error
+                );
+                out.0 += 1;
+                out.1 = out.1.max(diff / a.value.abs());
+                out.2 = out.2.max(diff / (a.error + b.error));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn tabulated_frames_agree_with_direct_ones_within_both_estimates_and_most_are_tabulated() {
+        for law in crate::scene::surface::Surface::SUNLIT_NAMES {
+            for &g in &[0.0, 30.0, 60.0, 90.0, 150.0] {
+                let [body, pixel] = compare(law, g);
+                println!("{law} g={g}: body {body:?}, pixel {pixel:?}");
+                if g <= 60.0 {
+                    // where the direct path is cheap the tables serve most frames (measured:
+                    // body 400 of 400; pixel 373 of 400 but for the ratio laws at g = 0, 264,
+                    // where the plateau's first segment after the limb leaves the corners is
+                    // left to the direct path)
+                    assert!(body.0 >= 390, "{law} g={g}: body {body:?}");
+                    assert!(pixel.0 >= 250, "{law} g={g}: pixel {pixel:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_events_are_the_limb_and_terminator_crossings_of_the_pixel() {
+        // g = 30°, u = 0.01: the limb through the edges' midpoints and corners; the terminator
+        // through (−u, 0) and (−u, ±u): there μ₀ = 0 to rounding
+        let p = plan("lambertian", 30.0);
+        let s = p.sun.unwrap().direction();
+        let ev = pixel_events(0.01, s);
+        assert_eq!(ev[0], 0.01f64.atan());
+        assert_eq!(ev[1], (std::f64::consts::SQRT_2 * 0.01).atan());
+        assert_eq!(ev.len(), 4, "{ev:?}");
+        for &a in &ev[2..] {
+            let e = PixelEvaluator::with_tables(&p, false);
+            let view = SphereView::from_sin_cos(a.sin(), a.cos());
+            // the pixel's value is continuous across an event: equal on both sides to 1e-9
+            let near = |h: f64| {
+                let v = SphereView::from_sin_cos((a * (1.0 + h)).sin(), (a * (1.0 + h)).cos());
+                e.pixel(&v).value
+            };
+            let (lo, hi) = (near(-1e-9), near(1e-9));
+            assert!((lo - hi).abs() <= 1e-8 * lo.abs(), "{a}: {lo} {hi}");
+            assert!(e.pixel(&view).converged);
+        }
+    }
+
+    #[test]
+    fn runs_whose_distance_is_not_known_in_advance_keep_the_direct_path() {
+        let mut p = plan("lambertian", 30.0);
+        assert!(frames_alpha_range(&p).is_some());
+        p.frames.count = 100; // below TABLE_MIN_FRAMES
+        let e = PixelEvaluator::new(&p);
+        assert!(e.body_table.is_none() && e.pixel_table.is_none());
     }
 }

@@ -5,6 +5,7 @@
 pub mod boundaries;
 pub mod check;
 pub mod describe;
+pub mod distance_table;
 pub mod evaluator;
 pub mod render;
 pub mod sensor;

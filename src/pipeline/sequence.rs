@@ -146,6 +146,7 @@ pub fn run_frames_from<E: From<TrajectoryError>>(
         }
         start = end;
     }
+    stats.evaluations += eval.table_evaluations();
     stats.trajectory = traj.stats();
     Ok(stats)
 }
