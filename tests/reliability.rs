@@ -12,8 +12,12 @@ use common::{interrupt, lunacam, read_json, run, ConfigBuilder};
 /// (~10 µs a frame once its radial integral had a closed form) and then 10000 Lommel–Seeliger
 /// frames (~20 µs a frame once its azimuth integral had one, issue 15) each finished before the
 /// signal; when the path gets faster again, lengthen this run (the exit-code assertion below
-/// says so).
+/// says so). Its runs go frame by frame (`LUNACAM_TABLES=off`, set here for every lunacam this
+/// test binary starts):
+/// interpolated across the run (pipeline/distance_table.rs) the 200000 frames take ~0.3 s, and
+/// the signal would land in the figures instead.
 fn long_config() -> ConfigBuilder {
+    std::env::set_var("LUNACAM_TABLES", "off");
     ConfigBuilder::from_shipped("half-moon")
         .set("surface.model", "\"lommel-seeliger\"")
         .set("sun.phase_angle_deg", "60.0")

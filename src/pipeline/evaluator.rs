@@ -15,6 +15,10 @@ use crate::pipeline::distance_table::{DistanceTable, NODE_TOLERANCE};
 /// times cheaper.
 pub const TABLE_MIN_FRAMES: u64 = 512;
 
+/// The most evaluations one piece of a table may spend (≈ 20 ms): the pieces of the bench
+/// scenes need 1 000–45 000.
+pub const PIECE_BUDGET_MAX: u64 = 200_000;
+
 /// Everything needed to evaluate the centre pixel at a distance.
 pub struct PixelEvaluator<'a> {
     /// The run.
@@ -30,7 +34,7 @@ pub struct PixelEvaluator<'a> {
 impl<'a> PixelEvaluator<'a> {
     /// The evaluator of `plan`'s centre pixel.
     pub fn new(plan: &'a Plan) -> Self {
-        let table = plan.frames.count >= TABLE_MIN_FRAMES;
+        let table = plan.frames.count >= TABLE_MIN_FRAMES && tables_enabled();
         Self::with_tables(plan, table)
     }
 
@@ -42,8 +46,10 @@ impl<'a> PixelEvaluator<'a> {
         let tol = plan.integrator.tolerance;
         let (mut body_table, mut pixel_table) = (None, None);
         // a piece may spend what half the run's frames would at 300 evaluations each (about
-        // the most a smooth sunlit frame costs directly: 255 in the Lommel–Seeliger transition)
-        let budget = plan.frames.count / 2 * 300;
+        // the most a smooth sunlit frame costs directly: 255 in the Lommel–Seeliger transition),
+        // and never more than PIECE_BUDGET_MAX (a piece that needs more is left to the direct
+        // path, and the first frame is not kept waiting)
+        let budget = (plan.frames.count / 2 * 300).min(PIECE_BUDGET_MAX);
         let range = frames_alpha_range(plan);
         if let (Some(s), Some(range)) = (
             sun_dir.filter(|_| tables && plan.surface.uniform_radiance().is_none()),
@@ -246,6 +252,14 @@ impl<'a> PixelEvaluator<'a> {
             converged: body.converged,
         })
     }
+}
+
+/// Whether runs may interpolate across frames: yes, unless the environment variable
+/// `LUNACAM_TABLES` is `off` (for measuring the frame-by-frame path against the tables:
+/// `LUNACAM_TABLES=off lunacam bench`; values agree within their estimates either way).
+fn tables_enabled() -> bool {
+    static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *ON.get_or_init(|| std::env::var("LUNACAM_TABLES").map_or(true, |v| v != "off"))
 }
 
 /// The α of the run's first and last frames, widened by 1e-9 relative (the frames between lie
