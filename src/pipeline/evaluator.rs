@@ -351,11 +351,17 @@ mod tests {
     use crate::config::parse_plan;
     use std::path::Path;
 
-    fn plan(law: &str, g: f64) -> Plan {
+    /// A sunlit test plan: `law` at phase `g`, u = 0.01, R = 1, tolerance 1e-12, camera
+    /// starting at `start` m, `frames` the [frames] table's keys.
+    pub(super) fn plan_with(law: &str, g: f64, start: f64, frames: &str) -> Plan {
         let toml = format!(
-            "name = \"t\"\n[body]\nradius_m = 1.0\n[surface]\nmodel = \"{law}\"\nalbedo = 0.12\n[sun]\nirradiance_w_m2 = 1361.0\nphase_angle_deg = {g}\n[camera]\nfocal_length_m = 0.05\npixel_pitch_m = 1.0e-3\n[trajectory]\nkind = \"linear\"\nstart_distance_m = 2.0\nspeed_m_s = 1.0\n[frames]\ncount = 2\nstart_s = 1.0\nend_s = 2.0\n[integrator]\nmethod = \"adaptive\"\ntolerance = 1e-12\n"
+            "name = \"t\"\n[body]\nradius_m = 1.0\n[surface]\nmodel = \"{law}\"\nalbedo = 0.12\n[sun]\nirradiance_w_m2 = 1361.0\nphase_angle_deg = {g}\n[camera]\nfocal_length_m = 0.05\npixel_pitch_m = 1.0e-3\n[trajectory]\nkind = \"linear\"\nstart_distance_m = {start:?}\nspeed_m_s = 1.0\n[frames]\n{frames}\n[integrator]\nmethod = \"adaptive\"\ntolerance = 1e-12\n"
         );
         parse_plan(&toml, Path::new("t.toml")).unwrap()
+    }
+
+    fn plan(law: &str, g: f64) -> Plan {
+        plan_with(law, g, 2.0, "count = 2\nstart_s = 1.0\nend_s = 2.0")
     }
 
     #[test]
@@ -395,14 +401,10 @@ mod tests {
 #[cfg(test)]
 mod table_tests {
     use super::*;
-    use crate::config::parse_plan;
-    use std::path::Path;
 
     fn plan(law: &str, g: f64) -> Plan {
-        let toml = format!(
-            "name = \"t\"\n[body]\nradius_m = 1.0\n[surface]\nmodel = \"{law}\"\nalbedo = 0.12\n[sun]\nirradiance_w_m2 = 1361.0\nphase_angle_deg = {g}\n[camera]\nfocal_length_m = 0.05\npixel_pitch_m = 1.0e-3\n[trajectory]\nkind = \"linear\"\nstart_distance_m = 1.0000000005\nspeed_m_s = 1.0\n[frames]\ncount = 2000\nfrom_distance_m = 1.000000001\nto_distance_m = 1e8\n[integrator]\nmethod = \"adaptive\"\ntolerance = 1e-12\n"
-        );
-        parse_plan(&toml, Path::new("t.toml")).unwrap()
+        let frames = "count = 2000\nfrom_distance_m = 1.000000001\nto_distance_m = 1e8";
+        super::tests::plan_with(law, g, 1.0000000005, frames)
     }
 
     /// Frames from the tables against the same frames computed directly, d/R from 1 + 1e-9 to
