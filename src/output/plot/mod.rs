@@ -51,6 +51,7 @@ mod legend;
 mod panel;
 mod sensor;
 pub(crate) mod style;
+mod svg;
 #[cfg(test)]
 mod tests;
 pub(crate) mod text;
@@ -69,6 +70,7 @@ use plotters::prelude::*;
 
 use glyphs::GlyphBitmap;
 use style::Sty;
+use svg::FastSvg;
 use text::ensure_font;
 
 /// Smallest figure accepted.
@@ -132,16 +134,18 @@ where
     Ok(out.into_inner())
 }
 
+/// Draws a `width × height` figure as an SVG document ([`svg`]: the bytes plotters' SVG
+/// backend writes).
 fn render_svg<F>(width: u32, height: u32, draw: F) -> Result<String>
 where
-    F: for<'b> FnOnce(&DrawingArea<SVGBackend<'b>, Shift>, &Sty) -> Result<()>,
+    F: for<'b> FnOnce(&DrawingArea<FastSvg<'b>, Shift>, &Sty) -> Result<()>,
 {
     check_size(width, height)?;
     ensure_font()?;
     let st = Sty::new(width, height);
     let mut out = String::new();
     {
-        let root = SVGBackend::with_string(&mut out, (width, height)).into_drawing_area();
+        let root = FastSvg::with_string(&mut out, (width, height)).into_drawing_area();
         root.fill(&WHITE)?;
         draw(&root, &st)?;
         root.present()?;

@@ -412,3 +412,148 @@ fn the_inset_goes_where_it_covers_no_curve() {
         .collect();
     assert!(place_inset(plot, &zigzag, &[], 8, 0).is_none());
 }
+
+/// A figure drawn on plotters' own SVG backend (what [`super::render_svg`] writes with
+/// [`super::svg::FastSvg`]).
+fn plotters_svg<F>(width: u32, height: u32, draw: F) -> String
+where
+    F: for<'b> FnOnce(
+        &plotters::prelude::DrawingArea<plotters::prelude::SVGBackend<'b>, plotters::coord::Shift>,
+        &super::style::Sty,
+    ) -> anyhow::Result<()>,
+{
+    use plotters::prelude::*;
+    super::text::ensure_font().unwrap();
+    let st = super::style::Sty::new(width, height);
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (width, height)).into_drawing_area();
+        root.fill(&WHITE).unwrap();
+        draw(&root, &st).unwrap();
+        root.present().unwrap();
+    }
+    super::svg_font_fallbacks(out)
+}
+
+#[test]
+fn the_svg_backend_writes_the_bytes_plotters_writes() {
+    // the curve figure (with a DN panel, portrait, small) and the convergence figure, each
+    // written by both backends: the documents are the same byte for byte
+    let s = synth(400);
+    let exact = s.v.clone();
+    let dn: Vec<f64> = (0..400)
+        .map(|i| (4095.0 - 9.0 * i as f64).max(100.0))
+        .collect();
+    let sigma: Vec<f64> = dn.iter().map(|d| d.sqrt()).collect();
+    let mut with_dn = plot(&s, Some(&exact));
+    with_dn.sensor = Some(super::DnSeries {
+        dn: &dn,
+        dn_mean: &dn,
+        sigma_dn: &sigma,
+        full_scale_dn: 4095.0,
+        noise_floor_dn: 104.0,
+        saturation_distance_m: Some(s.d[40]),
+        snr1_distance_m: Some(s.d[300]),
+    });
+    let mut plain = plot(&s, None);
+    plain.secondary = Some(("luminance [cd m⁻²]".into(), 100.0));
+    for (p, w, h) in [
+        (&with_dn, 1600, 1000),
+        (&plain, 700, 1000),
+        (&with_dn, 800, 500),
+    ] {
+        let want = plotters_svg(w, h, |root, st| super::curve::draw_curve(root, p, st));
+        let got =
+            super::render_svg(w, h, |root, st| super::curve::draw_curve(root, p, st)).unwrap();
+        assert!(got == want, "curve {w}x{h}: the SVG differs");
+    }
+    let panels = conv_panels();
+    let title = "convergence <&\"'>";
+    let want = plotters_svg(1600, 900, |root, st| {
+        super::convergence::draw_convergence(root, title, &panels, st)
+    });
+    let got = super::render_svg(1600, 900, |root, st| {
+        super::convergence::draw_convergence(root, title, &panels, st)
+    })
+    .unwrap();
+    assert!(got == want, "convergence: the SVG differs");
+    assert!(
+        want.len() > 10_000,
+        "{} bytes: the figure is there",
+        want.len()
+    );
+}
+
+#[test]
+fn the_svg_backend_writes_every_element_as_plotters_does() {
+    // every element kind, filled and not, negative and large coordinates, opacities that
+    // change and come back, text with characters to escape in every style and rotation
+    use plotters::prelude::*;
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    use plotters_backend::{BackendColor, DrawingBackend, FontTransform};
+    super::text::ensure_font().unwrap();
+    fn draw<B: DrawingBackend>(b: &mut B) {
+        let colours = [
+            RGBAColor(0, 0, 0, 1.0),
+            RGBAColor(255, 16, 171, 0.7),
+            RGBAColor(1, 2, 3, 0.0),
+            RGBAColor(200, 30, 30, 0.06),
+            RGBAColor(0, 0, 0, 1.0),
+        ];
+        for (k, c) in colours.iter().enumerate() {
+            let k = k as i32;
+            let bc = BackendColor {
+                alpha: c.3,
+                rgb: (c.0, c.1, c.2),
+            };
+            b.draw_pixel((k - 3, -2_000_000_000 + k), bc).unwrap();
+            b.draw_line(
+                (k, -k),
+                (i32::MAX - k, i32::MIN + k),
+                &c.stroke_width(k as u32),
+            )
+            .unwrap();
+            for fill in [false, true] {
+                b.draw_rect((-k, k), (k * 7, -k * 9), c, fill).unwrap();
+                b.draw_circle((k * 11, -k), (k * 5) as u32, c, fill)
+                    .unwrap();
+            }
+            b.draw_path([(0, 0), (-k, k), (123_456, -7)], &c.stroke_width(2))
+                .unwrap();
+            b.draw_path(std::iter::empty(), c).unwrap();
+            b.fill_polygon([(1, -1), (k, 40), (-99, 0)], c).unwrap();
+        }
+        let font = (super::text::FONT, 17.5).into_font();
+        for (i, (style, t)) in [
+            (FontStyle::Normal, FontTransform::None),
+            (FontStyle::Bold, FontTransform::Rotate90),
+            (FontStyle::Italic, FontTransform::Rotate180),
+            (FontStyle::Oblique, FontTransform::Rotate270),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            for (h, v) in [
+                (HPos::Left, VPos::Top),
+                (HPos::Center, VPos::Center),
+                (HPos::Right, VPos::Bottom),
+            ] {
+                let st = font
+                    .clone()
+                    .style(style)
+                    .transform(t.clone())
+                    .color(&RGBAColor(10, 20, 30, 0.5))
+                    .pos(Pos::new(h, v));
+                b.draw_text("a <b> & \"c\" 'd' ∝ d⁻²", &st, (i as i32 * 50, -7))
+                    .unwrap();
+            }
+        }
+        b.present().unwrap();
+    }
+    let mut want = String::new();
+    draw(&mut SVGBackend::with_string(&mut want, (640, 480)));
+    let mut got = String::new();
+    draw(&mut super::svg::FastSvg::with_string(&mut got, (640, 480)));
+    assert_eq!(got, want);
+    assert!(want.contains("&lt;b&gt; &amp; &quot;c&quot; &apos;d&apos;"));
+}
