@@ -130,6 +130,99 @@ fn blend(prev: &mut u8, new: u8, a: u64) {
 pub(crate) struct GlyphBitmap<'a> {
     buf: &'a mut [u8],
     size: (u32, u32),
+    /// Filled opaque circles as plotters draws them about (0, 0), per radius and colour
+    /// ([`Stamp`]; None: drawn by the bitmap backend).
+    stamps: Vec<(u32, (u8, u8, u8), Option<Stamp>)>,
+}
+
+/// One backend call of plotters' circle rasteriser, about the centre.
+#[derive(Clone, Copy)]
+enum StampOp {
+    Line(BackendCoord, BackendCoord, BackendColor),
+    Pixel(BackendCoord, BackendColor),
+}
+
+/// A filled opaque circle centred at (0, 0), as the pixels plotters draws it: in the order of
+/// the rasteriser's calls (`plotters_backend::rasterizer::draw_circle` only adds the centre to
+/// the offsets it computes, so a circle anywhere is the same calls shifted), each call's
+/// pixels with their [`quantised`] weight ([`OPAQUE`] for a line's: an opaque line writes
+/// the colour). Its `sqrt`s and roundings, and the bitmap backend's calls, once per radius.
+type Stamp = Vec<(i32, i32, u16)>;
+
+/// The [`Stamp`] of a filled circle of `radius` in `rgb` (opaque), or None if the rasteriser
+/// drew something other than pixels and axis-parallel lines (it does not).
+fn stamp(radius: u32, rgb: (u8, u8, u8)) -> Option<Stamp> {
+    let color = BackendColor { alpha: 1.0, rgb };
+    let mut rec = Recorder(Vec::new());
+    // a Recorder's calls cannot fail
+    let _ = plotters_backend::rasterizer::draw_circle(&mut rec, (0, 0), radius, &color, true);
+    let mut out = Vec::new();
+    for op in rec.0 {
+        match op {
+            StampOp::Pixel((x, y), c) => out.push((x, y, quantised(c.alpha))),
+            // `BitMapBackend::draw_line` of an opaque colour, stroke 1, parallel to an axis:
+            // a horizontal one is `fill_rect_fast(from, (to.0 + 1, to.1 + 1))` (x from the
+            // smaller to before the larger of from.0 and to.0 + 1), a vertical one
+            // `fill_vertical_line_fast` (y from the smaller to the larger, both included)
+            StampOp::Line((x0, y0), (x1, y1), c) => {
+                if c.alpha < 1.0 || c.rgb != rgb {
+                    return None;
+                }
+                if y0 == y1 {
+                    for x in x0.min(x1 + 1)..x0.max(x1 + 1) {
+                        out.push((x, y0, OPAQUE));
+                    }
+                } else if x0 == x1 {
+                    for y in y0.min(y1)..=y0.max(y1) {
+                        out.push((x0, y, OPAQUE));
+                    }
+                } else {
+                    return None;
+                }
+            }
+        }
+    }
+    Some(out)
+}
+
+/// A backend that records the calls made to it (only lines and pixels: what the circle
+/// rasteriser calls).
+struct Recorder(Vec<StampOp>);
+
+impl DrawingBackend for Recorder {
+    type ErrorType = std::convert::Infallible;
+
+    fn get_size(&self) -> (u32, u32) {
+        (u32::MAX, u32::MAX)
+    }
+
+    fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        Ok(())
+    }
+
+    fn present(&mut self) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        Ok(())
+    }
+
+    fn draw_pixel(
+        &mut self,
+        point: BackendCoord,
+        color: BackendColor,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.push(StampOp::Pixel(point, color));
+        Ok(())
+    }
+
+    fn draw_line<S: BackendStyle>(
+        &mut self,
+        from: BackendCoord,
+        to: BackendCoord,
+        style: &S,
+    ) -> Result<(), DrawingErrorKind<Self::ErrorType>> {
+        // the rasteriser passes `&style.color()`: a colour, whose stroke is 1
+        self.0.push(StampOp::Line(from, to, style.color()));
+        Ok(())
+    }
 }
 
 impl<'a> GlyphBitmap<'a> {
@@ -137,7 +230,11 @@ impl<'a> GlyphBitmap<'a> {
     /// panics if `buf` is too small: checked here too).
     pub(crate) fn with_buffer(buf: &'a mut [u8], size: (u32, u32)) -> Self {
         drop(BitMapBackend::with_buffer(buf, size));
-        GlyphBitmap { buf, size }
+        GlyphBitmap {
+            buf,
+            size,
+            stamps: Vec::new(),
+        }
     }
 
     /// plotters' bitmap backend over the buffer (holding no state of its own between calls).
@@ -206,14 +303,23 @@ impl<'a> DrawingBackend for GlyphBitmap<'a> {
             .draw_rect(upper_left, bottom_right, style, fill)
     }
 
+    /// `DrawingBackend::draw_path` (the bitmap backend's): a wide path is polygonised and
+    /// filled, through [`GlyphBitmap::fill_polygon`].
     fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
         &mut self,
         path: I,
         style: &S,
     ) -> Result<(), Error<'a>> {
-        self.inner().draw_path(path, style)
+        if style.color().alpha == 0.0 || style.stroke_width() == 1 {
+            return self.inner().draw_path(path, style);
+        }
+        let p: Vec<_> = path.into_iter().collect();
+        let v = plotters_backend::rasterizer::polygonize(&p[..], style.stroke_width());
+        self.fill_polygon(v, &style.color())
     }
 
+    /// A filled opaque circle: the pixels of its [`Stamp`] about `center`, blended as the
+    /// bitmap backend blends them; anything else as the bitmap backend draws it.
     fn draw_circle<S: BackendStyle>(
         &mut self,
         center: BackendCoord,
@@ -221,15 +327,51 @@ impl<'a> DrawingBackend for GlyphBitmap<'a> {
         style: &S,
         fill: bool,
     ) -> Result<(), Error<'a>> {
-        self.inner().draw_circle(center, radius, style, fill)
+        let color = style.color();
+        if !fill || color.alpha != 1.0 {
+            return self.inner().draw_circle(center, radius, style, fill);
+        }
+        let k = match self
+            .stamps
+            .iter()
+            .position(|(r, rgb, _)| *r == radius && *rgb == color.rgb)
+        {
+            Some(k) => k,
+            None => {
+                self.stamps
+                    .push((radius, color.rgb, stamp(radius, color.rgb)));
+                self.stamps.len() - 1
+            }
+        };
+        let Some(stamp) = self.stamps[k].2.take() else {
+            return self.inner().draw_circle(center, radius, style, fill);
+        };
+        let (cx, cy) = center;
+        let (w, h) = (self.size.0 as i32, self.size.1 as i32);
+        for &(dx, dy, q) in &stamp {
+            let (x, y) = (cx + dx, cy + dy);
+            if x >= 0 && x < w && y >= 0 && y < h {
+                self.blend_pixel((x, y), color.rgb, q);
+            }
+        }
+        self.stamps[k].2 = Some(stamp);
+        Ok(())
     }
 
+    /// `DrawingBackend::fill_polygon` (the bitmap backend's), a vertex equal to the one before
+    /// it left out: plotters' polygon rasteriser gives the edge between two equal vertices no
+    /// sweep (`Edge::horizontal_sweep` of a zero-length edge is None) and keeps the other
+    /// edges in their order (a stable sort), and the vertices' extent, first and last are the
+    /// same, so the pixels are (a long run's band has a vertex per frame, most of them on a
+    /// pixel already taken).
     fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
         &mut self,
         vert: I,
         style: &S,
     ) -> Result<(), Error<'a>> {
-        self.inner().fill_polygon(vert, style)
+        let mut v: Vec<BackendCoord> = vert.into_iter().collect();
+        v.dedup();
+        plotters_backend::rasterizer::fill_polygon(&mut self.inner(), &v[..], style)
     }
 
     fn blit_bitmap(

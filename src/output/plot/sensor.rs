@@ -11,8 +11,10 @@ use super::style::{Sty, INK};
 use super::text::{fit_size, log_tick_label, short_number};
 use anyhow::Result;
 use plotters::coord::Shift;
+use plotters::element::{Drawable, PointCollection};
 use plotters::prelude::*;
-use plotters::style::FontStyle;
+use plotters::style::{FontStyle, SizeDesc};
+use plotters_backend::{BackendCoord, DrawingErrorKind};
 
 /// The band of ±1σ around the expected DN.
 const BAND: RGBColor = RGBColor(180, 200, 240);
@@ -218,15 +220,53 @@ where
     // already dotted (the saturated plateau's frames at 4095 DN, neighbours in log d), and an
     // identical opaque dot drawn there again adds only another pass of its anti-aliased rim,
     // at the cost of a whole circle in curve.png and an element in curve.svg.
+    // The dots are one element ([`Dots`]): the circles plotters' `Circle` elements would draw,
+    // in the same order, without an element, a translation and a borrow of the backend each.
     let r = (st.marker / 2).max(2);
-    let mut dotted = std::collections::BTreeSet::new();
-    let dots: Vec<(f64, f64)> = idx
-        .iter()
-        .map(|&(i, x)| (x, s.dn[i].clamp(0.0, ymax)))
-        .filter(|p| dotted.insert(chart.backend_coord(p)))
-        .collect();
-    chart.draw_series(dots.into_iter().map(|p| Circle::new(p, r, INK.filled())))?;
+    chart.draw_series(std::iter::once(Dots {
+        points: idx
+            .iter()
+            .map(|&(i, x)| (x, s.dn[i].clamp(0.0, ymax)))
+            .collect(),
+        radius: r,
+        style: INK.filled(),
+    }))?;
     Ok(())
+}
+
+/// Filled circles of one radius and style at `points`, one per pixel: what
+/// `Circle::new(p, radius, style)` draws for each point whose pixel no earlier point took.
+struct Dots {
+    points: Vec<(f64, f64)>,
+    radius: i32,
+    style: ShapeStyle,
+}
+
+impl<'a> PointCollection<'a, (f64, f64)> for &'a Dots {
+    type Point = &'a (f64, f64);
+    type IntoIter = &'a [(f64, f64)];
+    fn point_iter(self) -> Self::IntoIter {
+        &self.points
+    }
+}
+
+impl<DB: DrawingBackend> Drawable<DB> for Dots {
+    fn draw<I: Iterator<Item = BackendCoord>>(
+        &self,
+        points: I,
+        backend: &mut DB,
+        ps: (u32, u32),
+    ) -> Result<(), DrawingErrorKind<DB::ErrorType>> {
+        // `Circle::draw`: the size in pixels, the style's fill
+        let size = self.radius.in_pixels(&ps).max(0) as u32;
+        let mut dotted = std::collections::HashSet::with_capacity(self.points.len());
+        for p in points {
+            if dotted.insert(p) {
+                backend.draw_circle(p, size, &self.style, self.style.filled)?;
+            }
+        }
+        Ok(())
+    }
 }
 
 /// `sensor.png`: the title and the key, then the DN panel against the distance.
