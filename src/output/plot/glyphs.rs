@@ -132,7 +132,7 @@ pub(crate) struct GlyphBitmap<'a> {
     size: (u32, u32),
     /// Filled opaque circles as plotters draws them about (0, 0), per radius and colour
     /// ([`Stamp`]; None: drawn by the bitmap backend).
-    stamps: Vec<(u32, (u8, u8, u8), Option<Stamp>)>,
+    stamps: Vec<StampKey>,
 }
 
 /// One backend call of plotters' circle rasteriser, about the centre.
@@ -148,6 +148,9 @@ enum StampOp {
 /// pixels with their [`quantised`] weight ([`OPAQUE`] for a line's: an opaque line writes
 /// the colour). Its `sqrt`s and roundings, and the bitmap backend's calls, once per radius.
 type Stamp = Vec<(i32, i32, u16)>;
+
+/// A radius, a colour and its [`Stamp`] (None: drawn by the bitmap backend).
+type StampKey = (u32, (u8, u8, u8), Option<Stamp>);
 
 /// The [`Stamp`] of a filled circle of `radius` in `rgb` (opaque), or None if the rasteriser
 /// drew something other than pixels and axis-parallel lines (it does not).
