@@ -110,6 +110,43 @@ impl Formatted {
     }
 }
 
+/// [`Formatted::new`]'s bytes for `x` appended to `buf`, without the 24-byte cell between:
+/// the same `zmij` digits and the same '+' dropped (a unit test compares both).
+#[inline]
+fn push_shortest(buf: &mut Vec<u8>, x: f64) {
+    if !x.is_finite() {
+        let f = Formatted::new(x);
+        buf.extend_from_slice(&f.bytes[..f.len as usize]);
+        return;
+    }
+    let mut b = zmij::Buffer::new();
+    let text = b.format_finite(x).as_bytes();
+    let tail = text.len().saturating_sub(4);
+    match text[tail..].iter().position(|&c| c == b'+') {
+        Some(p) => {
+            buf.extend_from_slice(&text[..p + tail]);
+            buf.extend_from_slice(&text[p + tail + 1..]);
+        }
+        None => buf.extend_from_slice(text),
+    }
+}
+
+/// [`Table::u64`]'s digits of `v` appended to `buf`.
+#[inline]
+fn push_u64(buf: &mut Vec<u8>, v: u64) {
+    let mut digits = [0u8; 20];
+    let (mut i, mut v) = (20, v);
+    loop {
+        i -= 1;
+        digits[i] = b'0' + (v % 10) as u8;
+        v /= 10;
+        if v == 0 {
+            break;
+        }
+    }
+    buf.extend_from_slice(&digits[i..]);
+}
+
 /// Whether a text cell needs quotes (`QuoteStyle::Necessary` with the default delimiter,
 /// quote and terminator).
 fn needs_quotes(s: &[u8]) -> bool {
@@ -235,28 +272,8 @@ impl<W: Write> Table<W> {
         Ok(())
     }
 
-    /// Room for `fields` more number fields: flushes now if fewer than `fields` × [`SLACK`]
-    /// bytes are free, so that none of them flushes (their bytes stay together in the buffer,
-    /// from [`Table::mark`] on).
-    fn reserve_fields(&mut self, fields: usize) -> std::io::Result<()> {
-        if self.buf.capacity() - self.buf.len() < fields * SLACK {
-            self.flush_buf()?;
-        }
-        Ok(())
-    }
-
-    /// Where the next byte will go in the buffer (valid until the next flush).
-    fn mark(&self) -> usize {
-        self.buf.len()
-    }
-
-    /// The bytes written since `mark` (no flush in between: [`Table::reserve_fields`]).
-    fn since(&self, mark: usize) -> &[u8] {
-        &self.buf[mark..]
-    }
-
-    /// `fields` fields whose bytes (with their commas, as [`Table::since`] gave them) were
-    /// written before: copied, not formatted again.
+    /// `fields` fields whose bytes (with their commas) were written before or elsewhere:
+    /// copied, not formatted again.
     fn repeat_fields(&mut self, fields: usize, bytes: &[u8]) -> std::io::Result<()> {
         if self.buf.capacity() - self.buf.len() < bytes.len() + SLACK {
             self.flush_buf()?;
@@ -474,10 +491,22 @@ fn push_curve_row(
 pub struct CurveWriter<W: Write> {
     table: Table<W>,
     columns: CurveColumns,
-    /// The sensor columns of the row before: their values' bits and their bytes (commas
-    /// included). A row whose sensor values are bit for bit the same (a saturated plateau at
-    /// a fixed exposure) copies the bytes instead of writing eight fields.
-    last_sensor: Option<([u64; 8], Vec<u8>)>,
+    /// The sensor columns of the row before ([`SensorText`]).
+    last_sensor: Option<SensorText>,
+    /// The buffer the next row's sensor columns are written into.
+    spare: Vec<u8>,
+}
+
+/// The sensor columns of the row before: their values' bits, their bytes (commas included)
+/// and where each field's bytes end. A row whose sensor values are bit for bit the same (a
+/// saturated plateau at a fixed exposure) copies the bytes instead of writing eight fields;
+/// otherwise a column whose value repeats (the exposure, the dark electrons) copies its
+/// field, and the others are formatted, straight into one buffer (no cell, no per-field
+/// bookkeeping of the table), which the table then takes as one block.
+struct SensorText {
+    bits: [u64; 8],
+    bytes: Vec<u8>,
+    ends: [usize; 8],
 }
 
 impl<W: Write> CurveWriter<W> {
@@ -487,6 +516,7 @@ impl<W: Write> CurveWriter<W> {
             table: Table::append(w),
             columns,
             last_sensor: None,
+            spare: Vec::new(),
         }
     }
 
@@ -497,6 +527,7 @@ impl<W: Write> CurveWriter<W> {
             table: Table::new(w, &header)?,
             columns,
             last_sensor: None,
+            spare: Vec::new(),
         })
     }
 
@@ -542,24 +573,46 @@ impl<W: Write> CurveWriter<W> {
                     let same =
                         |b: &[u64; 8]| b.iter().zip(&bits).fold(0, |d, (x, y)| d | (x ^ y)) == 0;
                     match &self.last_sensor {
-                        Some((b, bytes)) if same(b) => {
-                            t.repeat_fields(SENSOR_COLUMNS.len(), bytes)?
+                        Some(l) if same(&l.bits) => {
+                            t.repeat_fields(SENSOR_COLUMNS.len(), &l.bytes)?
                         }
-                        _ => {
-                            t.reserve_fields(SENSOR_COLUMNS.len())?;
-                            let mark = t.mark();
-                            t.f64(e.exposure_s)?;
-                            t.f64(e.signal_e)?;
-                            t.f64(e.dark_e)?;
-                            t.f64(e.noise_e)?;
-                            t.f64(e.snr)?;
-                            t.f64(e.dn_mean)?;
-                            t.u64(e.saturated as u64)?;
-                            t.u64(s.dn as u64)?;
-                            let (_, bytes) = self.last_sensor.get_or_insert((bits, Vec::new()));
-                            bytes.clear();
-                            bytes.extend_from_slice(t.since(mark));
-                            self.last_sensor.as_mut().expect("just set").0 = bits;
+                        last => {
+                            let floats = [
+                                e.exposure_s,
+                                e.signal_e,
+                                e.dark_e,
+                                e.noise_e,
+                                e.snr,
+                                e.dn_mean,
+                            ];
+                            let b = &mut self.spare;
+                            b.clear();
+                            let mut ends = [0usize; 8];
+                            for (k, &x) in floats.iter().enumerate() {
+                                b.push(b',');
+                                match last {
+                                    Some(l) if l.bits[k] == bits[k] => {
+                                        let from = if k == 0 { 0 } else { l.ends[k - 1] } + 1;
+                                        b.extend_from_slice(&l.bytes[from..l.ends[k]]);
+                                    }
+                                    _ => push_shortest(b, x),
+                                }
+                                ends[k] = b.len();
+                            }
+                            for (k, v) in [(6, e.saturated as u64), (7, s.dn as u64)] {
+                                b.push(b',');
+                                push_u64(b, v);
+                                ends[k] = b.len();
+                            }
+                            t.repeat_fields(SENSOR_COLUMNS.len(), b)?;
+                            let l = self.last_sensor.get_or_insert_with(|| SensorText {
+                                bits,
+                                bytes: Vec::new(),
+                                ends,
+                            });
+                            std::mem::swap(&mut l.bytes, &mut self.spare);
+                            l.bits = bits;
+                            l.ends = ends;
                         }
                     }
                 }
@@ -835,14 +888,29 @@ mod tests {
                 _ => -((s % 100_000) as f64) * 10f64.powi((s % 600) as i32 - 300),
             });
         }
-        for x in values.into_iter().filter(|x| x.is_finite()) {
+        values.extend([f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN]);
+        let mut pushed = b"x".to_vec();
+        for x in values {
             let f = Formatted::new(x);
+            // the sensor columns' writer appends the same bytes
+            pushed.truncate(1);
+            push_shortest(&mut pushed, x);
+            assert_eq!(&pushed[1..], &f.bytes[..f.len as usize], "{x:e}");
+            if !x.is_finite() {
+                continue;
+            }
             let mut r = ryu::Buffer::new();
             assert_eq!(
                 &f.bytes[..f.len as usize],
                 r.format_finite(x).as_bytes(),
                 "{x:e}"
             );
+        }
+        let mut digits = Vec::new();
+        for v in [0, 1, 9, 10, 4095, 65_535, u64::MAX] {
+            digits.clear();
+            push_u64(&mut digits, v);
+            assert_eq!(digits, v.to_string().as_bytes());
         }
     }
 
