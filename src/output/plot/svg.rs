@@ -44,6 +44,8 @@ pub(crate) struct FastSvg<'a> {
     saved: bool,
     /// The last opacity written: its bits and its text (`format!("{}", alpha)`).
     opacity: (u64, String),
+    /// A list of points' bytes, gathered before they are written.
+    scratch: Vec<u8>,
 }
 
 /// XML escape of `value` into `buf`, as plotters-svg's `escape_and_push`.
@@ -87,6 +89,26 @@ fn push_i32(buf: &mut String, v: i32) {
     buf.push_str(std::str::from_utf8(&digits[i..]).unwrap_or_default());
 }
 
+/// `format!("{}", v)` of an i32 appended to `buf` as bytes, a digit at a time.
+#[inline]
+fn push_i32_bytes(buf: &mut Vec<u8>, v: i32) {
+    if v < 0 {
+        buf.push(b'-');
+    }
+    let n = v.unsigned_abs();
+    let mut p = 1u32;
+    while p <= n / 10 {
+        p *= 10;
+    }
+    loop {
+        buf.push(b'0' + (n / p % 10) as u8);
+        if p == 1 {
+            break;
+        }
+        p /= 10;
+    }
+}
+
 /// `format!("{}", v)` of a u32 appended to `buf`.
 #[inline]
 fn push_u32(buf: &mut String, v: u32) {
@@ -127,6 +149,7 @@ impl<'a> FastSvg<'a> {
             tag_stack: Vec::new(),
             saved: false,
             opacity: (f64::NAN.to_bits(), String::new()),
+            scratch: Vec::new(),
         };
         s.buf.push_str("<svg width=\"");
         push_u32(s.buf, size.0);
@@ -192,16 +215,22 @@ impl<'a> FastSvg<'a> {
         self.buf.push('"');
     }
 
-    /// ` points="x,y x,y … "`.
+    /// ` points="x,y x,y … "`: the list's bytes gathered first (digits one by one, no
+    /// string per number), then checked as text once.
     #[inline]
     fn attr_points<I: IntoIterator<Item = BackendCoord>>(&mut self, path: I) {
         self.attr("points");
+        let s = &mut self.scratch;
+        s.clear();
         for (x, y) in path {
-            push_i32(self.buf, x);
-            self.buf.push(',');
-            push_i32(self.buf, y);
-            self.buf.push(' ');
+            push_i32_bytes(s, x);
+            s.push(b',');
+            push_i32_bytes(s, y);
+            s.push(b' ');
         }
+        // ASCII only: digits, signs, commas and spaces
+        self.buf
+            .push_str(std::str::from_utf8(s).unwrap_or_default());
         self.buf.push('"');
     }
 

@@ -518,8 +518,17 @@ fn the_svg_backend_writes_every_element_as_plotters_does() {
                 b.draw_circle((k * 11, -k), (k * 5) as u32, c, fill)
                     .unwrap();
             }
-            b.draw_path([(0, 0), (-k, k), (123_456, -7)], &c.stroke_width(2))
-                .unwrap();
+            b.draw_path(
+                [
+                    (0, 0),
+                    (-k, k),
+                    (123_456, -7),
+                    (i32::MIN, i32::MAX),
+                    (9, -10),
+                ],
+                &c.stroke_width(2),
+            )
+            .unwrap();
             b.draw_path(std::iter::empty(), c).unwrap();
             b.fill_polygon([(1, -1), (k, 40), (-99, 0)], c).unwrap();
         }
