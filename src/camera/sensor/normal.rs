@@ -71,30 +71,40 @@ fn layers(r: f64) -> (Ziggurat, f64) {
     (z, miss)
 }
 
-/// The table, built once: r by bisection until the top layer's area is v.
+/// r by bisection until the top layer's area is v: the end whose top layer closes nearer
+/// to v (both are within an ulp of r).
+#[cfg(test)]
+fn solve_r() -> f64 {
+    let (mut lo, mut hi) = (3.0f64, 4.0f64); // miss > 0 at 3, < 0 at 4
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if layers(mid).1 > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    if layers(lo).1.abs() <= layers(hi).1.abs() {
+        lo
+    } else {
+        hi
+    }
+}
+
+/// The bits of [`solve_r`]'s r (3.6541528853610088), kept: the bisection's 53 steps each
+/// build all 256 layers (about 1.2 M instructions, once per run with noise: a tenth of what
+/// the sensor added to the shipped 400-frame config), the table from r only once. A unit
+/// test solves for r again and compares the bits, so the layers, and every draw, are the
+/// ones the bisection gives.
+const R_BITS: u64 = 0x400d_3bb4_8209_ad33;
+
+/// The table, built once from r ([`R_BITS`]).
 pub fn ziggurat() -> &'static Ziggurat {
     static TABLE: OnceLock<Ziggurat> = OnceLock::new();
-    TABLE.get_or_init(|| {
-        let (mut lo, mut hi) = (3.0f64, 4.0f64); // miss > 0 at 3, < 0 at 4
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            if layers(mid).1 > 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        // the end whose top layer closes nearer to v (both are within an ulp of r)
-        let (a, b) = (layers(lo), layers(hi));
-        if a.1.abs() <= b.1.abs() {
-            a.0
-        } else {
-            b.0
-        }
-    })
+    TABLE.get_or_init(|| layers(f64::from_bits(R_BITS)).0)
 }
 
 /// 2⁻⁵³.
@@ -151,6 +161,12 @@ pub fn tail(r: f64, rng: &mut PixelStream) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_kept_r_is_the_bisections() {
+        let r = solve_r();
+        assert_eq!(r.to_bits(), R_BITS, "r = {r} = {:#x}", r.to_bits());
+    }
 
     #[test]
     fn every_layer_has_the_same_area() {

@@ -19,7 +19,7 @@ use plotters::prelude::BitMapBackend;
 use plotters::style::text_anchor::{HPos, VPos};
 use plotters_backend::{
     BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingBackend, DrawingErrorKind,
-    FontStyle,
+    FontStyle, FontTransform,
 };
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -30,8 +30,9 @@ use super::text::FONT;
 /// A covered pixel of a glyph: x, y within its box, its coverage, and the coverage as the
 /// bitmap backend quantises it for an opaque colour ([`quantised`]).
 type Covered = (i32, i32, f32, u16);
-/// A rasterised glyph: the top of its pixel box, and its covered pixels.
-type Coverage = (f32, Vec<Covered>);
+/// A rasterised glyph: the top of its pixel box, its covered pixels, and their extent
+/// (smallest x, y, largest x, y).
+type Coverage = (f32, Vec<Covered>, [i32; 4]);
 
 /// A glyph at one size: what plotters computes for it each time it is drawn.
 struct Glyph {
@@ -92,7 +93,11 @@ fn rasterise<F: Font>(font: &F, size: f32, c: char) -> Glyph {
                 px.push((x as i32, y as i32, a, quantised(f64::from(a))));
             }
         });
-        (top, px)
+        let extent = px.iter().fold(
+            [i32::MAX, i32::MAX, i32::MIN, i32::MIN],
+            |[x0, y0, x1, y1], &(x, y, _, _)| [x0.min(x), y0.min(y), x1.max(x), y1.max(y)],
+        );
+        (top, px, extent)
     });
     Glyph {
         id,
@@ -424,6 +429,7 @@ impl<'a> DrawingBackend for GlyphBitmap<'a> {
         let face = &faces[face_no as usize];
         let scaled = face.as_scaled(size as f32);
         let opaque = color.alpha == 1.0;
+        let upright = matches!(trans, FontTransform::None);
         GLYPHS.with(|cache| {
             let mut cache = cache.borrow_mut();
             if cache.len() > MAX_GLYPHS {
@@ -439,28 +445,67 @@ impl<'a> DrawingBackend for GlyphBitmap<'a> {
                     x_shift += scaled.kern(p, g.id);
                 }
                 prev = Some(g.id);
-                if let Some((top, px)) = &g.outline {
+                if let Some((top, px, [x0, y0, x1, y1])) = &g.outline {
                     let y_shift = ((size as f32) / 2.0 + top) as i32;
                     let x_shift = x_shift as i32;
-                    for &(x, y, a, q) in px {
-                        let (x, y) =
-                            trans.transform(x + x_shift + dx - min_x, y + y_shift + dy - min_y);
-                        let (x, y) = (pos.0 + x, pos.1 + y);
-                        if x >= 0 && x < w as i32 && y >= 0 && y < h as i32 {
-                            // the colour mixed with the coverage (`BackendColor::mix`), as the
-                            // bitmap backend blends it; an opaque colour's weight is cached
-                            let q = if opaque {
-                                q
-                            } else {
-                                quantised(color.mix(f64::from(a)).alpha)
-                            };
-                            self.blend_pixel((x, y), color.rgb, q);
+                    // upright opaque text whose glyph lies wholly inside the bitmap (nearly
+                    // all of it): the same pixels and weights, placed by one offset, without
+                    // a transform and a bounds check per pixel
+                    let (ox, oy) = (pos.0 + x_shift + dx - min_x, pos.1 + y_shift + dy - min_y);
+                    if upright
+                        && opaque
+                        && ox + x0 >= 0
+                        && ox + x1 < w as i32
+                        && oy + y0 >= 0
+                        && oy + y1 < h as i32
+                    {
+                        for &(x, y, _, q) in px {
+                            self.blend_pixel((ox + x, oy + y), color.rgb, q);
                         }
+                    } else {
+                        self.blend_glyph(
+                            px,
+                            &trans,
+                            (x_shift + dx - min_x, y_shift + dy - min_y),
+                            pos,
+                            color,
+                            opaque,
+                        );
                     }
                 }
                 x_shift += g.advance;
             }
             Ok(())
         })
+    }
+}
+
+impl GlyphBitmap<'_> {
+    /// A glyph's covered pixels `px` at `shift` in the text's box, transformed and placed at
+    /// `pos`, those inside the bitmap blended as the bitmap backend blends them.
+    fn blend_glyph(
+        &mut self,
+        px: &[Covered],
+        trans: &FontTransform,
+        (sx, sy): (i32, i32),
+        pos: BackendCoord,
+        color: BackendColor,
+        opaque: bool,
+    ) {
+        let (w, h) = self.size;
+        for &(x, y, a, q) in px {
+            let (x, y) = trans.transform(x + sx, y + sy);
+            let (x, y) = (pos.0 + x, pos.1 + y);
+            if x >= 0 && x < w as i32 && y >= 0 && y < h as i32 {
+                // the colour mixed with the coverage (`BackendColor::mix`), as the bitmap
+                // backend blends it; an opaque colour's weight is cached
+                let q = if opaque {
+                    q
+                } else {
+                    quantised(color.mix(f64::from(a)).alpha)
+                };
+                self.blend_pixel((x, y), color.rgb, q);
+            }
+        }
     }
 }
