@@ -23,6 +23,7 @@ use plotters_backend::{
 };
 use std::cell::RefCell;
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 use std::sync::OnceLock;
 
 use super::text::FONT;
@@ -51,7 +52,42 @@ type Key = (u8, u32, char);
 const MAX_GLYPHS: usize = 16_384;
 
 thread_local! {
-    static GLYPHS: RefCell<HashMap<Key, Glyph>> = RefCell::new(HashMap::new());
+    static GLYPHS: RefCell<HashMap<Key, Glyph, BuildHasherDefault<FastHasher>>> =
+        RefCell::new(HashMap::default());
+}
+
+/// A hash of small keys (a glyph's face, size and character; a pixel's coordinates): one
+/// multiplication per word, Fx-style, where the default SipHash costs about a hundred
+/// instructions a key. What a map holds, and so what is drawn, does not depend on the hash.
+#[derive(Default)]
+pub(super) struct FastHasher(u64);
+
+impl Hasher for FastHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    fn write_u8(&mut self, v: u8) {
+        self.write_u64(u64::from(v));
+    }
+
+    fn write_u32(&mut self, v: u32) {
+        self.write_u64(u64::from(v));
+    }
+
+    fn write_i32(&mut self, v: i32) {
+        self.write_u64(u64::from(v as u32));
+    }
+
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
 }
 
 /// The faces [`super::text::ensure_font`] registers, parsed from the same bytes: regular,

@@ -150,7 +150,9 @@ where
         draw(&root, &st)?;
         root.present()?;
     }
-    Ok(svg_font_fallbacks(out))
+    // the font's fallbacks are already in: FastSvg writes them (what `svg_font_fallbacks`
+    // makes of plotters' document)
+    Ok(out)
 }
 
 /// A strip `width` wide with one line of `text` (dark on white), RGB bytes; the text is
@@ -179,7 +181,9 @@ pub(crate) fn caption_strip(width: u32, text: &str) -> Result<Vec<u8>> {
 }
 
 /// Name fallbacks after the embedded font, so a viewer without DejaVu Sans keeps the layout
-/// close (the PNGs use the embedded font itself).
+/// close (the PNGs use the embedded font itself): what [`svg::FastSvg`] writes for plotters'
+/// document (the tests compare the two).
+#[cfg(test)]
 fn svg_font_fallbacks(svg: String) -> String {
     svg.replace(
         &format!("font-family=\"{}\"", text::FONT),

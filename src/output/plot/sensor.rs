@@ -4,6 +4,7 @@
 //! (by `lunacam demo`) and below the radiance panel of curve.png and curve.svg (`lunacam run`).
 
 use super::axes::{house_mesh, with_keys};
+use super::glyphs::FastHasher;
 use super::legend::{draw_header, LegendItem, Swatch};
 use super::panel::body_below;
 use super::render_png;
@@ -257,11 +258,12 @@ impl<DB: DrawingBackend> Drawable<DB> for Dots {
         backend: &mut DB,
         ps: (u32, u32),
     ) -> Result<(), DrawingErrorKind<DB::ErrorType>> {
-        // `Circle::draw`: the size in pixels, the style's fill
+        // `Circle::draw`: the size in pixels, the style's fill; the set of dotted pixels hashed
+        // Fx-style ([`FastHasher`]: SipHash cost a hundred instructions a dot)
         let size = self.radius.in_pixels(&ps).max(0) as u32;
         let mut dotted: std::collections::HashSet<
             BackendCoord,
-            std::hash::BuildHasherDefault<PixelHasher>,
+            std::hash::BuildHasherDefault<FastHasher>,
         > = std::collections::HashSet::with_capacity_and_hasher(
             self.points.len(),
             Default::default(),
@@ -297,30 +299,4 @@ where
     let items = dn_legend_items(&p.dn, &axis, st);
     let y = draw_header(root, &p.title, "", &items, st)?;
     draw_dn_panel(root, &body_below(root, y, st), &p.dn, &axis, st)
-}
-
-/// A hash of a pixel's two coordinates for [`Dots`]'s set of dotted pixels: one
-/// multiplication per word (Fx-style), where the default SipHash costs a hundred instructions
-/// a dot; what is in the set, and so what is drawn, does not depend on the hash.
-#[derive(Default)]
-struct PixelHasher(u64);
-
-impl std::hash::Hasher for PixelHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
-        }
-    }
-
-    fn write_i32(&mut self, v: i32) {
-        self.write_u64(u64::from(v as u32));
-    }
-
-    fn write_u64(&mut self, v: u64) {
-        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
 }

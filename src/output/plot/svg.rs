@@ -9,8 +9,10 @@
 //! thousand points) was 11.8 M instructions, most of them in `core::fmt`. [`FastSvg`] writes
 //! the same text straight into the document: integers by hand, a colour's six hex digits by
 //! table, an opacity through `Display` once per distinct value (kept), and the XML escape
-//! only for values that can hold a character it changes (text, the font family). A unit test
-//! draws every figure with both backends and compares the documents byte for byte.
+//! only for values that can hold a character it changes (text, the font family). The
+//! embedded font's name is written with its fallbacks (`super::svg_font_fallbacks`, which
+//! plotters' document needs afterwards). A unit test draws every figure with both backends
+//! and compares the documents byte for byte.
 
 use plotters_backend::{
     text_anchor::{HPos, VPos},
@@ -435,7 +437,15 @@ impl DrawingBackend for FastSvg<'_> {
         self.attr_str("dy", dy);
         self.attr_str("text-anchor", text_anchor);
         self.attr("font-family");
-        escape_and_push(self.buf, style.family().as_str());
+        let family = style.family();
+        if family.as_str() == super::text::FONT {
+            // what `svg_font_fallbacks` made of the embedded font's name after plotters wrote
+            // it (`font-family="<FONT>"` → `font-family="<SVG_FONT_FAMILY>"`), written at once:
+            // no pass over the whole document
+            self.buf.push_str(super::text::SVG_FONT_FAMILY);
+        } else {
+            escape_and_push(self.buf, family.as_str());
+        }
         self.buf.push('"');
         self.attr("font-size");
         let _ = write!(self.buf, "{}", style.size() / 1.24);

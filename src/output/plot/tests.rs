@@ -561,6 +561,7 @@ fn the_svg_backend_writes_every_element_as_plotters_does() {
     }
     let mut want = String::new();
     draw(&mut SVGBackend::with_string(&mut want, (640, 480)));
+    let want = super::svg_font_fallbacks(want);
     let mut got = String::new();
     draw(&mut super::svg::FastSvg::with_string(&mut got, (640, 480)));
     assert_eq!(got, want);
