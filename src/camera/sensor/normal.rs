@@ -101,7 +101,7 @@ fn solve_r() -> f64 {
 /// ones the bisection gives.
 const R_BITS: u64 = 0x400d_3bb4_8209_ad33;
 
-/// The table, built once from r ([`R_BITS`]).
+/// The table, built once from r (`R_BITS`).
 pub fn ziggurat() -> &'static Ziggurat {
     static TABLE: OnceLock<Ziggurat> = OnceLock::new();
     TABLE.get_or_init(|| layers(f64::from_bits(R_BITS)).0)

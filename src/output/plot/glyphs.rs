@@ -12,7 +12,11 @@
 //! truncates its offsets), so its coverage does not depend on where it is drawn, and the
 //! pixels are blended in the same order with the same colour and coverage: the bitmap is the
 //! one plotters draws, byte for byte (a unit test draws every figure both ways and compares).
-//! Everything else, and text of another font family, goes to the bitmap backend unchanged.
+//! Three more calls are drawn the bitmap backend's way with less work, the same pixels: a
+//! filled opaque circle from a stamp of what plotters' rasteriser writes about (0, 0)
+//! ([`Stamp`]), a polygon without the vertices that repeat the one before, and a wide path
+//! polygonised and filled through that polygon. Everything else, and text of another font
+//! family, goes to the bitmap backend unchanged.
 
 use ab_glyph::{Font, FontRef, GlyphId, ScaleFont};
 use plotters::prelude::BitMapBackend;
