@@ -258,8 +258,10 @@ pub fn run_with(
                 obs.first.map_or(plan.radius_m, |r| r.distance_m),
                 obs.prev.map_or(plan.radius_m, |r| r.distance_m),
             );
+            // frame by frame: the root finding evaluates a few dozen distances, fewer than
+            // a fresh evaluator's tables would cost to build
             s.report(
-                &crate::pipeline::evaluator::PixelEvaluator::new(plan),
+                &crate::pipeline::evaluator::PixelEvaluator::with_tables(plan, false),
                 a.min(b),
                 a.max(b),
             )

@@ -97,19 +97,28 @@ fn estimate(plan: &Plan) -> Estimate {
         })
         .collect();
     let sensor = crate::pipeline::sensor::SensorEvaluator::new(plan);
-    let start = Instant::now();
-    for &(i, t, d) in &sampled {
-        // what the sequence does for a frame
-        let v = eval.view(d);
-        let pixel = eval.pixel(&v);
-        let body = eval.body_irradiance(&v);
-        let rec = sensor
-            .as_ref()
-            .map(|s| s.record(&eval, i, t, d, pixel.value));
-        std::hint::black_box((pixel, body, rec));
-    }
+    let pass = || {
+        let start = Instant::now();
+        for &(i, t, d) in &sampled {
+            // what the sequence does for a frame
+            let v = eval.view(d);
+            let pixel = eval.pixel(&v);
+            let body = eval.body_irradiance(&v);
+            let rec = sensor
+                .as_ref()
+                .map(|s| s.record(&eval, i, t, d, pixel.value));
+            std::hint::black_box((pixel, body, rec));
+        }
+        start.elapsed().as_secs_f64()
+    };
+    // A run that interpolates across its frames builds its tables on the first pass (the
+    // pieces these frames touch: a one-off cost, not one per frame); the second pass is then
+    // what a frame costs. A run frame by frame: the two passes cost the same.
+    let (first, second) = (pass(), pass());
     let positions: Vec<f64> = sampled.iter().map(|p| p.2).collect();
-    let per_frame = start.elapsed().as_secs_f64() / positions.len().max(1) as f64;
+    let k = positions.len().max(1) as f64;
+    let per_frame = second / k;
+    let tables_s = (first - second).max(0.0);
     let threads = rayon::current_num_threads().max(1) as f64;
     let full = plan.outputs.kept_frames(n);
     let full_frames_s = (full > 0 && !positions.is_empty()).then(|| {
@@ -133,7 +142,7 @@ fn estimate(plan: &Plan) -> Estimate {
     });
     Estimate {
         sampled: positions.len() as u64,
-        frames_s: per_frame * n as f64 / threads,
+        frames_s: tables_s + per_frame * n as f64 / threads,
         full_frames_s,
     }
 }
