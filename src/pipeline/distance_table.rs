@@ -142,7 +142,22 @@ impl DistanceTable {
     /// A table of G on [lo, hi] ∩ [ALPHA_MIN, π/2 − SURFACE_GAP] (the run's frames' α) with
     /// pieces ending at `breaks` (those inside the range are kept), to relative tolerance
     /// `rel_tol`, each piece spending at most `budget` evaluations.
-    pub fn new(breaks: &[f64], (lo, hi): (f64, f64), rel_tol: f64, budget: u64) -> Self {
+    pub fn new(breaks: &[f64], range: (f64, f64), rel_tol: f64, budget: u64) -> Self {
+        Self::graded(breaks, range, rel_tol, budget, f64::INFINITY)
+    }
+
+    /// As [`Self::new`], with every piece cut further so that no piece's ends are more than a
+    /// factor `max_ratio` apart in α. For a function whose features sit at one scale of α (the
+    /// pixel's, α ~ a/f) on a piece that spans decades, the few first points of a wide piece
+    /// would all fall where it is flat and agree on a wrong interpolant; graded pieces put
+    /// points at every scale.
+    pub fn graded(
+        breaks: &[f64],
+        (lo, hi): (f64, f64),
+        rel_tol: f64,
+        budget: u64,
+        max_ratio: f64,
+    ) -> Self {
         let lo = lo.max(ALPHA_MIN);
         let hi = hi.min(FRAC_PI_2 - SURFACE_GAP).max(lo);
         let mut ends = vec![lo];
@@ -155,6 +170,17 @@ impl DistanceTable {
         inner.dedup();
         ends.extend(inner);
         ends.push(hi);
+        if max_ratio.is_finite() {
+            let mut graded = vec![ends[0]];
+            for w in ends.windows(2) {
+                let k = ((w[1] / w[0]).ln() / max_ratio.ln()).ceil().max(1.0) as usize;
+                for i in 1..k {
+                    graded.push(w[0] * (w[1] / w[0]).powf(i as f64 / k as f64));
+                }
+                graded.push(w[1]);
+            }
+            ends = graded;
+        }
         if ends[1] <= ends[0] {
             ends.truncate(1); // an empty range: no piece
         }
@@ -292,6 +318,14 @@ impl DistanceTable {
             }
             values = v;
             errors = e;
+            // An exact zero among the nodes is a dark part of the piece (a function analytic
+            // on the piece that vanished on an interval would vanish on all of it): the edge
+            // of that dark part is an event the breaks missed, so the piece is halved and,
+            // if that never isolates it, left to the direct path. (All zeros included: a
+            // crescent may enter between the nodes.)
+            if values.iter().any(|&v| v == 0.0) {
+                return Err(Stop::Split);
+            }
             let c = chebyshev::coefficients(&values);
             let node_error = errors.iter().copied().fold(0.0, f64::max);
             let scale = values.iter().map(|v| v.abs()).fold(0.0, f64::max);
@@ -299,7 +333,8 @@ impl DistanceTable {
             let error =
                 tail + chebyshev::lebesgue_bound(n) * node_error + chebyshev::clenshaw_rounding(&c);
             let target = 0.75 * self.rel_tol * scale;
-            if error <= target || scale == 0.0 {
+            // never from the first 5 points alone: their agreement is no evidence yet
+            if n > POINTS[0] && error <= target {
                 let slope = slope(&c, a, b);
                 return Ok(Fit {
                     coefficients: c,

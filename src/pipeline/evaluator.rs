@@ -19,6 +19,14 @@ pub const TABLE_MIN_FRAMES: u64 = 512;
 /// scenes need 1 000–45 000.
 pub const PIECE_BUDGET_MAX: u64 = 200_000;
 
+/// The pixel table's pieces span at most this factor in α ([`DistanceTable::graded`]).
+const PIXEL_GRADING: f64 = 4.0;
+
+/// The tightest run tolerance that tables serve: their nodes run at 1/16 of it, and below
+/// ~6e-14 the footprint quadrature meets its rounding floor and the nodes do not converge
+/// (a run at 1e-13 spent its whole budget on tables that served no frame).
+pub const TABLE_MIN_TOLERANCE: f64 = 1e-12;
+
 /// Everything needed to evaluate the centre pixel at a distance.
 pub struct PixelEvaluator<'a> {
     /// The run.
@@ -51,17 +59,23 @@ impl<'a> PixelEvaluator<'a> {
         // path, and the first frame is not kept waiting)
         let budget = (plan.frames.count / 2 * 300).min(PIECE_BUDGET_MAX);
         let range = frames_alpha_range(plan);
-        if let (Some(s), Some(range)) = (
-            sun_dir.filter(|_| tables && plan.surface.uniform_radiance().is_none()),
-            range,
-        ) {
+        let wanted = tables
+            && plan.surface.uniform_radiance().is_none()
+            && plan.integrator.tolerance >= TABLE_MIN_TOLERANCE;
+        if let (Some(s), Some(range)) = (sun_dir.filter(|_| wanted), range) {
             // the visible cap's edge is tangent to the terminator at α* = min(g, π − g)
             let alpha_star = s.x.hypot(s.y).atan2(s.z.abs());
             body_table = Some(DistanceTable::new(&[alpha_star], range, tol, budget));
             if matches!(plan.integrator.method, M::Auto | M::Adaptive) {
                 let mut breaks = pixel_events(plan.camera.half_pitch(), s);
                 breaks.push(alpha_star);
-                pixel_table = Some(DistanceTable::new(&breaks, range, tol, budget));
+                pixel_table = Some(DistanceTable::graded(
+                    &breaks,
+                    range,
+                    tol,
+                    budget,
+                    PIXEL_GRADING,
+                ));
             }
         }
         PixelEvaluator {
@@ -297,7 +311,9 @@ pub fn frames_alpha_range(plan: &Plan) -> Option<(f64, f64)> {
 /// the limb through the edges' midpoints (tan α = u) and through the corners (tan α = √2·u);
 /// the terminator through a corner, and tangent to an edge (with the sun in the x–z plane the
 /// terminator's extreme x lies on y = 0, so through the points (±u, 0)), each found as a root
-/// of μ₀ at that image point by bracketing on a grid and bisection to the last bit.
+/// of μ₀ at that image point by bracketing on a grid geometric in the distance from where the
+/// point comes onto the disk (as fine there as the pixel is small), and bisection to the last
+/// bit.
 pub fn pixel_events(u: f64, sun: glam::DVec3) -> Vec<f64> {
     let mut out = vec![u.atan(), (std::f64::consts::SQRT_2 * u).atan()];
     let hi = std::f64::consts::FRAC_PI_2 - crate::pipeline::distance_table::SURFACE_GAP;
@@ -317,10 +333,13 @@ pub fn pixel_events(u: f64, sun: glam::DVec3) -> Vec<f64> {
             let n = glam::DVec3::new(m * x, m * y, (d * r2 + sigma) / q2);
             n.dot(sun)
         };
-        const GRID: usize = 512;
-        let at = |i: usize| lo + (hi - lo) * (i as f64 / GRID as f64).powi(2);
-        let mut prev = (at(1), mu0(at(1)));
-        for i in 2..=GRID {
+        // the grid geometric in α − lo, from 1e-10·lo to hi − lo: as fine near lo (where the
+        // point has just come onto the disk, and a crescent's roots crowd) as the pixel is small
+        const GRID: usize = 2048;
+        let (g0, g1) = ((1e-10 * lo).ln(), (hi - lo).ln());
+        let at = |i: usize| lo + (g0 + (g1 - g0) * i as f64 / GRID as f64).exp();
+        let mut prev = (at(0), mu0(at(0)));
+        for i in 1..=GRID {
             let a = at(i);
             let v = mu0(a);
             if (v > 0.0) != (prev.1 > 0.0) {
@@ -469,6 +488,55 @@ mod table_tests {
                     assert!(pixel.0 >= 250, "{law} g={g}: pixel {pixel:?}");
                 }
             }
+        }
+    }
+
+    /// Every frame of a 2000-frame run from 1 + 1e-7 R to 1e15 R, interpolated against direct:
+    /// within 1e-12 relative or within the two estimates. Regressions of a review's two
+    /// reproducers: (g = 120°, a/f = 1e-5) where the lit crescent enters the pixel (the events
+    /// grid missed it and a piece of dark nodes served 0 ± 0 for 27 lit frames), and
+    /// (g = 0°, a/f = 1e-8) where a plateau piece spanning decades converged on its first five
+    /// points, all far above α ~ a/f (24 % off, claiming 6e-13).
+    #[test]
+    fn every_frame_of_a_wide_run_agrees_with_its_direct_value() {
+        for (law, g, pitch) in [
+            ("lambertian", 120.0, 5e-7),
+            ("lambertian", 0.0, 5e-10),
+            ("lommel-seeliger", 170.0, 1e-5),
+        ] {
+            let toml = format!(
+                "name = \"t\"\n[body]\nradius_m = 1737400.0\n[surface]\nmodel = \"{law}\"\nalbedo = 0.12\n[sun]\nirradiance_w_m2 = 1361.0\nphase_angle_deg = {g:?}\n[camera]\nfocal_length_m = 0.05\npixel_pitch_m = {pitch:e}\n[trajectory]\nkind = \"linear\"\nstart_distance_m = 1737400.08687\nspeed_m_s = 2400.0\n[frames]\ncount = 2000\nspacing = \"log\"\nfrom_distance_m = 1737400.17374\nto_distance_m = 1.7374e21\n[integrator]\nmethod = \"adaptive\"\ntolerance = 1e-12\n"
+            );
+            let p = crate::config::parse_plan(&toml, std::path::Path::new("t.toml")).unwrap();
+            let (direct, table) = (
+                PixelEvaluator::with_tables(&p, false),
+                PixelEvaluator::new(&p),
+            );
+            let mut served = 0;
+            for i in 0..p.frames.count {
+                let d = p.frames.value(i);
+                let v = direct.view(d);
+                for (a, b) in [
+                    (direct.pixel(&v), table.pixel(&v)),
+                    (direct.body_irradiance(&v), table.body_irradiance(&v)),
+                ] {
+                    served += (b.evaluations == 0 && a.evaluations > 0) as u32;
+                    let diff = (a.value - b.value).abs();
+                    let ok = diff <= 1e-12 * a.value.abs() || diff <= a.error + b.error;
+                    assert!(
+                        ok,
+                        "{law} g={g} a/f={} d={d}: {} vs {} ± {}",
+                        2.0 * pitch / 0.1,
+                        a.value,
+                        b.value,
+                        b.error
+                    );
+                }
+            }
+            assert!(
+                served > 1000,
+                "{law} g={g}: the tables served {served} values"
+            );
         }
     }
 
