@@ -323,7 +323,7 @@ impl DistanceTable {
             // of that dark part is an event the breaks missed, so the piece is halved and,
             // if that never isolates it, left to the direct path. (All zeros included: a
             // crescent may enter between the nodes.)
-            if values.iter().any(|&v| v == 0.0) {
+            if values.contains(&0.0) {
                 return Err(Stop::Split);
             }
             let c = chebyshev::coefficients(&values);
