@@ -8,8 +8,8 @@ use std::time::Duration;
 
 mod common;
 use common::{
-    cell, column, expect_exit, interrupt, lunacam, read_csv, read_json, run, run_on_threads,
-    ConfigBuilder,
+    cell, column, expect_exit, interrupt_env, lunacam, read_csv, read_json, run, run_command,
+    run_on_threads, ConfigBuilder,
 };
 
 const H: f64 = 6.626_070_15e-34;
@@ -188,7 +188,10 @@ fn dn_is_identical_across_thread_counts() {
 #[test]
 fn dn_is_identical_after_an_interrupted_and_resumed_run() {
     // The sunlit half Moon (adaptive quadrature, ~2 s for 200000 frames on 2 cores) with a
-    // sensor, interrupted early.
+    // sensor, interrupted early. Frame by frame (LUNACAM_TABLES=off, in every run below):
+    // interpolated across the run its frames finish before the signal (tests/integrity.rs
+    // kills and resumes a run that interpolates).
+    const FRAME_BY_FRAME: [(&str, &str); 1] = [("LUNACAM_TABLES", "off")];
     let dir = tempfile::tempdir().unwrap();
     let mut b = ConfigBuilder::from_shipped("half-moon")
         .set("sun.phase_angle_deg", "60.0")
@@ -213,20 +216,22 @@ fn dn_is_identical_after_an_interrupted_and_resumed_run() {
     let cfg_s = cfg.to_str().unwrap();
     let out = dir.path().join("out");
     let out_s = out.to_str().unwrap();
-    let (code, stderr, _) = interrupt(
+    let (code, stderr, _) = interrupt_env(
         &["run", cfg_s, "--out", out_s, "-q"],
         Duration::from_millis(300),
+        &FRAME_BY_FRAME,
     );
     assert_eq!(code, Some(3), "{stderr}");
     let o = lunacam()
         .args(["run", cfg_s, "--out", out_s, "--resume", "-q"])
+        .envs(FRAME_BY_FRAME)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let j = read_json(&out.join("run.json"));
     assert!(j["resumed_from_frame"].as_u64().unwrap() > 0);
     let clean = dir.path().join("clean");
-    run(&cfg, &clean, &[]);
+    expect_exit(run_command(&cfg, &clean).envs(FRAME_BY_FRAME), 0);
     assert!(
         std::fs::read(out.join("curve.csv")).unwrap()
             == std::fs::read(clean.join("curve.csv")).unwrap(),

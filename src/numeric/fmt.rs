@@ -1,5 +1,6 @@
-//! Numbers as text: [`fmt_f64`] for files (shortest round-trip form), [`human`] for people,
-//! [`superscript`] for exponents in words and on axes.
+//! Numbers as text: [`fmt_f64`] for files (shortest round-trip form), [`digits_before`] for
+//! integers written into a caller's buffer, [`human`] for people, [`superscript`] for exponents
+//! in words and on axes.
 
 /// Format a float in the shortest form that reads back to the same f64.
 pub fn fmt_f64(x: f64) -> String {
@@ -12,6 +13,23 @@ pub fn fmt_f64(x: f64) -> String {
         "inf".into()
     } else {
         "-inf".into()
+    }
+}
+
+/// The decimal digits of `v` written right-aligned into `digits`, ending just before index
+/// `end`; returns the index of the first digit. Written by hand (as `itoa` would, without its
+/// two-digit table): the callers copy fixed-size blocks around it (curve.csv) or add a sign
+/// (the SVG writer), which a formatter that returns its own buffer does not allow.
+#[inline]
+pub fn digits_before(digits: &mut [u8], end: usize, mut v: u64) -> usize {
+    let mut i = end;
+    loop {
+        i -= 1;
+        digits[i] = b'0' + (v % 10) as u8;
+        v /= 10;
+        if v == 0 {
+            return i;
+        }
     }
 }
 

@@ -135,15 +135,7 @@ fn push_shortest(buf: &mut Vec<u8>, x: f64) {
 #[inline]
 fn push_u64(buf: &mut Vec<u8>, v: u64) {
     let mut digits = [0u8; 20];
-    let (mut i, mut v) = (20, v);
-    loop {
-        i -= 1;
-        digits[i] = b'0' + (v % 10) as u8;
-        v /= 10;
-        if v == 0 {
-            break;
-        }
-    }
+    let i = crate::numeric::fmt::digits_before(&mut digits, 20, v);
     buf.extend_from_slice(&digits[i..]);
 }
 
@@ -256,15 +248,7 @@ impl<W: Write> Table<W> {
         // ending at byte 20 of a 44-byte block, and the 24 bytes from the first digit are
         // copied whole, then cut: a fixed-size copy, no call to memcpy, no digit count.
         let mut digits = [0u8; 44];
-        let (mut i, mut v) = (20, v);
-        loop {
-            i -= 1;
-            digits[i] = b'0' + (v % 10) as u8;
-            v /= 10;
-            if v == 0 {
-                break;
-            }
-        }
+        let i = crate::numeric::fmt::digits_before(&mut digits, 20, v);
         let at = self.buf.len();
         self.buf.extend_from_slice(&digits[i..i + 24]);
         self.buf.truncate(at + 20 - i);

@@ -76,8 +76,18 @@ pub fn expect_exit(cmd: &mut Command, code: i32) -> (String, String) {
 /// Start `lunacam ARGS`, send SIGTERM after `after`, and return (exit code, stderr, seconds
 /// from the signal to the exit). Panics if the run has not stopped 60 s after the signal.
 pub fn interrupt(args: &[&str], after: Duration) -> (Option<i32>, String, f64) {
+    interrupt_env(args, after, &[])
+}
+
+/// [`interrupt`] with environment variables `envs` set for the run.
+pub fn interrupt_env(
+    args: &[&str],
+    after: Duration,
+    envs: &[(&str, &str)],
+) -> (Option<i32>, String, f64) {
     let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("lunacam"))
         .args(args)
+        .envs(envs.iter().copied())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()

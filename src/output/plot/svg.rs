@@ -73,16 +73,7 @@ fn escape_and_push(buf: &mut String, value: &str) {
 #[inline]
 fn push_i32(buf: &mut String, v: i32) {
     let mut digits = [0u8; 11];
-    let mut i = digits.len();
-    let mut n = v.unsigned_abs();
-    loop {
-        i -= 1;
-        digits[i] = b'0' + (n % 10) as u8;
-        n /= 10;
-        if n == 0 {
-            break;
-        }
-    }
+    let mut i = crate::numeric::fmt::digits_before(&mut digits, 11, u64::from(v.unsigned_abs()));
     if v < 0 {
         i -= 1;
         digits[i] = b'-';
@@ -115,16 +106,7 @@ fn push_i32_bytes(buf: &mut Vec<u8>, v: i32) {
 #[inline]
 fn push_u32(buf: &mut String, v: u32) {
     let mut digits = [0u8; 10];
-    let mut i = digits.len();
-    let mut n = v;
-    loop {
-        i -= 1;
-        digits[i] = b'0' + (n % 10) as u8;
-        n /= 10;
-        if n == 0 {
-            break;
-        }
-    }
+    let i = crate::numeric::fmt::digits_before(&mut digits, 10, u64::from(v));
     buf.push_str(std::str::from_utf8(&digits[i..]).unwrap_or_default());
 }
 
@@ -174,32 +156,32 @@ impl<'a> FastSvg<'a> {
         self.buf.push_str("=\"");
     }
 
+    /// ` name="…"` with the value written by `value`.
+    #[inline]
+    fn attr_with(&mut self, name: &str, value: impl FnOnce(&mut String)) {
+        self.attr(name);
+        value(self.buf);
+        self.buf.push('"');
+    }
+
     #[inline]
     fn attr_i32(&mut self, name: &str, v: i32) {
-        self.attr(name);
-        push_i32(self.buf, v);
-        self.buf.push('"');
+        self.attr_with(name, |b| push_i32(b, v));
     }
 
     #[inline]
     fn attr_u32(&mut self, name: &str, v: u32) {
-        self.attr(name);
-        push_u32(self.buf, v);
-        self.buf.push('"');
+        self.attr_with(name, |b| push_u32(b, v));
     }
 
     #[inline]
     fn attr_str(&mut self, name: &str, v: &str) {
-        self.attr(name);
-        self.buf.push_str(v);
-        self.buf.push('"');
+        self.attr_with(name, |b| b.push_str(v));
     }
 
     #[inline]
     fn attr_color(&mut self, name: &str, color: BackendColor) {
-        self.attr(name);
-        push_color(self.buf, color);
-        self.buf.push('"');
+        self.attr_with(name, |b| push_color(b, color));
     }
 
     /// plotters-svg's `make_svg_opacity` (`format!("{}", alpha)`), the text kept for the next
