@@ -156,6 +156,20 @@ impl<'a> FastSvg<'a> {
         self.buf.push_str("=\"");
     }
 
+    /// A shape's opacity, then its fill and stroke as plotters-svg writes them: the colour as
+    /// fill and no stroke when `fill`, else no fill and the colour as stroke.
+    #[inline]
+    fn attr_paint(&mut self, color: BackendColor, fill: bool) {
+        self.attr_opacity(color);
+        if fill {
+            self.attr_color("fill", color);
+            self.attr_str("stroke", "none");
+        } else {
+            self.attr_str("fill", "none");
+            self.attr_color("stroke", color);
+        }
+    }
+
     /// ` name="…"` with the value written by `value`.
     #[inline]
     fn attr_with(&mut self, name: &str, value: impl FnOnce(&mut String)) {
@@ -316,14 +330,7 @@ impl DrawingBackend for FastSvg<'_> {
         self.attr_i32("y", upper_left.1);
         self.attr_i32("width", bottom_right.0 - upper_left.0);
         self.attr_i32("height", bottom_right.1 - upper_left.1);
-        self.attr_opacity(color);
-        if fill {
-            self.attr_color("fill", color);
-            self.attr_str("stroke", "none");
-        } else {
-            self.attr_str("fill", "none");
-            self.attr_color("stroke", color);
-        }
+        self.attr_paint(color, fill);
         self.close_empty();
         Ok(())
     }
@@ -379,14 +386,7 @@ impl DrawingBackend for FastSvg<'_> {
         self.attr_i32("cx", center.0);
         self.attr_i32("cy", center.1);
         self.attr_u32("r", radius);
-        self.attr_opacity(color);
-        if fill {
-            self.attr_color("fill", color);
-            self.attr_str("stroke", "none");
-        } else {
-            self.attr_str("fill", "none");
-            self.attr_color("stroke", color);
-        }
+        self.attr_paint(color, fill);
         self.attr_u32("stroke-width", style.stroke_width());
         self.close_empty();
         Ok(())
