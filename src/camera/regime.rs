@@ -68,12 +68,7 @@ impl SphereView {
             let (c, s) = ((std::f64::consts::FRAC_PI_2 - alpha) * (1.0 - h)).sin_cos();
             (s, c)
         };
-        SphereView {
-            sin_alpha: sa,
-            cos_alpha: ca,
-            tan_alpha: sa / ca,
-            one_minus_cos_alpha: sa * sa / (1.0 + ca),
-        }
+        SphereView::from_sin_cos(sa, ca)
     }
 }
 

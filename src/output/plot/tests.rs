@@ -160,6 +160,28 @@ where
     buf
 }
 
+/// A DN curve of `n` frames falling from full scale to the bias, and its ±1σ (√DN).
+fn dn_curve(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let dn: Vec<f64> = (0..n)
+        .map(|i| (4095.0 - 9.0 * i as f64).max(100.0))
+        .collect();
+    let sigma = dn.iter().map(|d| d.sqrt()).collect();
+    (dn, sigma)
+}
+
+/// The DN panel's series for `s` (saturation at frame 40, SNR = 1 at frame 300).
+fn dn_series<'a>(s: &Synth, dn: &'a [f64], sigma: &'a [f64]) -> super::DnSeries<'a> {
+    super::DnSeries {
+        dn,
+        dn_mean: dn,
+        sigma_dn: sigma,
+        full_scale_dn: 4095.0,
+        noise_floor_dn: 104.0,
+        saturation_distance_m: Some(s.d[40]),
+        snr1_distance_m: Some(s.d[300]),
+    }
+}
+
 #[test]
 fn cached_glyphs_draw_the_pixels_plotters_draws() {
     // the curve figure (landscape with a secondary axis, portrait, with a DN panel: rotated
@@ -168,20 +190,9 @@ fn cached_glyphs_draw_the_pixels_plotters_draws() {
     // own text; the bitmaps are the same byte for byte
     let s = synth(400);
     let exact = s.v.clone();
-    let dn: Vec<f64> = (0..400)
-        .map(|i| (4095.0 - 9.0 * i as f64).max(100.0))
-        .collect();
-    let sigma: Vec<f64> = dn.iter().map(|d| d.sqrt()).collect();
+    let (dn, sigma) = dn_curve(400);
     let mut with_dn = plot(&s, Some(&exact));
-    with_dn.sensor = Some(super::DnSeries {
-        dn: &dn,
-        dn_mean: &dn,
-        sigma_dn: &sigma,
-        full_scale_dn: 4095.0,
-        noise_floor_dn: 104.0,
-        saturation_distance_m: Some(s.d[40]),
-        snr1_distance_m: Some(s.d[300]),
-    });
+    with_dn.sensor = Some(dn_series(&s, &dn, &sigma));
     let plain = plot(&s, None);
     for (p, w, h) in [
         (&with_dn, 1600, 1000),
@@ -441,20 +452,9 @@ fn the_svg_backend_writes_the_bytes_plotters_writes() {
     // written by both backends: the documents are the same byte for byte
     let s = synth(400);
     let exact = s.v.clone();
-    let dn: Vec<f64> = (0..400)
-        .map(|i| (4095.0 - 9.0 * i as f64).max(100.0))
-        .collect();
-    let sigma: Vec<f64> = dn.iter().map(|d| d.sqrt()).collect();
+    let (dn, sigma) = dn_curve(400);
     let mut with_dn = plot(&s, Some(&exact));
-    with_dn.sensor = Some(super::DnSeries {
-        dn: &dn,
-        dn_mean: &dn,
-        sigma_dn: &sigma,
-        full_scale_dn: 4095.0,
-        noise_floor_dn: 104.0,
-        saturation_distance_m: Some(s.d[40]),
-        snr1_distance_m: Some(s.d[300]),
-    });
+    with_dn.sensor = Some(dn_series(&s, &dn, &sigma));
     let mut plain = plot(&s, None);
     plain.secondary = Some(("luminance [cd m⁻²]".into(), 100.0));
     for (p, w, h) in [
