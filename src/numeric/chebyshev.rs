@@ -1,7 +1,7 @@
 //! Chebyshev interpolation on [−1, 1] at the Chebyshev points of the first kind
 //! x_j = cos(π(j + ½)/N), j = 0…N−1 (the zeros of T_N): the coefficients of the interpolant,
 //! its value by Clenshaw's recurrence, and the two numbers an honest error estimate needs (the
-//! coefficients' tail and the Lebesgue constant). The points of N are every third point of 3N,
+//! coefficients' tail and the Lebesgue constant) and the truncation of a converged series. The points of N are every third point of 3N,
 //! so tripling N reuses every value; and no point is an end of the interval, where the function
 //! a caller interpolates may be at its hardest (a lit region shrinking to nothing).
 //!
@@ -26,13 +26,16 @@ pub fn coefficients(values: &[f64]) -> Vec<f64> {
     let n = values.len();
     assert!(n >= 1, "one value at least");
     let nf = n as f64;
+    // cos(πm/(2N)) for m < 4N, once: the transform's N² cosines are these 4N values
+    let cosines: Vec<f64> = (0..4 * n)
+        .map(|m| (std::f64::consts::PI * m as f64 / (2.0 * nf)).cos())
+        .collect();
     (0..n)
         .map(|k| {
             let mut s = 0.0;
             for (j, &v) in values.iter().enumerate() {
                 // cos(πk(2j + 1)/(2N)) with k(2j + 1) reduced mod 4N
-                let m = (k * (2 * j + 1)) % (4 * n);
-                s += v * (std::f64::consts::PI * m as f64 / (2.0 * nf)).cos();
+                s += v * cosines[(k * (2 * j + 1)) % (4 * n)];
             }
             let c = 2.0 * s / nf;
             if k == 0 {
@@ -56,13 +59,33 @@ pub fn clenshaw(c: &[f64], x: f64) -> f64 {
     c[0] + x * b1 - b2
 }
 
-/// A bound on |p − q| over [−1, 1] where p = Σ_{k<N} c_k T_k and q its truncation to degree
-/// N/2: Σ_{k > N/2} |c_k|. It measures the error of the *half-degree* interpolant, so it is a
-/// conservative estimate for p_n itself wherever the coefficients decay (the criterion of the
-/// quadrature ladders: the difference from the lower rule).
+/// A bound on |p − q| over [−1, 1] where p = Σ_{k<N} c_k T_k and q its truncation to
+/// two-thirds of the degree: Σ_{k ≥ ⌈2N/3⌉} |c_k|, the last third of the coefficients. It
+/// measures the error of the *two-thirds-degree* interpolant, so it is a conservative estimate
+/// for p itself wherever the coefficients decay (geometrically at rate r, by a margin of
+/// about r^(−N/3); algebraically, as at a kink the breaks missed, it stays of the order of the
+/// error itself and the fit is refused).
 pub fn tail(c: &[f64]) -> f64 {
     let n = c.len();
-    c[n / 2 + 1..].iter().map(|v| v.abs()).sum()
+    c[(2 * n).div_ceil(3)..].iter().map(|v| v.abs()).sum()
+}
+
+/// The fewest leading coefficients of `c` whose dropped rest sums to at most `allowance`,
+/// with that sum: truncating `c` there moves the interpolant by at most the sum, everywhere
+/// on [−1, 1]. (A fit of 135 points whose coefficients reach the rounding floor by degree 45
+/// is then evaluated in a third of the time.)
+pub fn chop(c: &[f64], allowance: f64) -> (usize, f64) {
+    let mut dropped = 0.0;
+    let mut keep = c.len();
+    while keep > 1 {
+        let next = dropped + c[keep - 1].abs();
+        if next > allowance {
+            break;
+        }
+        dropped = next;
+        keep -= 1;
+    }
+    (keep, dropped)
 }
 
 /// An upper bound on the Lebesgue constant of interpolation at the N Chebyshev points of the
@@ -128,11 +151,34 @@ mod tests {
             );
             tails.push(t);
         }
-        // the tail is led by c_{N/2+1}: from N = 16 to 32 it shrinks by (2 − √3)^8 ≈ 2.7e-5
+        // the tail is led by c_{⌈2N/3⌉}: from N = 16 to 32 it shrinks by (2 − √3)^11 ≈ 5e-7
         assert!(tails[1] < 1e-4 * tails[0], "{tails:?}");
         // a fault the tail must see: a kink (|x|) converges only algebraically
         let c = interp(|x: f64| x.abs(), 32);
         assert!(tail(&c) > 1e-3, "{}", tail(&c));
+    }
+
+    #[test]
+    fn a_chopped_series_moves_by_no_more_than_what_it_dropped() {
+        // 1/(2 − x) at 64 points: chopped to 1e-10 it keeps about ln(1e-10)/ln(0.268) ≈ 18
+        // coefficients, and on a fine grid the chopped interpolant is within the dropped sum
+        // of the full one; an allowance of 0 keeps every coefficient
+        let c = interp(|x: f64| 1.0 / (2.0 - x), 64);
+        let (keep, dropped) = chop(&c, 1e-10);
+        assert!((15..=22).contains(&keep), "{keep}");
+        assert!(dropped <= 1e-10 && dropped > 0.0, "{dropped}");
+        for i in 0..=1000 {
+            let x = -1.0 + i as f64 / 500.0;
+            let moved = (clenshaw(&c[..keep], x) - clenshaw(&c, x)).abs();
+            assert!(
+                moved <= dropped * (1.0 + 1e-12) + 1e-16,
+                "x = {x}: {moved:e} > {dropped:e}"
+            );
+        }
+        assert_eq!(
+            chop(&c, 0.0).0,
+            c.len() - c.iter().rev().take_while(|v| **v == 0.0).count()
+        );
     }
 
     #[test]

@@ -34,7 +34,7 @@
 //!
 //!   tail + Λ_N·max_j e_j + rounding + |dG/dα|max·α·8ε,
 //!
-//! tail = Σ_{k>N/2}|c_k| (the error of the half-degree interpolant: conservative for the one
+//! tail = Σ_{k≥2N/3}|c_k| (the error of the two-thirds-degree interpolant: conservative for the one
 //! used), Λ_N the Lebesgue constant's bound times the nodes' own error estimates e_j (each node
 //! taken at a sixteenth of the tolerance), Clenshaw's rounding, and the rounding of α itself
 //! (a few ulps from the distance) through the steepest slope of the piece. A frame whose
@@ -74,6 +74,9 @@ struct Segment {
     a: f64,
     b: f64,
     fit: Option<Fit>,
+    /// The evaluations its own fit cost (an attempt that ended in halving is counted in
+    /// neither half).
+    cost: u64,
 }
 
 #[derive(Debug, Clone)]
@@ -194,13 +197,17 @@ impl DistanceTable {
         }
     }
 
-    /// The segments built so far: (a, b, points), 0 points where frames are computed directly.
-    pub fn segments(&self) -> Vec<(f64, f64, usize)> {
+    /// The segments built so far: (a, b, coefficients kept, evaluations its nodes cost), 0
+    /// coefficients where frames are computed directly.
+    pub fn segments(&self) -> Vec<(f64, f64, usize, u64)> {
         self.pieces
             .iter()
             .filter_map(|p| p.get())
             .flatten()
-            .map(|s| (s.a, s.b, s.fit.as_ref().map_or(0, |f| f.coefficients.len())))
+            .map(|s| {
+                let kept = s.fit.as_ref().map_or(0, |f| f.coefficients.len());
+                (s.a, s.b, kept, s.cost)
+            })
             .collect()
     }
 
@@ -217,8 +224,15 @@ impl DistanceTable {
         view: &SphereView,
         g: impl Fn(&SphereView) -> Estimate,
     ) -> Option<(f64, f64)> {
-        let alpha = view.sin_alpha.atan2(view.cos_alpha);
-        let gap = view.cos_alpha.atan2(view.sin_alpha);
+        // α and π/2 − α, the smaller by its own atan2 and the other as its complement (which
+        // is then above π/4 and keeps its relative digits): one atan2 a frame
+        let (alpha, gap) = if view.sin_alpha <= view.cos_alpha {
+            let a = view.sin_alpha.atan2(view.cos_alpha);
+            (a, FRAC_PI_2 - a)
+        } else {
+            let g = view.cos_alpha.atan2(view.sin_alpha);
+            (FRAC_PI_2 - g, g)
+        };
         let (lo, hi) = (self.ends[0], self.ends[self.ends.len() - 1]);
         if !(alpha >= lo && alpha <= hi) || self.pieces.is_empty() {
             return None;
@@ -257,11 +271,13 @@ impl DistanceTable {
         spent: &mut u64,
         out: &mut Vec<Segment>,
     ) {
+        let before = *spent;
         match self.fit(a, b, g, spent) {
             Ok(fit) => out.push(Segment {
                 a,
                 b,
                 fit: Some(fit),
+                cost: *spent - before,
             }),
             Err(Stop::Split) if depth < MAX_SPLITS => {
                 // halved in log α when the segment spans more than a factor 4 (a frame's value
@@ -274,11 +290,17 @@ impl DistanceTable {
                 self.build_into(a, m, g, depth + 1, spent, out);
                 self.build_into(m, b, g, depth + 1, spent, out);
             }
-            Err(_) => out.push(Segment { a, b, fit: None }),
+            Err(_) => out.push(Segment {
+                a,
+                b,
+                fit: None,
+                cost: *spent - before,
+            }),
         }
     }
 
-    /// The interpolant of G on [a, b] at the first degree that meets half the tolerance.
+    /// The interpolant of G on [a, b] at the first degree that meets ¾ of the tolerance at the
+    /// smallest |G| of its nodes that is at least a hundredth of their largest.
     fn fit(
         &self,
         a: f64,
@@ -332,13 +354,27 @@ impl DistanceTable {
             let tail = chebyshev::tail(&c);
             let error =
                 tail + chebyshev::lebesgue_bound(n) * node_error + chebyshev::clenshaw_rounding(&c);
-            let target = 0.75 * self.rel_tol * scale;
+            // a fit must serve its piece: every frame whose |G| is at least a hundredth of the
+            // piece's largest (the nodes' smallest such |G| stands for them; below it, as on
+            // a crescent vanishing at the piece's end, frames are computed directly), else
+            // the next degree or the halves are worth their nodes
+            let floor = values
+                .iter()
+                .map(|v| v.abs())
+                .filter(|&v| v >= 0.01 * scale)
+                .fold(scale, f64::min);
+            let target = 0.75 * self.rel_tol * floor;
             // never from the first 5 points alone: their agreement is no evidence yet
             if n > POINTS[0] && error <= target {
+                // the coefficients past the rounding floor are dropped (what they sum to is
+                // added to the estimate: at most a quarter more)
+                let (keep, dropped) = chebyshev::chop(&c, 0.25 * error);
+                let mut c = c;
+                c.truncate(keep);
                 let slope = slope(&c, a, b);
                 return Ok(Fit {
                     coefficients: c,
-                    error,
+                    error: error + dropped,
                     slope,
                 });
             }

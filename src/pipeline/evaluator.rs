@@ -67,8 +67,13 @@ impl<'a> PixelEvaluator<'a> {
             let alpha_star = s.x.hypot(s.y).atan2(s.z.abs());
             body_table = Some(DistanceTable::new(&[alpha_star], range, tol, budget));
             if matches!(plan.integrator.method, M::Auto | M::Adaptive) {
-                let mut breaks = pixel_events(plan.camera.half_pitch(), s);
-                breaks.push(alpha_star);
+                let u = plan.camera.half_pitch();
+                let mut breaks = pixel_events(u, s, range);
+                // α* changes the pixel's region only if the limb then passes through the
+                // pixel (tan α* ≤ √2·u); a pixel wholly on the disk at α* is analytic there
+                if alpha_star.tan() <= std::f64::consts::SQRT_2 * u {
+                    breaks.push(alpha_star);
+                }
                 pixel_table = Some(DistanceTable::graded(
                     &breaks,
                     range,
@@ -93,6 +98,14 @@ impl<'a> PixelEvaluator<'a> {
             .filter_map(|t| t.as_ref())
             .map(|t| t.evaluations())
             .sum()
+    }
+
+    /// The tables' segments built so far, (a, b, coefficients, evaluations) with 0
+    /// coefficients where frames are computed directly: the body's, then the pixel's (for
+    /// studies of the tables).
+    pub fn table_segments(&self) -> [Vec<(f64, f64, usize, u64)>; 2] {
+        [&self.body_table, &self.pixel_table]
+            .map(|t| t.as_ref().map_or_else(Vec::new, |t| t.segments()))
     }
 
     /// The body seen from `distance_m` (centre to pinhole) \[m\]; must exceed the radius.
@@ -306,15 +319,20 @@ pub fn frames_alpha_range(plan: &Plan) -> Option<(f64, f64)> {
     Some((a0.min(a1) * (1.0 - 1e-9), a0.max(a1) * (1.0 + 1e-9)))
 }
 
-/// The angular radii α at which the centred square [−u, u]² changes how the limb and the
-/// terminator cut it, where the pixel value as a function of α has a power of a square root:
-/// the limb through the edges' midpoints (tan α = u) and through the corners (tan α = √2·u);
-/// the terminator through a corner, and tangent to an edge (with the sun in the x–z plane the
-/// terminator's extreme x lies on y = 0, so through the points (±u, 0)), each found as a root
-/// of μ₀ at that image point by bracketing on a grid geometric in the distance from where the
-/// point comes onto the disk (as fine there as the pixel is small), and bisection to the last
-/// bit.
-pub fn pixel_events(u: f64, sun: glam::DVec3) -> Vec<f64> {
+/// The points of [`pixel_events`]' grid over the whole scale, from where an image point comes
+/// onto the disk (1e-10 of its α there) to the surface.
+const EVENT_GRID: usize = 2048;
+
+/// The angular radii α in `range` at which the centred square [−u, u]² changes how the limb and
+/// the terminator cut it, where the pixel value as a function of α has a power of a square
+/// root: the limb through the edges' midpoints (tan α = u) and through the corners
+/// (tan α = √2·u); the terminator through a corner, and tangent to an edge (with the sun in
+/// the x–z plane the terminator's extreme x lies on y = 0, so through the points (±u, 0)),
+/// each found as a root of μ₀ at that image point by bracketing on a grid geometric in the
+/// distance from where the point comes onto the disk (as fine there as the pixel is small),
+/// and bisection to the last bit. The grid covers only the part of that scale the range
+/// holds, at the density of [`EVENT_GRID`] points over the whole of it.
+pub fn pixel_events(u: f64, sun: glam::DVec3, range: (f64, f64)) -> Vec<f64> {
     let mut out = vec![u.atan(), (std::f64::consts::SQRT_2 * u).atan()];
     let hi = std::f64::consts::FRAC_PI_2 - crate::pipeline::distance_table::SURFACE_GAP;
     for &(x, y) in &[(u, 0.0), (-u, 0.0), (u, u), (-u, u)] {
@@ -333,13 +351,25 @@ pub fn pixel_events(u: f64, sun: glam::DVec3) -> Vec<f64> {
             let n = glam::DVec3::new(m * x, m * y, (d * r2 + sigma) / q2);
             n.dot(sun)
         };
-        // the grid geometric in α − lo, from 1e-10·lo to hi − lo: as fine near lo (where the
-        // point has just come onto the disk, and a crescent's roots crowd) as the pixel is small
-        const GRID: usize = 2048;
-        let (g0, g1) = ((1e-10 * lo).ln(), (hi - lo).ln());
-        let at = |i: usize| lo + (g0 + (g1 - g0) * i as f64 / GRID as f64).exp();
+        // the grid geometric in α − lo over [1e-10·lo, hi − lo]: as fine near lo (where the
+        // point has just come onto the disk, and a crescent's roots crowd) as the pixel is
+        // small; of it, the part over the range (widened by a grid step each way)
+        let (full0, full1) = ((1e-10 * lo).ln(), (hi - lo).ln());
+        let step = (full1 - full0) / EVENT_GRID as f64;
+        let (r0, r1) = (range.0.min(hi), range.1.min(hi));
+        if r1 <= lo {
+            continue; // the point is off the disk over the whole range
+        }
+        let g0 = if r0 > lo {
+            ((r0 - lo).ln() - step).max(full0)
+        } else {
+            full0
+        };
+        let g1 = ((r1 - lo).ln() + step).min(full1);
+        let points = (((g1 - g0) / step).ceil() as usize).max(1);
+        let at = |i: usize| lo + (g0 + (g1 - g0) * i as f64 / points as f64).exp();
         let mut prev = (at(0), mu0(at(0)));
-        for i in 1..=GRID {
+        for i in 1..=points {
             let a = at(i);
             let v = mu0(a);
             if (v > 0.0) != (prev.1 > 0.0) {
@@ -470,6 +500,9 @@ mod table_tests {
                 out.2 = out.2.max(diff / (a.error + b.error));
             }
         }
+        if std::env::var("TDBG").is_ok() {
+            println!("{law} {g} {:?}", table.table_segments()[0]);
+        }
         out
     }
 
@@ -546,7 +579,7 @@ mod table_tests {
         // through (−u, 0) and (−u, ±u): there μ₀ = 0 to rounding
         let p = plan("lambertian", 30.0);
         let s = p.sun.unwrap().direction();
-        let ev = pixel_events(0.01, s);
+        let ev = pixel_events(0.01, s, (1e-6, 1.5));
         assert_eq!(ev[0], 0.01f64.atan());
         assert_eq!(ev[1], (std::f64::consts::SQRT_2 * 0.01).atan());
         assert_eq!(ev.len(), 4, "{ev:?}");
@@ -561,6 +594,51 @@ mod table_tests {
             let (lo, hi) = (near(-1e-9), near(1e-9));
             assert!((lo - hi).abs() <= 1e-8 * lo.abs(), "{a}: {lo} {hi}");
             assert!(e.pixel(&view).converged);
+        }
+    }
+
+    #[test]
+    fn the_events_in_a_range_are_those_of_the_whole_grid_that_lie_in_it() {
+        // the grid over a run's range only finds the roots the whole grid finds there, to a
+        // few ulps (bisected from other brackets), at every phase and for pixels of 1e-8 to
+        // 0.3 rad; ranges inside, across and beside where the points come onto the disk
+        let full = (1e-12, std::f64::consts::FRAC_PI_2);
+        for &g in &[0.0f64, 30.0, 89.0, 120.0, 150.0, 179.0] {
+            let g = g.to_radians();
+            let s = glam::DVec3::new(g.sin(), 0.0, g.cos());
+            for &u in &[1e-8, 1e-5, 0.01, 0.3] {
+                let all = pixel_events(u, s, full);
+                let c = (std::f64::consts::SQRT_2 * u).atan();
+                for &(lo, hi) in &[
+                    (0.5 * c, 2.0 * c),
+                    (c, 1.5),
+                    (1.2 * c, 40.0 * c),
+                    (0.9 * c, c * (1.0 + 1e-6)),
+                ] {
+                    let hi = hi.min(1.5);
+                    let within = |v: &Vec<f64>| {
+                        let mut w: Vec<f64> = v[2..]
+                            .iter()
+                            .copied()
+                            .filter(|&a| a > lo && a < hi)
+                            .collect();
+                        w.sort_by(f64::total_cmp);
+                        w
+                    };
+                    let (want, got) = (within(&all), within(&pixel_events(u, s, (lo, hi))));
+                    assert_eq!(
+                        want.len(),
+                        got.len(),
+                        "g {g} u {u} [{lo}, {hi}]: {want:?} {got:?}"
+                    );
+                    for (a, b) in want.iter().zip(&got) {
+                        assert!(
+                            (a - b).abs() <= 4.0 * f64::EPSILON * a,
+                            "g {g} u {u}: {a} {b}"
+                        );
+                    }
+                }
+            }
         }
     }
 
