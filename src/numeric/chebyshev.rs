@@ -51,8 +51,16 @@ pub fn coefficients(values: &[f64]) -> Vec<f64> {
 pub fn clenshaw(c: &[f64], x: f64) -> f64 {
     let (mut b1, mut b2) = (0.0, 0.0);
     let x2 = 2.0 * x;
-    for &ck in c.iter().skip(1).rev() {
-        let b0 = ck + x2 * b1 - b2;
+    // from c_{N−1} down to c_1, two steps a turn (b1 and b2 trade places instead of moving)
+    let rest = &c[1..];
+    let pairs = rest.rchunks_exact(2);
+    let odd = pairs.remainder();
+    for pair in pairs {
+        b2 = pair[1] + x2 * b1 - b2;
+        b1 = pair[0] + x2 * b2 - b1;
+    }
+    if let [c1] = odd {
+        let b0 = c1 + x2 * b1 - b2;
         b2 = b1;
         b1 = b0;
     }

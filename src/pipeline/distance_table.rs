@@ -110,16 +110,22 @@ pub struct DistanceTable {
 
 /// Where α lies in [a, b]: x ∈ [−1, 1] of the map α = a + (b − a)·sin²(π(x + 1)/4).
 fn x_of(view_alpha: (f64, f64), a: f64, b: f64) -> f64 {
-    let (alpha, gap) = view_alpha; // α and π/2 − α, each from its own atan2
+    let (alpha, gap) = view_alpha; // α and π/2 − α, each keeping its relative digits
     let w = b - a;
     let tau = (alpha - a) / w;
-    // b − α: from π/2 − α when b is the surface end's neighbourhood (keeps its digits there)
-    let one_minus_tau = if b > 0.25 * PI {
-        (gap - (FRAC_PI_2 - b)) / w
+    // θ = asin √τ from the nearer end's own side, so that θ and π/2 − θ keep their digits
+    // (asin: a third of atan2's cost, and as accurate where its argument is ≤ √½)
+    let theta = if tau <= 0.5 {
+        tau.max(0.0).sqrt().asin()
     } else {
-        (b - alpha) / w
+        // b − α: from π/2 − α when b is the surface end's neighbourhood (keeps its digits there)
+        let one_minus_tau = if b > 0.25 * PI {
+            (gap - (FRAC_PI_2 - b)) / w
+        } else {
+            (b - alpha) / w
+        };
+        FRAC_PI_2 - one_minus_tau.max(0.0).sqrt().asin()
     };
-    let theta = tau.max(0.0).sqrt().atan2(one_minus_tau.max(0.0).sqrt());
     theta * (4.0 / PI) - 1.0
 }
 
@@ -224,13 +230,13 @@ impl DistanceTable {
         view: &SphereView,
         g: impl Fn(&SphereView) -> Estimate,
     ) -> Option<(f64, f64)> {
-        // α and π/2 − α, the smaller by its own atan2 and the other as its complement (which
-        // is then above π/4 and keeps its relative digits): one atan2 a frame
+        // α and π/2 − α, the smaller as the asin of its sine (≤ √½: well conditioned) and the
+        // other as its complement (then above π/4, keeping its relative digits)
         let (alpha, gap) = if view.sin_alpha <= view.cos_alpha {
-            let a = view.sin_alpha.atan2(view.cos_alpha);
+            let a = view.sin_alpha.asin();
             (a, FRAC_PI_2 - a)
         } else {
-            let g = view.cos_alpha.atan2(view.sin_alpha);
+            let g = view.cos_alpha.asin();
             (FRAC_PI_2 - g, g)
         };
         let (lo, hi) = (self.ends[0], self.ends[self.ends.len() - 1]);

@@ -500,9 +500,6 @@ mod table_tests {
                 out.2 = out.2.max(diff / (a.error + b.error));
             }
         }
-        if std::env::var("TDBG").is_ok() {
-            println!("{law} {g} {:?}", table.table_segments()[0]);
-        }
         out
     }
 
