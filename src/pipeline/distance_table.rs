@@ -504,6 +504,30 @@ mod tests {
     }
 
     #[test]
+    fn a_component_the_first_points_alias_is_seen_by_the_tail_and_resolved() {
+        // G = 1 + 1e-6·T_50(x) on one piece: at 15 points T_50 aliases to ∓T_10, at 45 to
+        // −T_40, each inside the last third of the coefficients, so neither fit is accepted
+        // (the piece is halved, and its halves resolve it). A tail over fewer of the last
+        // coefficients (the last two: both 0 at 45 points) accepts the aliased fit, 2e-6 off.
+        let (a, b) = (0.1, 0.2);
+        let f = |v: &SphereView| {
+            let al = v.sin_alpha.atan2(v.cos_alpha);
+            let x = x_of((al, FRAC_PI_2 - al), a, b).clamp(-1.0, 1.0);
+            est(1.0 + 1e-6 * (50.0 * x.acos()).cos())
+        };
+        let t = DistanceTable::new(&[], (a, b), 1e-12, 100_000);
+        for i in 0..200 {
+            let al = a + (b - a) * (i as f64 + 0.5) / 200.0;
+            let v = SphereView::from_sin_cos(al.sin(), al.cos());
+            if let Some((g, e)) = t.get(&v, f) {
+                let want = f(&v).value;
+                assert!((g - want).abs() <= e, "α = {al}: {g} vs {want}, estimate {e}");
+            }
+        }
+        assert!(t.evaluations() > 135, "{}", t.evaluations());
+    }
+
+    #[test]
     fn a_node_that_did_not_converge_leaves_its_piece_to_the_direct_path() {
         let f = |v: &SphereView| Estimate {
             converged: v.sin_alpha < 0.3,
