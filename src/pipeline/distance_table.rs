@@ -26,10 +26,12 @@
 //! piece that does not converge, or whose coefficients' decay says it will not by 135 points,
 //! or that has a node whose quadrature failed, is halved (in log α where it spans more than a
 //! factor 4; six times at most), and a part that
-//! never converges is left to the direct quadrature. A piece spends at most a budget of
-//! evaluations (the caller's: about what half the run's frames would cost directly); past it
-//! the rest of the piece is direct too. The budget counts per piece, in the piece's own order,
-//! so what is tabulated does not depend on which frames came first. The estimate for a frame
+//! never converges is left to the direct quadrature, as is a segment whose every node is dark.
+//! Told how many of the run's frames lie in an interval ([`DistanceTable::with_frames`]), a
+//! segment takes at most ¾ of a node per frame it holds, and a piece spends at most a budget
+//! per frame of its own (about what half its frames would cost directly); past it the rest of
+//! the piece is direct too. The budget counts per piece, in the piece's own order, so what is
+//! tabulated does not depend on which frames came first. The estimate for a frame
 //! is
 //!
 //!   tail + Λ_N·max_j e_j + rounding + |dG/dα|max·α·8ε,
@@ -89,11 +91,29 @@ struct Fit {
 }
 
 /// Why a segment has no interpolant: it did not converge, or will not by the last degree, or
-/// a node failed or cost too much (halve it); or the piece's budget of nodes is spent (leave
-/// it, and the rest of the piece, to the direct path).
+/// a node failed or cost too much, or its next degree would outgrow its frames (halve it); or
+/// every node is dark, or it holds too few frames to pay for the least fit (leave it to the
+/// direct path whole); or the piece's budget of nodes is spent (leave it, and the rest of the
+/// piece, to the direct path).
 enum Stop {
     Split,
+    Dark,
+    Few,
     Budget,
+}
+
+/// How many of the run's frames have their α in [a, b] (see [`DistanceTable::with_frames`]).
+pub type FrameCount = Box<dyn Fn(f64, f64) -> u64 + Send + Sync>;
+
+/// A segment takes at most this many nodes per frame it holds, as the ratio (numerator,
+/// denominator): a node costs about 1.3 frames' quadrature (at 1/16 of the tolerance), so a
+/// fit of N nodes pays for itself over more than about 1.3·N frames.
+const NODES_PER_FRAME: (u64, u64) = (3, 4);
+
+/// What a piece's nodes have spent, and may.
+struct Purse {
+    spent: u64,
+    budget: u64,
 }
 
 /// A lazily built, piecewise Chebyshev interpolant of a function of α.
@@ -105,6 +125,11 @@ pub struct DistanceTable {
     /// The most evaluations one piece's nodes may spend (the rest of the piece is then left
     /// to the direct path).
     budget: u64,
+    /// With `frames`: a piece's budget per frame it holds.
+    budget_per_frame: u64,
+    /// The run's frames in [a, b], when known: a segment's nodes and a piece's budget are then
+    /// sized to the frames they serve.
+    frames: Option<FrameCount>,
     evaluations: AtomicU64,
 }
 
@@ -199,8 +224,22 @@ impl DistanceTable {
             ends,
             pieces,
             budget,
+            budget_per_frame: 0,
+            frames: None,
             evaluations: AtomicU64::new(0),
         }
+    }
+
+    /// The same table, told how many of the run's frames lie in an interval of α: a segment
+    /// then takes at most [`NODES_PER_FRAME`] nodes per frame it holds (one that could not
+    /// afford the 15 points of the least fit accepted is left to the direct path unbuilt, and
+    /// a fit that would outgrow its frames is halved), and a piece's budget is
+    /// `budget_per_frame` times its own frames (at most the table's budget): the tables never
+    /// cost much more than the frames they serve would directly.
+    pub fn with_frames(mut self, frames: FrameCount, budget_per_frame: u64) -> Self {
+        self.frames = Some(frames);
+        self.budget_per_frame = budget_per_frame;
+        self
     }
 
     /// The segments built so far: (a, b, coefficients kept, evaluations its nodes cost), 0
@@ -263,8 +302,12 @@ impl DistanceTable {
     /// The segments of the piece [a, b].
     fn build(&self, a: f64, b: f64, g: &impl Fn(&SphereView) -> Estimate) -> Vec<Segment> {
         let mut out = Vec::new();
-        let mut spent = 0u64;
-        self.build_into(a, b, g, 0, &mut spent, &mut out);
+        let budget = match &self.frames {
+            Some(frames) => (frames(a, b) * self.budget_per_frame).min(self.budget),
+            None => self.budget,
+        };
+        let mut purse = Purse { spent: 0, budget };
+        self.build_into(a, b, g, 0, &mut purse, &mut out);
         out
     }
 
@@ -274,16 +317,16 @@ impl DistanceTable {
         b: f64,
         g: &impl Fn(&SphereView) -> Estimate,
         depth: u32,
-        spent: &mut u64,
+        purse: &mut Purse,
         out: &mut Vec<Segment>,
     ) {
-        let before = *spent;
-        match self.fit(a, b, g, spent) {
+        let before = purse.spent;
+        match self.fit(a, b, g, purse) {
             Ok(fit) => out.push(Segment {
                 a,
                 b,
                 fit: Some(fit),
-                cost: *spent - before,
+                cost: purse.spent - before,
             }),
             Err(Stop::Split) if depth < MAX_SPLITS => {
                 // halved in log α when the segment spans more than a factor 4 (a frame's value
@@ -293,14 +336,14 @@ impl DistanceTable {
                 } else {
                     0.5 * (a + b)
                 };
-                self.build_into(a, m, g, depth + 1, spent, out);
-                self.build_into(m, b, g, depth + 1, spent, out);
+                self.build_into(a, m, g, depth + 1, purse, out);
+                self.build_into(m, b, g, depth + 1, purse, out);
             }
             Err(_) => out.push(Segment {
                 a,
                 b,
                 fit: None,
-                cost: *spent - before,
+                cost: purse.spent - before,
             }),
         }
     }
@@ -312,12 +355,22 @@ impl DistanceTable {
         a: f64,
         b: f64,
         g: &impl Fn(&SphereView) -> Estimate,
-        spent: &mut u64,
+        purse: &mut Purse,
     ) -> Result<Fit, Stop> {
+        // the most nodes this segment's frames pay for
+        let affordable = self.frames.as_ref().map_or(u64::MAX, |f| {
+            f(a, b) * NODES_PER_FRAME.0 / NODES_PER_FRAME.1
+        });
+        if affordable < POINTS[1] as u64 {
+            return Err(Stop::Few);
+        }
         let mut last_tail = f64::INFINITY;
         let mut values: Vec<f64> = Vec::new();
         let mut errors: Vec<f64> = Vec::new();
         for &n in &POINTS {
+            if n as u64 > affordable {
+                return Err(Stop::Split); // the halves, with fewer points each, may converge
+            }
             let xs = chebyshev::points(n);
             let (mut v, mut e) = (vec![0.0; n], vec![0.0; n]);
             let have = values.len(); // the points of n/3, every third of n's (j = 3i + 1)
@@ -327,11 +380,11 @@ impl DistanceTable {
                     e[j] = errors[j / 3];
                     continue;
                 }
-                if *spent >= self.budget {
+                if purse.spent >= purse.budget {
                     return Err(Stop::Budget);
                 }
                 let est = g(&view_at(x, a, b));
-                *spent += est.evaluations.max(1);
+                purse.spent += est.evaluations.max(1);
                 self.evaluations
                     .fetch_add(est.evaluations, Ordering::Relaxed);
                 if !est.converged
@@ -346,11 +399,18 @@ impl DistanceTable {
             }
             values = v;
             errors = e;
-            // An exact zero among the nodes is a dark part of the piece (a function analytic
+            // Every node exactly zero: the segment is dark (the pixel on the night side, the
+            // body past α* at g > 90°), and its frames are left to the direct path, which
+            // finds them dark or finds a crescent that entered between the nodes. (Halving it
+            // only spent nodes on more zeros: at g = 150° six halvings of every piece, 100 000
+            // evaluations in a 2000-frame run.)
+            if values.iter().all(|&v| v == 0.0) {
+                return Err(Stop::Dark);
+            }
+            // An exact zero among lit nodes is a dark part of the piece (a function analytic
             // on the piece that vanished on an interval would vanish on all of it): the edge
             // of that dark part is an event the breaks missed, so the piece is halved and,
-            // if that never isolates it, left to the direct path. (All zeros included: a
-            // crescent may enter between the nodes.)
+            // if that never isolates it, left to the direct path.
             if values.contains(&0.0) {
                 return Err(Stop::Split);
             }
@@ -521,7 +581,10 @@ mod tests {
             let v = SphereView::from_sin_cos(al.sin(), al.cos());
             if let Some((g, e)) = t.get(&v, f) {
                 let want = f(&v).value;
-                assert!((g - want).abs() <= e, "α = {al}: {g} vs {want}, estimate {e}");
+                assert!(
+                    (g - want).abs() <= e,
+                    "α = {al}: {g} vs {want}, estimate {e}"
+                );
             }
         }
         assert!(t.evaluations() > 135, "{}", t.evaluations());

@@ -53,19 +53,30 @@ impl<'a> PixelEvaluator<'a> {
         use crate::integrate::method::IntegratorMethod as M;
         let tol = plan.integrator.tolerance;
         let (mut body_table, mut pixel_table) = (None, None);
-        // a piece may spend what half the run's frames would at 300 evaluations each (about
-        // the most a smooth sunlit frame costs directly: 255 in the Lommel–Seeliger transition),
+        // a piece may spend what half its frames would at 300 evaluations each (about the
+        // most a smooth sunlit frame costs directly: 255 in the Lommel–Seeliger transition),
         // and never more than PIECE_BUDGET_MAX (a piece that needs more is left to the direct
-        // path, and the first frame is not kept waiting)
+        // path, and the first frame is not kept waiting); a segment takes at most one node
+        // for two of its frames (DistanceTable::with_frames)
         let budget = (plan.frames.count / 2 * 300).min(PIECE_BUDGET_MAX);
         let range = frames_alpha_range(plan);
+        let frames = FrameAlphas::of(plan);
+        let counted = |t: DistanceTable| match frames {
+            Some(f) => t.with_frames(Box::new(move |a, b| f.count_in(a, b)), 150),
+            None => t,
+        };
         let wanted = tables
             && plan.surface.uniform_radiance().is_none()
             && plan.integrator.tolerance >= TABLE_MIN_TOLERANCE;
         if let (Some(s), Some(range)) = (sun_dir.filter(|_| wanted), range) {
             // the visible cap's edge is tangent to the terminator at α* = min(g, π − g)
             let alpha_star = s.x.hypot(s.y).atan2(s.z.abs());
-            body_table = Some(DistanceTable::new(&[alpha_star], range, tol, budget));
+            body_table = Some(counted(DistanceTable::new(
+                &[alpha_star],
+                range,
+                tol,
+                budget,
+            )));
             if matches!(plan.integrator.method, M::Auto | M::Adaptive) {
                 let u = plan.camera.half_pitch();
                 let mut breaks = pixel_events(u, s, range);
@@ -74,13 +85,13 @@ impl<'a> PixelEvaluator<'a> {
                 if alpha_star.tan() <= std::f64::consts::SQRT_2 * u {
                     breaks.push(alpha_star);
                 }
-                pixel_table = Some(DistanceTable::graded(
+                pixel_table = Some(counted(DistanceTable::graded(
                     &breaks,
                     range,
                     tol,
                     budget,
                     PIXEL_GRADING,
-                ));
+                )));
             }
         }
         PixelEvaluator {
@@ -295,28 +306,91 @@ fn tables_enabled() -> bool {
 /// cover, known from the plan alone. None for times along a ballistic trajectory (whose
 /// distance may rise and fall; those runs keep the direct path).
 pub fn frames_alpha_range(plan: &Plan) -> Option<(f64, f64)> {
-    use crate::config::FrameRange;
-    use crate::trajectory::TrajectoryPlan;
-    let n = plan.frames.count;
-    let (d0, d1) = match (plan.frames.range, &plan.trajectory) {
-        (FrameRange::Distance { .. }, _) => (plan.frames.value(0), plan.frames.value(n - 1)),
-        (
-            FrameRange::Time { .. },
-            TrajectoryPlan::Linear {
-                start_distance_m,
-                speed_m_s,
-            },
-        ) => {
-            let d = |t: f64| start_distance_m + speed_m_s * t;
-            (d(plan.frames.value(0)), d(plan.frames.value(n - 1)))
-        }
-        _ => return None,
-    };
-    let alpha = |d: f64| {
-        (d > plan.radius_m).then(|| SphereView::new(plan.radius_m, d).angular_radius_rad())
-    };
-    let (a0, a1) = (alpha(d0)?, alpha(d1)?);
+    let frames = FrameAlphas::of(plan)?;
+    let (a0, a1) = (frames.alpha(0), frames.alpha(plan.frames.count - 1));
     Some((a0.min(a1) * (1.0 - 1e-9), a0.max(a1) * (1.0 + 1e-9)))
+}
+
+/// The α of a run's frames where the plan fixes their distances in advance: d = p + q·v for
+/// the schedule's values v (distances, p = 0 and q = 1; or times on a straight line, from its
+/// start at its speed), monotone in the frame index, so α is too.
+#[derive(Debug, Clone, Copy)]
+struct FrameAlphas {
+    schedule: crate::config::FrameSchedule,
+    p: f64,
+    q: f64,
+    radius: f64,
+}
+
+impl FrameAlphas {
+    /// None for times along a ballistic trajectory, or frames not all outside the body.
+    fn of(plan: &Plan) -> Option<Self> {
+        use crate::config::FrameRange;
+        use crate::trajectory::TrajectoryPlan;
+        let (p, q) = match (plan.frames.range, &plan.trajectory) {
+            (FrameRange::Distance { .. }, _) => (0.0, 1.0),
+            (
+                FrameRange::Time { .. },
+                TrajectoryPlan::Linear {
+                    start_distance_m,
+                    speed_m_s,
+                },
+            ) => (*start_distance_m, *speed_m_s),
+            _ => return None,
+        };
+        let f = FrameAlphas {
+            schedule: plan.frames,
+            p,
+            q,
+            radius: plan.radius_m,
+        };
+        let n = plan.frames.count;
+        (f.distance(0) > f.radius && f.distance(n - 1) > f.radius).then_some(f)
+    }
+
+    fn distance(&self, i: u64) -> f64 {
+        self.p + self.q * self.schedule.value(i)
+    }
+
+    fn alpha(&self, i: u64) -> f64 {
+        SphereView::new(self.radius, self.distance(i)).angular_radius_rad()
+    }
+
+    /// How many frames have α < x (`strict`) or ≤ x, by bisection on the monotone index.
+    fn below(&self, x: f64, strict: bool) -> u64 {
+        let n = self.schedule.count;
+        let inside = |i: u64| {
+            let a = self.alpha(i);
+            if strict {
+                a < x
+            } else {
+                a <= x
+            }
+        };
+        let increasing = self.alpha(n - 1) >= self.alpha(0);
+        // the first index where `inside` differs from its value at 0, by bisection
+        let first = inside(0);
+        let (mut lo, mut hi) = (0u64, n);
+        while lo < hi {
+            let m = lo + (hi - lo) / 2;
+            if inside(m) == first {
+                lo = m + 1;
+            } else {
+                hi = m;
+            }
+        }
+        match (increasing, first) {
+            (true, true) => lo,
+            (false, false) => n - lo,
+            (true, false) => 0,
+            (false, true) => n,
+        }
+    }
+
+    /// How many frames have α in [a, b].
+    fn count_in(&self, a: f64, b: f64) -> u64 {
+        self.below(b, false).saturating_sub(self.below(a, true))
+    }
 }
 
 /// The points of [`pixel_events`]' grid over the whole scale, from where an image point comes
@@ -452,19 +526,26 @@ mod table_tests {
     use super::*;
 
     fn plan(law: &str, g: f64) -> Plan {
-        let frames = "count = 2000\nfrom_distance_m = 1.000000001\nto_distance_m = 1e8";
-        super::tests::plan_with(law, g, 1.0000000005, frames)
+        plan_to(law, g, 1e8)
+    }
+
+    /// 2000 frames log-spaced from d/R = 1 + 1e-9 to `to`.
+    fn plan_to(law: &str, g: f64, to: f64) -> Plan {
+        let frames = format!("count = 2000\nfrom_distance_m = 1.000000001\nto_distance_m = {to:?}");
+        super::tests::plan_with(law, g, 1.0000000005, &frames)
     }
 
     /// Frames from the tables against the same frames computed directly, d/R from 1 + 1e-9 to
-    /// 1e8 (body) and to 141 (pixel: plateau and transition of a pixel of half-width 0.01):
-    /// (frames served by the table, worst relative difference, worst difference over the
-    /// sum of the two estimates). Every difference must lie within 1e-12 relative and within
-    /// the two estimates.
+    /// 1e8 (body) and to 141 (pixel: plateau and transition of a pixel of half-width 0.01),
+    /// each in a run of 2000 frames over that range (the tables are sized to the frames they
+    /// serve): (frames served by the table, worst relative difference, worst difference over
+    /// the sum of the two estimates). Every difference must lie within 1e-12 relative and
+    /// within the two estimates.
     fn compare(law: &str, g: f64) -> [(usize, f64, f64); 2] {
-        let p = plan(law, g);
+        let (p, q) = (plan(law, g), plan_to(law, g, 141.0));
         let direct = PixelEvaluator::with_tables(&p, false);
         let table = PixelEvaluator::new(&p);
+        let pixel_table = PixelEvaluator::new(&q);
         let m = 400;
         let mut out = [(0, 0.0f64, 0.0f64); 2];
         for i in 0..m {
@@ -480,7 +561,7 @@ mod table_tests {
                 } else if direct.pixel_is_body(&v) {
                     continue;
                 } else {
-                    (direct.pixel(&v), table.pixel(&v))
+                    (direct.pixel(&v), pixel_table.pixel(&v))
                 };
                 if b.evaluations > 0 {
                     assert_eq!(a, b, "{law} g={g} d={d}: a frame left to the direct path");
@@ -637,6 +718,55 @@ mod table_tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_frames_in_an_interval_of_alpha_are_counted_as_one_by_one() {
+        // by bisection on the index, against counting every frame: distances (log and
+        // linear spacing), and times on a straight line outward and inward
+        let cases = [
+            (
+                "count = 2000\nfrom_distance_m = 1.000000001\nto_distance_m = 1e8",
+                1.0000000005,
+            ),
+            (
+                "count = 777\nspacing = \"linear\"\nfrom_distance_m = 1.5\nto_distance_m = 90.0",
+                1.0000000005,
+            ),
+            ("count = 1000\nstart_s = 1e-3\nend_s = 500.0", 1.5),
+        ];
+        for (frames, start) in cases {
+            let p = super::tests::plan_with("lambertian", 30.0, start, frames);
+            let f = FrameAlphas::of(&p).expect("distances known in advance");
+            let alphas: Vec<f64> = (0..p.frames.count).map(|i| f.alpha(i)).collect();
+            let (lo, hi) = frames_alpha_range(&p).unwrap();
+            for k in 0..60 {
+                let a = lo + (hi - lo) * ((k * 7919) % 60) as f64 / 60.0;
+                let b = a + (hi - lo) * (k % 13) as f64 / 13.0;
+                let want = alphas.iter().filter(|&&x| x >= a && x <= b).count() as u64;
+                assert_eq!(f.count_in(a, b), want, "{frames}: [{a}, {b}]");
+            }
+            // a frame's own α counts, at either end of the interval
+            let a = alphas[17];
+            assert_eq!(f.count_in(a, a), 1, "{frames}");
+            assert_eq!(f.count_in(lo, hi), p.frames.count, "{frames}");
+        }
+        // inward on a straight line (negative speed): the same by the schedule's times
+        let mut p = super::tests::plan_with(
+            "lambertian",
+            30.0,
+            100.0,
+            "count = 600\nspacing = \"linear\"\nstart_s = 0.0\nend_s = 90.0",
+        );
+        if let crate::trajectory::TrajectoryPlan::Linear { speed_m_s, .. } = &mut p.trajectory {
+            *speed_m_s = -1.0;
+        }
+        let f = FrameAlphas::of(&p).expect("distances known in advance");
+        let alphas: Vec<f64> = (0..p.frames.count).map(|i| f.alpha(i)).collect();
+        let (lo, hi) = frames_alpha_range(&p).unwrap();
+        let mid = 0.5 * (lo + hi);
+        let want = alphas.iter().filter(|&&x| x >= lo && x <= mid).count() as u64;
+        assert_eq!(f.count_in(lo, mid), want);
     }
 
     #[test]
