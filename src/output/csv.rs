@@ -110,33 +110,66 @@ impl Formatted {
     }
 }
 
-/// [`Formatted::new`]'s bytes for `x` appended to `buf`, without the 24-byte cell between:
-/// the same `zmij` digits and the same '+' dropped (a unit test compares both).
+/// `src` (at most 24 bytes) copied to the front of `dst` (at least 24 bytes) by two fixed-size
+/// copies that overlap where they must (the way a small `memcpy` works, without the call):
+/// a float's text is 3 to 24 bytes.
 #[inline]
-fn push_shortest(buf: &mut Vec<u8>, x: f64) {
-    if !x.is_finite() {
-        let f = Formatted::new(x);
-        buf.extend_from_slice(&f.bytes[..f.len as usize]);
-        return;
-    }
-    let mut b = zmij::Buffer::new();
-    let text = b.format_finite(x).as_bytes();
-    let tail = text.len().saturating_sub(4);
-    match text[tail..].iter().position(|&c| c == b'+') {
-        Some(p) => {
-            buf.extend_from_slice(&text[..p + tail]);
-            buf.extend_from_slice(&text[p + tail + 1..]);
+fn copy_short(dst: &mut [u8], src: &[u8]) {
+    let n = src.len();
+    if n >= 16 {
+        dst[..16].copy_from_slice(&src[..16]);
+        dst[n - 16..n].copy_from_slice(&src[n - 16..]);
+    } else if n >= 8 {
+        dst[..8].copy_from_slice(&src[..8]);
+        dst[n - 8..n].copy_from_slice(&src[n - 8..]);
+    } else if n >= 4 {
+        dst[..4].copy_from_slice(&src[..4]);
+        dst[n - 4..n].copy_from_slice(&src[n - 4..]);
+    } else {
+        for (d, s) in dst.iter_mut().zip(src) {
+            *d = *s;
         }
-        None => buf.extend_from_slice(text),
     }
 }
 
-/// [`Table::u64`]'s digits of `v` appended to `buf`.
+/// [`Formatted::new`]'s bytes for `x` written to the front of `dst` (at least 24 bytes); their
+/// length. The same `zmij` digits and the same '+' dropped (a unit test compares both over
+/// 10⁶ values), without the 24-byte cell between: `zmij` writes a positive exponent ("e+16")
+/// only from 1e16 on (its fixed notation covers decimal exponents −5 to 15), so below 1e15
+/// there is no '+' to look for.
 #[inline]
-fn push_u64(buf: &mut Vec<u8>, v: u64) {
-    let mut digits = [0u8; 20];
+fn write_shortest(dst: &mut [u8], x: f64) -> usize {
+    if !x.is_finite() {
+        let f = Formatted::new(x);
+        let n = f.len as usize;
+        dst[..n].copy_from_slice(&f.bytes[..n]);
+        return n;
+    }
+    let mut b = zmij::Buffer::new();
+    let text = b.format_finite(x).as_bytes();
+    let n = text.len();
+    copy_short(dst, text);
+    if x.abs() < 1e15 {
+        return n;
+    }
+    let tail = n.saturating_sub(4);
+    match dst[tail..n].iter().position(|&c| c == b'+') {
+        Some(p) => {
+            dst.copy_within(tail + p + 1..n, tail + p);
+            n - 1
+        }
+        None => n,
+    }
+}
+
+/// [`Table::u64`]'s digits of `v` written to the front of `dst` (at least 24 bytes), as
+/// [`Table::u64`] writes them (a fixed 24-byte copy from the first digit); their length.
+#[inline]
+fn write_u64(dst: &mut [u8], v: u64) -> usize {
+    let mut digits = [0u8; 44];
     let i = crate::numeric::fmt::digits_before(&mut digits, 20, v);
-    buf.extend_from_slice(&digits[i..]);
+    dst[..24].copy_from_slice(&digits[i..i + 24]);
+    20 - i
 }
 
 /// Whether a text cell needs quotes (`QuoteStyle::Necessary` with the default delimiter,
@@ -265,6 +298,32 @@ impl<W: Write> Table<W> {
         // the first field's comma is in `bytes` only when it was not the row's first field
         debug_assert!(self.n > 0, "a repeated group never starts a row");
         self.buf.extend_from_slice(bytes);
+        self.n += fields;
+        self.wrote = true;
+        Ok(())
+    }
+
+    /// [`Table::repeat_fields`] of the first `len` bytes of `block`: up to [`SHORT_BLOCK`]
+    /// bytes as one fixed-size copy cut to length (no call to memcpy; the sensor's eight
+    /// fields are about 60 to 100 bytes), a longer group as it is.
+    #[inline]
+    fn repeat_block(
+        &mut self,
+        fields: usize,
+        block: &[u8; SENSOR_BLOCK],
+        len: usize,
+    ) -> std::io::Result<()> {
+        if len > SHORT_BLOCK {
+            return self.repeat_fields(fields, &block[..len]);
+        }
+        if self.buf.capacity() - self.buf.len() < SHORT_BLOCK + SLACK {
+            self.flush_buf()?;
+        }
+        debug_assert!(self.n > 0, "a repeated group never starts a row");
+        let at = self.buf.len();
+        let head: &[u8; SHORT_BLOCK] = block[..SHORT_BLOCK].try_into().expect("a fixed slice");
+        self.buf.extend_from_slice(head);
+        self.buf.truncate(at + len);
         self.n += fields;
         self.wrote = true;
         Ok(())
@@ -475,22 +534,41 @@ fn push_curve_row(
 pub struct CurveWriter<W: Write> {
     table: Table<W>,
     columns: CurveColumns,
-    /// The sensor columns of the row before ([`SensorText`]).
-    last_sensor: Option<SensorText>,
-    /// The buffer the next row's sensor columns are written into.
-    spare: Vec<u8>,
+    /// The sensor columns of the row before and the buffer of the next row's
+    /// ([`SensorText`]): `texts[cur]` is the row before's when `have_last`.
+    texts: [SensorText; 2],
+    cur: usize,
+    have_last: bool,
 }
 
-/// The sensor columns of the row before: their values' bits, their bytes (commas included)
-/// and where each field's bytes end. A row whose sensor values are bit for bit the same (a
-/// saturated plateau at a fixed exposure) copies the bytes instead of writing eight fields;
-/// otherwise a column whose value repeats (the exposure, the dark electrons) copies its
-/// field, and the others are formatted, straight into one buffer (no cell, no per-field
-/// bookkeeping of the table), which the table then takes as one block.
+/// The longest text of curve.csv's eight sensor fields with their commas (six floats, a comma
+/// and at most 24 bytes each; two integers, a comma and at most 20 digits each), and 32 bytes
+/// to spare for the fixed-size copies that write a field.
+const SENSOR_BLOCK: usize = 6 * 25 + 2 * 21 + 32;
+/// A sensor group up to this many bytes is handed to the table as one fixed-size copy.
+const SHORT_BLOCK: usize = 128;
+
+/// The sensor columns of one row: their values' bits, their bytes (commas included) and where
+/// each field's bytes end. A row whose sensor values are bit for bit the row before's (a
+/// saturated plateau at a fixed exposure) copies that row's bytes instead of writing eight
+/// fields; otherwise a column whose value repeats (the exposure, the dark electrons) copies
+/// its field, and the others are formatted, straight into the other of two blocks (no cell,
+/// no per-field bookkeeping of the table, no allocation), which the table takes as one.
+#[derive(Clone, Copy)]
 struct SensorText {
     bits: [u64; 8],
-    bytes: Vec<u8>,
+    bytes: [u8; SENSOR_BLOCK],
+    len: usize,
     ends: [usize; 8],
+}
+
+impl SensorText {
+    const EMPTY: SensorText = SensorText {
+        bits: [0; 8],
+        bytes: [0; SENSOR_BLOCK],
+        len: 0,
+        ends: [0; 8],
+    };
 }
 
 impl<W: Write> CurveWriter<W> {
@@ -499,8 +577,9 @@ impl<W: Write> CurveWriter<W> {
         CurveWriter {
             table: Table::append(w),
             columns,
-            last_sensor: None,
-            spare: Vec::new(),
+            texts: [SensorText::EMPTY; 2],
+            cur: 0,
+            have_last: false,
         }
     }
 
@@ -510,8 +589,9 @@ impl<W: Write> CurveWriter<W> {
         Ok(CurveWriter {
             table: Table::new(w, &header)?,
             columns,
-            last_sensor: None,
-            spare: Vec::new(),
+            texts: [SensorText::EMPTY; 2],
+            cur: 0,
+            have_last: false,
         })
     }
 
@@ -556,48 +636,47 @@ impl<W: Write> CurveWriter<W> {
                     // compared word by word without a branch (`==` on the arrays calls memcmp)
                     let same =
                         |b: &[u64; 8]| b.iter().zip(&bits).fold(0, |d, (x, y)| d | (x ^ y)) == 0;
-                    match &self.last_sensor {
-                        Some(l) if same(&l.bits) => {
-                            t.repeat_fields(SENSOR_COLUMNS.len(), &l.bytes)?
-                        }
-                        last => {
-                            let floats = [
-                                e.exposure_s,
-                                e.signal_e,
-                                e.dark_e,
-                                e.noise_e,
-                                e.snr,
-                                e.dn_mean,
-                            ];
-                            let b = &mut self.spare;
-                            b.clear();
-                            let mut ends = [0usize; 8];
-                            for (k, &x) in floats.iter().enumerate() {
-                                b.push(b',');
-                                match last {
-                                    Some(l) if l.bits[k] == bits[k] => {
-                                        let from = if k == 0 { 0 } else { l.ends[k - 1] } + 1;
-                                        b.extend_from_slice(&l.bytes[from..l.ends[k]]);
-                                    }
-                                    _ => push_shortest(b, x),
-                                }
-                                ends[k] = b.len();
+                    let [t0, t1] = &mut self.texts;
+                    let (last, next) = if self.cur == 0 { (&*t0, t1) } else { (&*t1, t0) };
+                    let have_last = self.have_last;
+                    if have_last && same(&last.bits) {
+                        t.repeat_block(SENSOR_COLUMNS.len(), &last.bytes, last.len)?;
+                    } else {
+                        let floats = [
+                            e.exposure_s,
+                            e.signal_e,
+                            e.dark_e,
+                            e.noise_e,
+                            e.snr,
+                            e.dn_mean,
+                        ];
+                        let blk = &mut next.bytes;
+                        let mut p = 0;
+                        for (k, &x) in floats.iter().enumerate() {
+                            blk[p] = b',';
+                            p += 1;
+                            if have_last && last.bits[k] == bits[k] {
+                                // the field as the row before wrote it: a fixed 25-byte copy
+                                // (a field is at most 24 bytes) advanced by its length
+                                let from = if k == 0 { 0 } else { last.ends[k - 1] } + 1;
+                                blk[p..p + 25].copy_from_slice(&last.bytes[from..from + 25]);
+                                p += last.ends[k] - from;
+                            } else {
+                                p += write_shortest(&mut blk[p..], x);
                             }
-                            for (k, v) in [(6, e.saturated as u64), (7, s.dn as u64)] {
-                                b.push(b',');
-                                push_u64(b, v);
-                                ends[k] = b.len();
-                            }
-                            t.repeat_fields(SENSOR_COLUMNS.len(), b)?;
-                            let l = self.last_sensor.get_or_insert_with(|| SensorText {
-                                bits,
-                                bytes: Vec::new(),
-                                ends,
-                            });
-                            std::mem::swap(&mut l.bytes, &mut self.spare);
-                            l.bits = bits;
-                            l.ends = ends;
+                            next.ends[k] = p;
                         }
+                        for (k, v) in [(6, e.saturated as u64), (7, s.dn as u64)] {
+                            blk[p] = b',';
+                            p += 1;
+                            p += write_u64(&mut blk[p..], v);
+                            next.ends[k] = p;
+                        }
+                        next.len = p;
+                        next.bits = bits;
+                        t.repeat_block(SENSOR_COLUMNS.len(), &next.bytes, p)?;
+                        self.cur ^= 1;
+                        self.have_last = true;
                     }
                 }
                 None => {
@@ -873,13 +952,12 @@ mod tests {
             });
         }
         values.extend([f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN]);
-        let mut pushed = b"x".to_vec();
+        let mut written = [b'x'; 40];
         for x in values {
             let f = Formatted::new(x);
-            // the sensor columns' writer appends the same bytes
-            pushed.truncate(1);
-            push_shortest(&mut pushed, x);
-            assert_eq!(&pushed[1..], &f.bytes[..f.len as usize], "{x:e}");
+            // the sensor columns' writer writes the same bytes
+            let n = write_shortest(&mut written[1..], x);
+            assert_eq!(&written[1..1 + n], &f.bytes[..f.len as usize], "{x:e}");
             if !x.is_finite() {
                 continue;
             }
@@ -890,11 +968,10 @@ mod tests {
                 "{x:e}"
             );
         }
-        let mut digits = Vec::new();
+        let mut digits = [0u8; 24];
         for v in [0, 1, 9, 10, 4095, 65_535, u64::MAX] {
-            digits.clear();
-            push_u64(&mut digits, v);
-            assert_eq!(digits, v.to_string().as_bytes());
+            let n = write_u64(&mut digits, v);
+            assert_eq!(&digits[..n], v.to_string().as_bytes());
         }
     }
 

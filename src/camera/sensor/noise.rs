@@ -4,7 +4,7 @@
 //! → DN = ⌊x/g⌋ + bias → clip to [0, 2^bits − 1].
 
 use super::rng::{self, PixelStream, Purpose};
-use super::special::normal_sf;
+use super::special::{floor, normal_sf};
 use super::SensorPlan;
 use super::{normal, poisson};
 
@@ -21,7 +21,7 @@ pub struct DrawKey {
 
 /// ADC: DN = ⌊x/g⌋ + bias, clipped to [0, 2^bits − 1], for x electrons after read noise.
 pub fn quantise(sensor: &SensorPlan, x_e: f64) -> f64 {
-    ((x_e / sensor.gain_e_per_dn).floor() + sensor.bias_dn as f64)
+    (floor(x_e / sensor.gain_e_per_dn) + sensor.bias_dn as f64)
         .clamp(0.0, sensor.full_scale_dn())
 }
 

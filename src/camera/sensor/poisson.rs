@@ -17,7 +17,7 @@
 //!   0: no cancellation of k·ln λ against ln k!, so it stays exact at any λ (not only ≲ 1e7).
 
 use super::rng::PixelStream;
-use super::special::{ln_factorial, one_plus_x_ln_one_plus_x_minus_x, stirling_correction};
+use super::special::{floor, ln_factorial, one_plus_x_ln_one_plus_x_minus_x, stirling_correction};
 
 /// Below this mean, inversion; at or above it, PTRS.
 pub const INVERSION_LIMIT: f64 = 10.0;
@@ -68,7 +68,7 @@ fn ptrs(lambda: f64, rng: &mut PixelStream) -> f64 {
         let u = rng.uniform() - 0.5;
         let v = rng.uniform();
         let us = 0.5 - u.abs();
-        let k = ((2.0 * a / us + b) * u + lambda + 0.43).floor();
+        let k = floor((2.0 * a / us + b) * u + lambda + 0.43);
         if us >= 0.07 && v <= vr {
             return k;
         }

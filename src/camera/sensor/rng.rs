@@ -1,33 +1,42 @@
-//! Counter-based random numbers: Philox4x32-10 (Salmon et al., "Parallel random numbers: as
-//! easy as 1, 2, 3", SC 2011), written out here and pinned by the three Random123
-//! known-answer vectors.
+//! Counter-based random numbers: Philox4x64-10 (Salmon et al., "Parallel random numbers: as
+//! easy as 1, 2, 3", SC 2011: the 4 × 64-bit Philox with the ten rounds the paper recommends
+//! for it, Random123's default `philox4x64`), written out here and pinned by the three
+//! Random123 known-answer vectors.
 //!
 //! Every draw is a pure function of (seed, frame, pixel, purpose, block): the key is the
-//! 64-bit seed, the 128-bit counter is [block, purpose, pixel, frame]. Nothing depends on a
+//! 64-bit seed, the 256-bit counter is [block, purpose, pixel, frame]. Nothing depends on a
 //! thread, a draw order across pixels or on how many frames ran before: a frame rendered on 1
 //! or 16 threads, or after a resume, draws the same numbers. A pixel's first block
-//! (`Purpose::Pixel`) holds the first draw of both of its samplers, two words each, so the
-//! common pixel costs one block; a sampler that needs more continues in a stream of its own
-//! (`Purpose::Shot`, `Purpose::Read`), so a Poisson rejection loop that takes more uniforms
-//! never shifts the read noise, and the reverse. Every word is used once.
+//! (`Purpose::Pixel`) holds the first two 64-bit words of both of its samplers (a PTRS
+//! attempt's two uniforms, or an inversion's one; a ziggurat word and the word of a wedge or
+//! a retry), so the common pixel costs one block; a sampler that needs more continues in a
+//! stream of its own (`Purpose::Shot`, `Purpose::Read`), so a Poisson rejection loop that
+//! takes more uniforms never shifts the read noise, and the reverse. Every word is used once.
+//!
+//! Why 4 × 64 and not 4 × 32 (the stream before): a block of Philox4x64 costs about what one
+//! of Philox4x32 does on a 64-bit machine (per round two multiplications, 64 × 64 → 128 bits
+//! instead of 32 × 32 → 64), and holds twice the bits: the four 53-bit uniforms of a pixel
+//! whose PTRS draw is accepted at once and whose normal needs one word fit in one block,
+//! where 4 × 32 needed two.
 
-const M0: u32 = 0xD251_1F53;
-const M1: u32 = 0xCD9E_8D57;
-const W0: u32 = 0x9E37_79B9;
-const W1: u32 = 0xBB67_AE85;
+const M0: u64 = 0xD2E7_470E_E14C_6C93;
+const M1: u64 = 0xCA5A_8263_9512_1157;
+const W0: u64 = 0x9E37_79B9_7F4A_7C15;
+const W1: u64 = 0xBB67_AE85_84CA_A73B;
 
-/// One Philox4x32-10 block: 4 × 32 random bits from a 128-bit counter and a 64-bit key.
-pub fn philox4x32_10(mut ctr: [u32; 4], key: [u32; 2]) -> [u32; 4] {
+/// One Philox4x64-10 block: 4 × 64 random bits from a 256-bit counter and a 128-bit key.
+#[inline]
+pub fn philox4x64_10(mut ctr: [u64; 4], key: [u64; 2]) -> [u64; 4] {
     let (mut k0, mut k1) = (key[0], key[1]);
     for round in 0..10 {
         if round > 0 {
             k0 = k0.wrapping_add(W0);
             k1 = k1.wrapping_add(W1);
         }
-        let p0 = (M0 as u64) * (ctr[0] as u64);
-        let p1 = (M1 as u64) * (ctr[2] as u64);
-        let (hi0, lo0) = ((p0 >> 32) as u32, p0 as u32);
-        let (hi1, lo1) = ((p1 >> 32) as u32, p1 as u32);
+        let p0 = (M0 as u128) * (ctr[0] as u128);
+        let p1 = (M1 as u128) * (ctr[2] as u128);
+        let (hi0, lo0) = ((p0 >> 64) as u64, p0 as u64);
+        let (hi1, lo1) = ((p1 >> 64) as u64, p1 as u64);
         ctr = [hi1 ^ ctr[1] ^ k0, lo1, hi0 ^ ctr[3] ^ k1, lo0];
     }
     ctr
@@ -48,23 +57,23 @@ pub enum Purpose {
 
 /// The first block of (seed, frame, pixel): counter [0, `Pixel`, pixel, frame].
 #[inline]
-pub fn first_block(seed: u64, frame: u32, pixel: u32) -> [u32; 4] {
-    philox4x32_10(
-        [0, Purpose::Pixel as u32, pixel, frame],
-        [seed as u32, (seed >> 32) as u32],
+pub fn first_block(seed: u64, frame: u32, pixel: u32) -> [u64; 4] {
+    philox4x64_10(
+        [0, Purpose::Pixel as u64, pixel as u64, frame as u64],
+        [seed, 0],
     )
 }
 
-/// The random stream of one (seed, frame, pixel, purpose): uniforms on the open interval
-/// (0, 1) with 53 random bits.
+/// The random stream of one (seed, frame, pixel, purpose): 64-bit words, and uniforms on the
+/// open interval (0, 1) with 53 random bits (one word each).
 #[derive(Debug, Clone)]
 pub struct PixelStream {
-    key: [u32; 2],
+    seed: u64,
     frame: u32,
     pixel: u32,
     purpose: u32,
-    block: u32,
-    buf: [u32; 4],
+    block: u64,
+    buf: [u64; 4],
     pos: usize,
 }
 
@@ -72,7 +81,7 @@ impl PixelStream {
     /// The stream of (seed, frame, pixel, purpose), at its first draw.
     pub fn new(seed: u64, frame: u32, pixel: u32, purpose: Purpose) -> Self {
         PixelStream {
-            key: [seed as u32, (seed >> 32) as u32],
+            seed,
             frame,
             pixel,
             purpose: purpose as u32,
@@ -86,7 +95,7 @@ impl PixelStream {
     /// `first` (taken from the pixel's [`first_block`]), then the blocks of its own purpose
     /// from block 0.
     #[inline]
-    pub fn primed(seed: u64, frame: u32, pixel: u32, purpose: Purpose, first: [u32; 2]) -> Self {
+    pub fn primed(seed: u64, frame: u32, pixel: u32, purpose: Purpose, first: [u64; 2]) -> Self {
         PixelStream {
             buf: [0, 0, first[0], first[1]],
             pos: 2,
@@ -94,29 +103,36 @@ impl PixelStream {
         }
     }
 
+    /// The next 64 random bits (one Philox4x64 output word).
     #[inline]
-    fn next_u32(&mut self) -> u32 {
+    pub fn next_u64(&mut self) -> u64 {
         if self.pos == 4 {
-            self.buf = philox4x32_10([self.block, self.purpose, self.pixel, self.frame], self.key);
-            // 2^32 blocks × 2 uniforms per block: no stream here comes near wrapping.
-            self.block = self.block.wrapping_add(1);
-            self.pos = 0;
+            self.refill();
         }
         let v = self.buf[self.pos];
         self.pos += 1;
         v
     }
 
-    /// The next 64 random bits (two 32-bit Philox outputs, low word first).
-    #[inline]
-    pub fn next_u64(&mut self) -> u64 {
-        let lo = self.next_u32() as u64;
-        let hi = self.next_u32() as u64;
-        (hi << 32) | lo
+    /// The stream's next block (2⁶⁴ blocks: no stream here comes near wrapping).
+    #[cold]
+    #[inline(never)]
+    fn refill(&mut self) {
+        self.buf = philox4x64_10(
+            [
+                self.block,
+                self.purpose as u64,
+                self.pixel as u64,
+                self.frame as u64,
+            ],
+            [self.seed, 0],
+        );
+        self.block = self.block.wrapping_add(1);
+        self.pos = 0;
     }
 
-    /// A uniform on (0, 1): (k + ½)·2⁻⁵³ for k the top 53 bits, so never 0 and never 1 (ln u
-    /// and ln(1 − u) are finite).
+    /// A uniform on (0, 1): (k + ½)·2⁻⁵³ for k the top 53 bits of one word, so never 0 and
+    /// never 1 (ln u and ln(1 − u) are finite).
     #[inline]
     pub fn uniform(&mut self) -> f64 {
         ((self.next_u64() >> 11) as f64 + 0.5) * (1.0 / 9_007_199_254_740_992.0)
@@ -129,26 +145,19 @@ mod tests {
 
     #[test]
     fn philox_reproduces_the_random123_known_answers() {
-        // Random123 tests/kat_vectors: counter (4 words), key (2 words) → output (4 words).
+        // Random123 tests/kat_vectors, `philox4x64 10`: counter (4 words), key (2 words) →
+        // output (4 words).
         let kat = [
+            ([0u64; 4], [0u64; 2], [0x16554d9eca36314c, 0xdb20fe9d672d0fdc, 0xd7e772cee186176b, 0x7e68b68aec7ba23b]),
+            ([u64::MAX; 4], [u64::MAX; 2], [0x87b092c3013fe90b, 0x438c3c67be8d0224, 0x9cc7d7c69cd777b6, 0xa09caebf594f0ba0]),
             (
-                [0u32; 4],
-                [0u32; 2],
-                [0x6627e8d5, 0xe169c58d, 0xbc57ac4c, 0x9b00dbd8],
-            ),
-            (
-                [u32::MAX; 4],
-                [u32::MAX; 2],
-                [0x408f276d, 0x41c83b0e, 0xa20bc7c6, 0x6d5451fd],
-            ),
-            (
-                [0x243f6a88, 0x85a308d3, 0x13198a2e, 0x03707344],
-                [0xa4093822, 0x299f31d0],
-                [0xd16cfe09, 0x94fdcceb, 0x5001e420, 0x24126ea1],
+                [0x243f6a8885a308d3, 0x13198a2e03707344, 0xa4093822299f31d0, 0x082efa98ec4e6c89],
+                [0x452821e638d01377, 0xbe5466cf34e90c6c],
+                [0xa528f45403e61d95, 0x38c72dbd566e9788, 0xa5a1610e72fd18b5, 0x57bd43b5e52b7fe6],
             ),
         ];
         for (ctr, key, want) in kat {
-            assert_eq!(philox4x32_10(ctr, key), want);
+            assert_eq!(philox4x64_10(ctr, key), want);
         }
     }
 
@@ -174,9 +183,10 @@ mod tests {
     #[test]
     fn a_primed_stream_hands_out_its_two_words_then_its_own_blocks() {
         let b = first_block(7, 3, 11);
-        assert_eq!(b, philox4x32_10([0, 2, 11, 3], [7, 0]));
+        assert_eq!(b, philox4x64_10([0, 2, 11, 3], [7, 0]));
         let mut primed = PixelStream::primed(7, 3, 11, Purpose::Read, [b[2], b[3]]);
-        assert_eq!(primed.next_u64(), ((b[3] as u64) << 32) | b[2] as u64);
+        assert_eq!(primed.next_u64(), b[2]);
+        assert_eq!(primed.next_u64(), b[3]);
         let mut plain = PixelStream::new(7, 3, 11, Purpose::Read);
         assert_eq!(primed.next_u64(), plain.next_u64());
         assert_eq!(primed.next_u64(), plain.next_u64());

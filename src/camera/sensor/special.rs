@@ -147,6 +147,25 @@ pub fn bessel_j(n: u32, x: f64) -> f64 {
     (2.0 / (PI * x)).sqrt() * (p * cos_chi - q * sin_chi)
 }
 
+/// ⌊x⌋, bit for bit `f64::floor` (a unit test compares them): through an integer conversion
+/// below 2⁵², where every f64 of a fraction is. Without SSE4.1 (the build's baseline x86-64
+/// target) `f64::floor` is a call into the runtime's software floor; the draws' floors (the
+/// PTRS candidate, the ADC) take it once or twice a pixel.
+#[inline]
+pub fn floor(x: f64) -> f64 {
+    if x.abs() < 4_503_599_627_370_496.0 {
+        let t = x as i64 as f64;
+        // truncation rounds towards 0: one less below 0; the sign of a zero kept (⌊−0⌋ = −0)
+        if t > x {
+            t - 1.0
+        } else {
+            t.copysign(x)
+        }
+    } else {
+        x.floor()
+    }
+}
+
 /// ln k! for k ≥ 0 (k an integer-valued f64): a table of ln of exactly rounded products below
 /// 30, Stirling's series with four correction terms above (truncation < 5e-17 at k = 30).
 pub fn ln_factorial(k: f64) -> f64 {
@@ -258,6 +277,43 @@ pub fn gl_rule(n: usize) -> &'static (Vec<f64>, Vec<f64>) {
 #[allow(clippy::excessive_precision)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_is_the_standard_librarys_bit_for_bit() {
+        let mut s: u64 = 0x2545_F491_4F6C_DD1D;
+        let mut values = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            4_503_599_627_370_495.5,
+            -4_503_599_627_370_495.5,
+            4_503_599_627_370_496.0,
+            9_007_199_254_740_993.0,
+            f64::MAX,
+            f64::MIN,
+            5e-324,
+            -5e-324,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for i in 0..1_000_000u64 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            values.push(match i % 3 {
+                0 => f64::from_bits(s),
+                1 => (s as i64 as f64) * 2f64.powi(-((s % 64) as i32)),
+                _ => (s % 20_000) as f64 / 8.0 - 1250.0,
+            });
+        }
+        for x in values {
+            assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "{x:e}");
+        }
+    }
 
     fn rel(a: f64, b: f64) -> f64 {
         ((a - b) / b).abs()
