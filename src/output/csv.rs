@@ -291,6 +291,8 @@ impl<W: Write> Table<W> {
 
     /// `fields` fields whose bytes (with their commas) were written before or elsewhere:
     /// copied, not formatted again.
+    #[cold]
+    #[inline(never)]
     fn repeat_fields(&mut self, fields: usize, bytes: &[u8]) -> std::io::Result<()> {
         if self.buf.capacity() - self.buf.len() < bytes.len() + SLACK {
             self.flush_buf()?;
@@ -306,18 +308,15 @@ impl<W: Write> Table<W> {
     /// [`Table::repeat_fields`] of the first `len` bytes of `block`: up to [`SHORT_BLOCK`]
     /// bytes as one fixed-size copy cut to length (no call to memcpy; the sensor's eight
     /// fields are about 60 to 100 bytes), a longer group as it is.
-    #[inline]
+    #[inline(always)]
     fn repeat_block(
         &mut self,
         fields: usize,
         block: &[u8; SENSOR_BLOCK],
         len: usize,
     ) -> std::io::Result<()> {
-        if len > SHORT_BLOCK {
+        if len > SHORT_BLOCK || self.buf.capacity() - self.buf.len() < SHORT_BLOCK + SLACK {
             return self.repeat_fields(fields, &block[..len]);
-        }
-        if self.buf.capacity() - self.buf.len() < SHORT_BLOCK + SLACK {
-            self.flush_buf()?;
         }
         debug_assert!(self.n > 0, "a repeated group never starts a row");
         let at = self.buf.len();

@@ -233,7 +233,33 @@ impl<'a> SensorEvaluator<'a> {
     }
 
     /// The sensor's record of a frame at (time, distance) whose centre pixel value is given.
+    ///
+    /// Inlined into the frame loop: the common case (a fixed exposure, no PSF, no blur, and
+    /// the frame's pixel value the same as the one this thread recorded last with a DN that
+    /// needed no draw: a saturated plateau's) is a comparison and a copy; every other frame
+    /// goes through [`SensorEvaluator::record_computed`].
+    #[inline]
     pub fn record(
+        &self,
+        eval: &PixelEvaluator,
+        frame: u64,
+        time_s: f64,
+        distance_m: f64,
+        pixel_value: f64,
+    ) -> SensorRecord {
+        if self.fixed.is_some() {
+            if let Some((id, b, r)) = LAST_CERTAIN.get() {
+                if id == self.id && b == pixel_value.to_bits() {
+                    return r;
+                }
+            }
+        }
+        self.record_computed(eval, frame, time_s, distance_m, pixel_value)
+    }
+
+    /// [`SensorEvaluator::record`] of a frame whose record is not the one reused.
+    #[inline(never)]
+    fn record_computed(
         &self,
         eval: &PixelEvaluator,
         frame: u64,
@@ -269,16 +295,14 @@ impl<'a> SensorEvaluator<'a> {
 
     /// [`SensorEvaluator::record`] with a fixed exposure, no PSF and no blur: a frame whose
     /// pixel value is bit for bit the last one this thread recorded with a DN that needed no
-    /// draw (noiseless, or full scale for certain) gets that record again, which is what the
-    /// arithmetic would give (the `sensor_cli` and `reproducible` tests compare runs on any
-    /// number of threads and resumed ones, byte for byte); other frames are computed and drawn.
+    /// draw (noiseless, or full scale for certain) gets that record again ([`record`], before
+    /// this is called), which is what the arithmetic would give (the `sensor_cli` and
+    /// `reproducible` tests compare runs on any number of threads and resumed ones, byte for
+    /// byte); other frames are computed here and drawn.
+    ///
+    /// [`record`]: SensorEvaluator::record
     fn record_fixed(&self, f: &FixedExposure, frame: u64, pixel_value: f64) -> SensorRecord {
         let bits = pixel_value.to_bits();
-        if let Some((id, b, r)) = LAST_CERTAIN.get() {
-            if id == self.id && b == bits {
-                return r;
-            }
-        }
         // The same arithmetic as `record_expected` with the run's constants (bit for bit: the
         // `sensor_cli` tests compare both paths).
         let expected = Expected::with_floor(
