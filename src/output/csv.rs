@@ -166,6 +166,11 @@ fn write_shortest(dst: &mut [u8], x: f64) -> usize {
 /// [`Table::u64`] writes them (a fixed 24-byte copy from the first digit); their length.
 #[inline]
 fn write_u64(dst: &mut [u8], v: u64) -> usize {
+    if v < 10 {
+        // one digit (curve.csv's `saturated`, 0 or 1)
+        dst[0] = b'0' + v as u8;
+        return 1;
+    }
     let mut digits = [0u8; 44];
     let i = crate::numeric::fmt::digits_before(&mut digits, 20, v);
     dst[..24].copy_from_slice(&digits[i..i + 24]);
@@ -529,6 +534,29 @@ fn push_curve_row(
     s.push(r.body_irradiance.error.into());
 }
 
+/// The bits of a sensor record's eight columns, in [`SENSOR_COLUMNS`]' order.
+#[inline(always)]
+fn sensor_bits(s: &crate::pipeline::sensor::SensorRecord) -> [u64; 8] {
+    let e = &s.expected;
+    [
+        e.exposure_s.to_bits(),
+        e.signal_e.to_bits(),
+        e.dark_e.to_bits(),
+        e.noise_e.to_bits(),
+        e.snr.to_bits(),
+        e.dn_mean.to_bits(),
+        e.saturated as u64,
+        s.dn.to_bits(),
+    ]
+}
+
+/// Whether two rows' sensor bits are the same: word by word without a branch (`==` on the
+/// arrays calls memcmp).
+#[inline(always)]
+fn same_bits(a: &[u64; 8], b: &[u64; 8]) -> bool {
+    a.iter().zip(b).fold(0, |d, (x, y)| d | (x ^ y)) == 0
+}
+
 /// A buffered streaming writer of curve.csv.
 pub struct CurveWriter<W: Write> {
     table: Table<W>,
@@ -622,23 +650,11 @@ impl<W: Write> CurveWriter<W> {
             match &r.sensor {
                 Some(s) => {
                     let e = &s.expected;
-                    let bits = [
-                        e.exposure_s.to_bits(),
-                        e.signal_e.to_bits(),
-                        e.dark_e.to_bits(),
-                        e.noise_e.to_bits(),
-                        e.snr.to_bits(),
-                        e.dn_mean.to_bits(),
-                        e.saturated as u64,
-                        s.dn.to_bits(),
-                    ];
-                    // compared word by word without a branch (`==` on the arrays calls memcmp)
-                    let same =
-                        |b: &[u64; 8]| b.iter().zip(&bits).fold(0, |d, (x, y)| d | (x ^ y)) == 0;
+                    let bits = sensor_bits(s);
                     let [t0, t1] = &mut self.texts;
                     let (last, next) = if self.cur == 0 { (&*t0, t1) } else { (&*t1, t0) };
                     let have_last = self.have_last;
-                    if have_last && same(&last.bits) {
+                    if have_last && same_bits(&last.bits, &bits) {
                         t.repeat_block(SENSOR_COLUMNS.len(), &last.bytes, last.len)?;
                     } else {
                         let floats = [

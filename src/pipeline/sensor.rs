@@ -5,7 +5,7 @@
 
 use crate::camera::regime::{falloff_start_distance, plateau_end_distance, Regime};
 use crate::camera::sensor::exposure::{self, Limits};
-use crate::camera::sensor::noise::{certain_dn, noiseless_dn, sample_dn, DrawKey};
+use crate::camera::sensor::noise::{draw_or_certain, noiseless_dn, sample_dn, DrawKey};
 use crate::camera::sensor::psf::{
     airy_centre_fraction, centre_stencil, convolve_frame, gaussian_disk_fraction, Kernel,
 };
@@ -285,12 +285,18 @@ impl<'a> SensorEvaluator<'a> {
             &self.sensor,
             expected.signal_e,
             expected.dark_e,
-            DrawKey {
-                seed: self.sensor.seed,
-                frame: frame as u32,
-                pixel: self.centre_index,
-            },
+            self.key(frame),
         )
+    }
+
+    /// The keys of the centre pixel's draws in `frame`.
+    #[inline]
+    fn key(&self, frame: u64) -> DrawKey {
+        DrawKey {
+            seed: self.sensor.seed,
+            frame: frame as u32,
+            pixel: self.centre_index,
+        }
     }
 
     /// [`SensorEvaluator::record`] with a fixed exposure, no PSF and no blur: a frame whose
@@ -312,24 +318,24 @@ impl<'a> SensorEvaluator<'a> {
             f.dark_e,
             f.floor_var_e2,
         );
-        let certain = if self.sensor.noise {
-            certain_dn(&self.sensor, expected.signal_e, expected.dark_e)
-        } else {
-            Some(noiseless_dn(
+        // the DN, and whether it needed no draw (noiseless, or full scale for certain: what
+        // `certain_dn` tells, decided once inside `draw_or_certain`)
+        let (dn, certain) = if self.sensor.noise {
+            draw_or_certain(
                 &self.sensor,
                 expected.signal_e,
                 expected.dark_e,
-            ))
+                self.key(frame),
+            )
+        } else {
+            let dn = noiseless_dn(&self.sensor, expected.signal_e, expected.dark_e);
+            (dn, true)
         };
-        let dn = match certain {
-            Some(dn) => {
-                let r = SensorRecord { expected, dn };
-                LAST_CERTAIN.set(Some((self.id, bits, r)));
-                return r;
-            }
-            None => self.draw(&expected, frame),
-        };
-        SensorRecord { expected, dn }
+        let r = SensorRecord { expected, dn };
+        if certain {
+            LAST_CERTAIN.set(Some((self.id, bits, r)));
+        }
+        r
     }
 
     /// The collected value averaged over [t − T/2, t + T/2] along a linear trajectory (the plan

@@ -50,12 +50,26 @@ pub const CERTAIN_SIGMAS: f64 = 20.0;
 /// whatever the draws, and none is made (a saturated plateau costs no random numbers); when
 /// λ − k√λ ≥ FW, N is clipped to FW for certain and only the read noise is drawn.
 pub fn sample_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) -> f64 {
+    draw_or_certain(sensor, signal_e, dark_e, key).0
+}
+
+/// [`sample_dn`], and whether its DN needed no draw (full scale for certain: what
+/// [`certain_dn`] tells, decided here once).
+#[inline]
+pub fn draw_or_certain(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) -> (f64, bool) {
     let lambda = signal_e + dark_e;
-    let fw = sensor.full_well_e;
     let (full_scale, well) = certain(sensor, lambda);
     if full_scale {
-        return sensor.full_scale_dn();
+        return (sensor.full_scale_dn(), true);
     }
+    (drawn(sensor, lambda, well, key), false)
+}
+
+/// The drawn DN for a Poisson mean `lambda` that is not full scale for certain (`well`: N is
+/// clipped to the full well for certain).
+#[inline(never)]
+fn drawn(sensor: &SensorPlan, lambda: f64, well: bool, key: DrawKey) -> f64 {
+    let fw = sensor.full_well_e;
     let first = rng::first_block(key.seed, key.frame, key.pixel);
     let electrons = if well {
         fw

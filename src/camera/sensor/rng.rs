@@ -26,20 +26,31 @@ const W1: u64 = 0xBB67_AE85_84CA_A73B;
 
 /// One Philox4x64-10 block: 4 × 64 random bits from a 256-bit counter and a 128-bit key.
 #[inline]
-pub fn philox4x64_10(mut ctr: [u64; 4], key: [u64; 2]) -> [u64; 4] {
-    let (mut k0, mut k1) = (key[0], key[1]);
-    for round in 0..10 {
-        if round > 0 {
-            k0 = k0.wrapping_add(W0);
-            k1 = k1.wrapping_add(W1);
-        }
-        let p0 = (M0 as u128) * (ctr[0] as u128);
-        let p1 = (M1 as u128) * (ctr[2] as u128);
-        let (hi0, lo0) = ((p0 >> 64) as u64, p0 as u64);
-        let (hi1, lo1) = ((p1 >> 64) as u64, p1 as u64);
-        ctr = [hi1 ^ ctr[1] ^ k0, lo1, hi0 ^ ctr[3] ^ k1, lo0];
-    }
-    ctr
+pub fn philox4x64_10(ctr: [u64; 4], key: [u64; 2]) -> [u64; 4] {
+    // the ten rounds written out, each with its key (the key bumped by the Weyl constants
+    // between rounds): no loop counter, no test for the first round
+    let k = |r: u64| (key[0].wrapping_add(r.wrapping_mul(W0)), key[1].wrapping_add(r.wrapping_mul(W1)));
+    let mut c = ctr;
+    c = philox_round(c, k(0));
+    c = philox_round(c, k(1));
+    c = philox_round(c, k(2));
+    c = philox_round(c, k(3));
+    c = philox_round(c, k(4));
+    c = philox_round(c, k(5));
+    c = philox_round(c, k(6));
+    c = philox_round(c, k(7));
+    c = philox_round(c, k(8));
+    philox_round(c, k(9))
+}
+
+/// One Philox4x64 round with the round's key.
+#[inline(always)]
+fn philox_round(ctr: [u64; 4], (k0, k1): (u64, u64)) -> [u64; 4] {
+    let p0 = (M0 as u128) * (ctr[0] as u128);
+    let p1 = (M1 as u128) * (ctr[2] as u128);
+    let (hi0, lo0) = ((p0 >> 64) as u64, p0 as u64);
+    let (hi1, lo1) = ((p1 >> 64) as u64, p1 as u64);
+    [hi1 ^ ctr[1] ^ k0, lo1, hi0 ^ ctr[3] ^ k1, lo0]
 }
 
 /// What a stream's draws are for; each purpose has its own counter space.
