@@ -137,7 +137,7 @@ fn copy_short(dst: &mut [u8], src: &[u8]) {
 /// 10⁶ values), without the 24-byte cell between: `zmij` writes a positive exponent ("e+16")
 /// only from 1e16 on (its fixed notation covers decimal exponents −5 to 15), so below 1e15
 /// there is no '+' to look for.
-#[inline]
+#[inline(always)]
 fn write_shortest(dst: &mut [u8], x: f64) -> usize {
     if !x.is_finite() {
         let f = Formatted::new(x);
@@ -164,7 +164,7 @@ fn write_shortest(dst: &mut [u8], x: f64) -> usize {
 
 /// [`Table::u64`]'s digits of `v` written to the front of `dst` (at least 24 bytes), as
 /// [`Table::u64`] writes them (a fixed 24-byte copy from the first digit); their length.
-#[inline]
+#[inline(always)]
 fn write_u64(dst: &mut [u8], v: u64) -> usize {
     if v < 10 {
         // one digit (curve.csv's `saturated`, 0 or 1)
@@ -586,7 +586,9 @@ struct SensorText {
     bits: [u64; 8],
     bytes: [u8; SENSOR_BLOCK],
     len: usize,
-    ends: [usize; 8],
+    /// Where each float field's bytes begin (after its comma) and how many there are.
+    starts: [u8; 6],
+    lens: [u8; 6],
 }
 
 impl SensorText {
@@ -594,8 +596,48 @@ impl SensorText {
         bits: [0; 8],
         bytes: [0; SENSOR_BLOCK],
         len: 0,
-        ends: [0; 8],
+        starts: [0; 6],
+        lens: [0; 6],
     };
+
+    /// This block written for a row whose sensor values (`bits`: the six floats', then the
+    /// two integers') are not all the row before's (`last`, if there is one): a float whose
+    /// bits are the same copies that row's field (a fixed 24-byte copy advanced by its
+    /// length; a field is at most 24 bytes), the others are formatted in place. Out of line:
+    /// the common row (all the same) stays a comparison and a copy in the row writer.
+    #[inline(never)]
+    fn fill(
+        &mut self,
+        last: Option<&SensorText>,
+        bits: &[u64; 8],
+        floats: &[f64; 6],
+        ints: [u64; 2],
+    ) {
+        let blk = &mut self.bytes;
+        let mut p = 0;
+        for (k, &x) in floats.iter().enumerate() {
+            blk[p] = b',';
+            p += 1;
+            let n = match last {
+                Some(l) if l.bits[k] == bits[k] => {
+                    let (from, n) = (l.starts[k] as usize, l.lens[k] as usize);
+                    blk[p..p + 24].copy_from_slice(&l.bytes[from..from + 24]);
+                    n
+                }
+                _ => write_shortest(&mut blk[p..p + 24], x),
+            };
+            self.starts[k] = p as u8;
+            self.lens[k] = n as u8;
+            p += n;
+        }
+        for v in ints {
+            blk[p] = b',';
+            p += 1;
+            p += write_u64(&mut blk[p..p + 24], v);
+        }
+        self.len = p;
+        self.bits = *bits;
+    }
 }
 
 impl<W: Write> CurveWriter<W> {
@@ -665,30 +707,9 @@ impl<W: Write> CurveWriter<W> {
                             e.snr,
                             e.dn_mean,
                         ];
-                        let blk = &mut next.bytes;
-                        let mut p = 0;
-                        for (k, &x) in floats.iter().enumerate() {
-                            blk[p] = b',';
-                            p += 1;
-                            if have_last && last.bits[k] == bits[k] {
-                                // the field as the row before wrote it: a fixed 25-byte copy
-                                // (a field is at most 24 bytes) advanced by its length
-                                let from = if k == 0 { 0 } else { last.ends[k - 1] } + 1;
-                                blk[p..p + 25].copy_from_slice(&last.bytes[from..from + 25]);
-                                p += last.ends[k] - from;
-                            } else {
-                                p += write_shortest(&mut blk[p..], x);
-                            }
-                            next.ends[k] = p;
-                        }
-                        for (k, v) in [(6, e.saturated as u64), (7, s.dn as u64)] {
-                            blk[p] = b',';
-                            p += 1;
-                            p += write_u64(&mut blk[p..], v);
-                            next.ends[k] = p;
-                        }
-                        next.len = p;
-                        next.bits = bits;
+                        let ints = [e.saturated as u64, s.dn as u64];
+                        next.fill(have_last.then_some(&*last), &bits, &floats, ints);
+                        let p = next.len;
                         t.repeat_block(SENSOR_COLUMNS.len(), &next.bytes, p)?;
                         self.cur ^= 1;
                         self.have_last = true;

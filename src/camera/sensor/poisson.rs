@@ -81,15 +81,17 @@ fn ptrs(lambda: f64, rng: &mut PixelStream) -> f64 {
     }
 }
 
-/// PTRS's acceptance test off the squeeze: ln V + ln(1/α) − ln(a/u_s² + b) ≤ ln p(k). Its own
-/// function, not inlined: left in the loop, ln(1/α) (a constant of λ) was hoisted by the
-/// compiler in front of it and computed for every draw, where ~86 % return by the squeeze
-/// (the same arithmetic either way, only when it is done).
+/// PTRS's acceptance test off the squeeze: ln V + ln(1/α) − ln(a/u_s² + b) ≤ ln p(k), with
+/// the left side as one logarithm, ln(V·(1/α)/(a/u_s² + b)) (one `ln` where three were taken;
+/// the same test up to the rounding of its left side). Its own function, not inlined: left in
+/// the loop, 1/α (a constant of λ) was hoisted by the compiler in front of it and computed
+/// for every draw, where most return by the squeeze (the same arithmetic either way, only
+/// when it is done).
 #[cold]
 #[inline(never)]
 fn ptrs_accepts(lambda: f64, k: f64, us: f64, v: f64, a: f64, b: f64) -> bool {
-    let ln_inv_alpha = (1.1239 + 1.1328 / (b - 3.4)).ln();
-    v.ln() + ln_inv_alpha - (a / (us * us) + b).ln() <= ln_pmf(k, lambda)
+    let inv_alpha = 1.1239 + 1.1328 / (b - 3.4);
+    (v * inv_alpha / (a / (us * us) + b)).ln() <= ln_pmf(k, lambda)
 }
 
 #[cfg(test)]

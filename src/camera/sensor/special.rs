@@ -193,22 +193,37 @@ pub fn stirling_correction(k: f64) -> f64 {
 }
 
 /// (1 + x)·ln(1 + x) − x for x > −1, without cancellation near 0: the series
-/// Σ_{n≥2} (−x)ⁿ/(n(n−1)) for |x| < 0.1 (30 terms: 1e-32), the direct form elsewhere.
+/// Σ_{n≥2} (−x)ⁿ/(n(n−1)) for |x| < 0.1 (30 terms: 1e-32), the direct form elsewhere. The
+/// series is summed by Horner's rule from its coefficients, computed once when the program is
+/// built (thirty multiply-adds, where summing term by term took a division a term).
 pub fn one_plus_x_ln_one_plus_x_minus_x(x: f64) -> f64 {
     if x.abs() < 0.1 {
+        // x²·Σ_{n=2}^{31} cₙ xⁿ⁻², cₙ = (−1)ⁿ/(n(n−1))
         let mut s = 0.0;
-        let mut p = x * x; // x^n, n = 2
-        for n in 2..32 {
-            let nf = n as f64;
-            let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
-            s += sign * p / (nf * (nf - 1.0));
-            p *= x;
+        let mut i = SERIES.len();
+        while i > 0 {
+            i -= 1;
+            s = s * x + SERIES[i];
         }
-        s
+        x * x * s
     } else {
         (1.0 + x) * x.ln_1p() - x
     }
 }
+
+/// The coefficients (−1)ⁿ/(n(n−1)), n = 2 … 31, of [`one_plus_x_ln_one_plus_x_minus_x`]'s
+/// series.
+const SERIES: [f64; 30] = {
+    let mut c = [0.0; 30];
+    let mut i = 0;
+    while i < 30 {
+        let n = (i + 2) as f64;
+        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+        c[i] = sign / (n * (n - 1.0));
+        i += 1;
+    }
+    c
+};
 
 /// Gauss–Legendre nodes and weights on [−1, 1] for n points, by Newton's method on Pₙ from
 /// Tricomi's initial guesses (converged to ~1 ulp).
@@ -277,6 +292,37 @@ pub fn gl_rule(n: usize) -> &'static (Vec<f64>, Vec<f64>) {
 #[allow(clippy::excessive_precision)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_series_by_horner_is_the_series_term_by_term() {
+        // (1 + x)ln(1 + x) − x for |x| < 0.1: Horner's sum against the terms summed one by one
+        // (each term's own division, smallest last) and, away from 0, against the direct form
+        // in double-double-free f64 (good to ~2e-15 relative at |x| ≥ 0.05).
+        let by_terms = |x: f64| {
+            let mut t = [0.0; 30];
+            let mut p = x * x;
+            for (i, v) in t.iter_mut().enumerate() {
+                let n = (i + 2) as f64;
+                let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+                *v = sign * p / (n * (n - 1.0));
+                p *= x;
+            }
+            t.iter().rev().sum::<f64>()
+        };
+        let mut x = -0.0999;
+        while x < 0.1 {
+            for y in [x, x * 1e-3, x * 1e-9] {
+                let (a, b) = (one_plus_x_ln_one_plus_x_minus_x(y), by_terms(y));
+                assert!(rel(a, b) < 4.0 * f64::EPSILON, "x = {y:e}: {a:e} vs {b:e}");
+            }
+            if x.abs() >= 0.05 {
+                let direct = (1.0 + x) * x.ln_1p() - x;
+                let a = one_plus_x_ln_one_plus_x_minus_x(x);
+                assert!(rel(a, direct) < 1e-14, "x = {x}: {a:e} vs {direct:e}");
+            }
+            x += 0.000_37;
+        }
+    }
 
     #[test]
     fn floor_is_the_standard_librarys_bit_for_bit() {
