@@ -24,10 +24,12 @@ static EVALUATORS: AtomicU64 = AtomicU64::new(0);
 
 thread_local! {
     /// Per worker thread, the last frame of the fixed-exposure path whose DN needed no draw:
-    /// (evaluator, pixel value's bits, its record). The next frame with a bit-identical pixel
+    /// (evaluator, pixel value's bits); its record in `LAST_RECORD`. The next frame with a bit-identical pixel
     /// value (a saturated plateau's) reuses the record: the same arithmetic on the same value,
     /// and a DN that did not depend on the frame's draws.
-    static LAST_CERTAIN: Cell<Option<(u64, u64, SensorRecord)>> = const { Cell::new(None) };
+    static LAST_CERTAIN: Cell<(u64, u64)> = const { Cell::new((NO_EVALUATOR, 0)) };
+    /// The record of `LAST_CERTAIN` (kept apart: the key is compared without copying it).
+    static LAST_RECORD: Cell<SensorRecord> = const { Cell::new(SensorRecord::NONE) };
 }
 
 /// What the sensor recorded in one frame (the centre pixel).
@@ -37,6 +39,26 @@ pub struct SensorRecord {
     pub expected: Expected,
     /// One noisy sample (or, with `noise = false`, the noise-free quantised value) \[DN\].
     pub dn: f64,
+}
+
+/// The evaluator number no [`SensorEvaluator`] has (`LAST_CERTAIN` before any record).
+const NO_EVALUATOR: u64 = u64::MAX;
+
+impl SensorRecord {
+    /// A record of zeros (what `LAST_RECORD` holds before a frame is recorded: never read,
+    /// its key is [`NO_EVALUATOR`]).
+    const NONE: SensorRecord = SensorRecord {
+        expected: Expected {
+            signal_e: 0.0,
+            dark_e: 0.0,
+            noise_e: 0.0,
+            snr: 0.0,
+            dn_mean: 0.0,
+            saturated: false,
+            exposure_s: 0.0,
+        },
+        dn: 0.0,
+    };
 }
 
 /// Largest Airy kernel radius \[pixels\]: its 1/r tail is cut here and the lost energy reported.
@@ -248,10 +270,8 @@ impl<'a> SensorEvaluator<'a> {
         pixel_value: f64,
     ) -> SensorRecord {
         if self.fixed.is_some() {
-            if let Some((id, b, r)) = LAST_CERTAIN.get() {
-                if id == self.id && b == pixel_value.to_bits() {
-                    return r;
-                }
+            if LAST_CERTAIN.get() == (self.id, pixel_value.to_bits()) {
+                return LAST_RECORD.get();
             }
         }
         self.record_computed(eval, frame, time_s, distance_m, pixel_value)
@@ -333,7 +353,8 @@ impl<'a> SensorEvaluator<'a> {
         };
         let r = SensorRecord { expected, dn };
         if certain {
-            LAST_CERTAIN.set(Some((self.id, bits, r)));
+            LAST_CERTAIN.set((self.id, bits));
+            LAST_RECORD.set(r);
         }
         r
     }
