@@ -694,7 +694,11 @@ impl<W: Write> CurveWriter<W> {
                     let e = &s.expected;
                     let bits = sensor_bits(s);
                     let [t0, t1] = &mut self.texts;
-                    let (last, next) = if self.cur == 0 { (&*t0, t1) } else { (&*t1, t0) };
+                    let (last, next) = if self.cur == 0 {
+                        (&*t0, t1)
+                    } else {
+                        (&*t1, t0)
+                    };
                     let have_last = self.have_last;
                     if have_last && same_bits(&last.bits, &bits) {
                         t.repeat_block(SENSOR_COLUMNS.len(), &last.bytes, last.len)?;
@@ -708,7 +712,7 @@ impl<W: Write> CurveWriter<W> {
                             e.dn_mean,
                         ];
                         let ints = [e.saturated as u64, s.dn as u64];
-                        next.fill(have_last.then_some(&*last), &bits, &floats, ints);
+                        next.fill(have_last.then_some(last), &bits, &floats, ints);
                         let p = next.len;
                         t.repeat_block(SENSOR_COLUMNS.len(), &next.bytes, p)?;
                         self.cur ^= 1;

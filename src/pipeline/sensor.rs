@@ -269,10 +269,8 @@ impl<'a> SensorEvaluator<'a> {
         distance_m: f64,
         pixel_value: f64,
     ) -> SensorRecord {
-        if self.fixed.is_some() {
-            if LAST_CERTAIN.get() == (self.id, pixel_value.to_bits()) {
-                return LAST_RECORD.get();
-            }
+        if self.fixed.is_some() && LAST_CERTAIN.get() == (self.id, pixel_value.to_bits()) {
+            return LAST_RECORD.get();
         }
         self.record_computed(eval, frame, time_s, distance_m, pixel_value)
     }

@@ -21,8 +21,7 @@ pub struct DrawKey {
 
 /// ADC: DN = ⌊x/g⌋ + bias, clipped to [0, 2^bits − 1], for x electrons after read noise.
 pub fn quantise(sensor: &SensorPlan, x_e: f64) -> f64 {
-    (floor(x_e / sensor.gain_e_per_dn) + sensor.bias_dn as f64)
-        .clamp(0.0, sensor.full_scale_dn())
+    (floor(x_e / sensor.gain_e_per_dn) + sensor.bias_dn as f64).clamp(0.0, sensor.full_scale_dn())
 }
 
 /// The noise-free DN (`noise = false`): the expected electrons, clipped at the full well,
@@ -56,7 +55,12 @@ pub fn sample_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) 
 /// [`sample_dn`], and whether its DN needed no draw (full scale for certain: what
 /// [`certain_dn`] tells, decided here once).
 #[inline]
-pub fn draw_or_certain(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) -> (f64, bool) {
+pub fn draw_or_certain(
+    sensor: &SensorPlan,
+    signal_e: f64,
+    dark_e: f64,
+    key: DrawKey,
+) -> (f64, bool) {
     let lambda = signal_e + dark_e;
     let (full_scale, well) = certain(sensor, lambda);
     if full_scale {

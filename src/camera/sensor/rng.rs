@@ -29,7 +29,12 @@ const W1: u64 = 0xBB67_AE85_84CA_A73B;
 pub fn philox4x64_10(ctr: [u64; 4], key: [u64; 2]) -> [u64; 4] {
     // the ten rounds written out, each with its key (the key bumped by the Weyl constants
     // between rounds): no loop counter, no test for the first round
-    let k = |r: u64| (key[0].wrapping_add(r.wrapping_mul(W0)), key[1].wrapping_add(r.wrapping_mul(W1)));
+    let k = |r: u64| {
+        (
+            key[0].wrapping_add(r.wrapping_mul(W0)),
+            key[1].wrapping_add(r.wrapping_mul(W1)),
+        )
+    };
     let mut c = ctr;
     c = philox_round(c, k(0));
     c = philox_round(c, k(1));
@@ -159,12 +164,40 @@ mod tests {
         // Random123 tests/kat_vectors, `philox4x64 10`: counter (4 words), key (2 words) →
         // output (4 words).
         let kat = [
-            ([0u64; 4], [0u64; 2], [0x16554d9eca36314c, 0xdb20fe9d672d0fdc, 0xd7e772cee186176b, 0x7e68b68aec7ba23b]),
-            ([u64::MAX; 4], [u64::MAX; 2], [0x87b092c3013fe90b, 0x438c3c67be8d0224, 0x9cc7d7c69cd777b6, 0xa09caebf594f0ba0]),
             (
-                [0x243f6a8885a308d3, 0x13198a2e03707344, 0xa4093822299f31d0, 0x082efa98ec4e6c89],
+                [0u64; 4],
+                [0u64; 2],
+                [
+                    0x16554d9eca36314c,
+                    0xdb20fe9d672d0fdc,
+                    0xd7e772cee186176b,
+                    0x7e68b68aec7ba23b,
+                ],
+            ),
+            (
+                [u64::MAX; 4],
+                [u64::MAX; 2],
+                [
+                    0x87b092c3013fe90b,
+                    0x438c3c67be8d0224,
+                    0x9cc7d7c69cd777b6,
+                    0xa09caebf594f0ba0,
+                ],
+            ),
+            (
+                [
+                    0x243f6a8885a308d3,
+                    0x13198a2e03707344,
+                    0xa4093822299f31d0,
+                    0x082efa98ec4e6c89,
+                ],
                 [0x452821e638d01377, 0xbe5466cf34e90c6c],
-                [0xa528f45403e61d95, 0x38c72dbd566e9788, 0xa5a1610e72fd18b5, 0x57bd43b5e52b7fe6],
+                [
+                    0xa528f45403e61d95,
+                    0x38c72dbd566e9788,
+                    0xa5a1610e72fd18b5,
+                    0x57bd43b5e52b7fe6,
+                ],
             ),
         ];
         for (ctr, key, want) in kat {
