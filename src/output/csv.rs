@@ -139,6 +139,20 @@ fn copy_short(dst: &mut [u8], src: &[u8]) {
 /// there is no '+' to look for.
 #[inline(always)]
 fn write_shortest(dst: &mut [u8], x: f64) -> usize {
+    if x.abs() < 1e15 {
+        // finite, and in fixed notation or a negative exponent: no '+'
+        let mut b = zmij::Buffer::new();
+        let text = b.format_finite(x).as_bytes();
+        copy_short(dst, text);
+        return text.len();
+    }
+    write_shortest_wide(dst, x)
+}
+
+/// [`write_shortest`] of a value from 1e15 on, or not finite (NaN fails `x.abs() < 1e15`).
+#[cold]
+#[inline(never)]
+fn write_shortest_wide(dst: &mut [u8], x: f64) -> usize {
     if !x.is_finite() {
         let f = Formatted::new(x);
         let n = f.len as usize;
@@ -149,9 +163,6 @@ fn write_shortest(dst: &mut [u8], x: f64) -> usize {
     let text = b.format_finite(x).as_bytes();
     let n = text.len();
     copy_short(dst, text);
-    if x.abs() < 1e15 {
-        return n;
-    }
     let tail = n.saturating_sub(4);
     match dst[tail..n].iter().position(|&c| c == b'+') {
         Some(p) => {
@@ -162,6 +173,17 @@ fn write_shortest(dst: &mut [u8], x: f64) -> usize {
     }
 }
 
+/// "00" to "99".
+const DIGIT_PAIRS: [[u8; 2]; 100] = {
+    let mut t = [[0u8; 2]; 100];
+    let mut i = 0;
+    while i < 100 {
+        t[i] = [b'0' + (i / 10) as u8, b'0' + (i % 10) as u8];
+        i += 1;
+    }
+    t
+};
+
 /// [`Table::u64`]'s digits of `v` written to the front of `dst` (at least 24 bytes), as
 /// [`Table::u64`] writes them (a fixed 24-byte copy from the first digit); their length.
 #[inline(always)]
@@ -170,6 +192,23 @@ fn write_u64(dst: &mut [u8], v: u64) -> usize {
         // one digit (curve.csv's `saturated`, 0 or 1)
         dst[0] = b'0' + v as u8;
         return 1;
+    }
+    if v < 10_000 {
+        // a DN of up to four digits (a 12-bit ADC's), two at a time from a table
+        let v = v as usize;
+        let (hi, lo) = (v / 100, v % 100);
+        return if hi == 0 {
+            dst[..2].copy_from_slice(&DIGIT_PAIRS[lo]);
+            2
+        } else if hi < 10 {
+            dst[0] = b'0' + hi as u8;
+            dst[1..3].copy_from_slice(&DIGIT_PAIRS[lo]);
+            3
+        } else {
+            dst[..2].copy_from_slice(&DIGIT_PAIRS[hi]);
+            dst[2..4].copy_from_slice(&DIGIT_PAIRS[lo]);
+            4
+        };
     }
     let mut digits = [0u8; 44];
     let i = crate::numeric::fmt::digits_before(&mut digits, 20, v);
@@ -692,7 +731,6 @@ impl<W: Write> CurveWriter<W> {
             match &r.sensor {
                 Some(s) => {
                     let e = &s.expected;
-                    let bits = sensor_bits(s);
                     let [t0, t1] = &mut self.texts;
                     let (last, next) = if self.cur == 0 {
                         (&*t0, t1)
@@ -700,7 +738,7 @@ impl<W: Write> CurveWriter<W> {
                         (&*t1, t0)
                     };
                     let have_last = self.have_last;
-                    if have_last && same_bits(&last.bits, &bits) {
+                    if have_last && same_bits(&last.bits, &sensor_bits(s)) {
                         t.repeat_block(SENSOR_COLUMNS.len(), &last.bytes, last.len)?;
                     } else {
                         let floats = [
@@ -712,7 +750,7 @@ impl<W: Write> CurveWriter<W> {
                             e.dn_mean,
                         ];
                         let ints = [e.saturated as u64, s.dn as u64];
-                        next.fill(have_last.then_some(last), &bits, &floats, ints);
+                        next.fill(have_last.then_some(last), &sensor_bits(s), &floats, ints);
                         let p = next.len;
                         t.repeat_block(SENSOR_COLUMNS.len(), &next.bytes, p)?;
                         self.cur ^= 1;
@@ -1009,7 +1047,16 @@ mod tests {
             );
         }
         let mut digits = [0u8; 24];
-        for v in [0, 1, 9, 10, 4095, 65_535, u64::MAX] {
+        let wide = [
+            10_000,
+            65_535,
+            99_999,
+            100_000,
+            1 << 32,
+            u64::MAX - 1,
+            u64::MAX,
+        ];
+        for v in (0..100_000).chain(wide) {
             let n = write_u64(&mut digits, v);
             assert_eq!(&digits[..n], v.to_string().as_bytes());
         }
