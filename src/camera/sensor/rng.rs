@@ -25,7 +25,7 @@ const W0: u64 = 0x9E37_79B9_7F4A_7C15;
 const W1: u64 = 0xBB67_AE85_84CA_A73B;
 
 /// One Philox4x64-10 block: 4 × 64 random bits from a 256-bit counter and a 128-bit key.
-#[inline]
+#[inline(always)]
 pub fn philox4x64_10(ctr: [u64; 4], key: [u64; 2]) -> [u64; 4] {
     // the ten rounds written out, each with its key (the key bumped by the Weyl constants
     // between rounds): no loop counter, no test for the first round
