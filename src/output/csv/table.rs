@@ -548,6 +548,27 @@ mod tests {
                 _ => -((s % 100_000) as f64) * 10f64.powi((s % 600) as i32 - 300),
             });
         }
+        // where the fast path stops looking for a '+' (below 1e15) and zmij's exponent form
+        // begins (1e16), and the sensor's kind of values (electrons, noise, SNR, DN means)
+        values.extend([
+            999_999_999_999_999.9,
+            1e15,
+            1e15 + 0.125,
+            -1e15,
+            9_999_999_999_999_998.0,
+            1e16,
+            1.000_000_000_000_000_2e16,
+            -1e16,
+            17670.283530319506,
+            0.0375,
+            3e-4,
+            4095.0,
+        ]);
+        for i in 0..1000 {
+            let s = 1e5 / (1.0 + i as f64).powi(2);
+            let n = (s + 169.0 + 3.3 * 3.3 / 12.0).sqrt();
+            values.extend([s, n, s / n, 100.0 + (s + 0.0375).min(13500.0) / 3.3]);
+        }
         values.extend([f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN]);
         let mut written = [b'x'; 40];
         for x in values {
