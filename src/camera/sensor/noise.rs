@@ -39,11 +39,12 @@ pub const CERTAIN_SIGMAS: f64 = 20.0;
 
 /// One sample of the pixel's DN for expected photo- and dark electrons `signal_e`, `dark_e`.
 ///
-/// The draws are keyed by (seed, frame, pixel): the pixel's first Philox block
-/// ([`rng::first_block`]) holds the first uniform of the Poisson draw (words 0–1) and the
-/// first word of the read noise's ziggurat (words 2–3), so a pixel whose draws are accepted
-/// at once (an inversion below λ = 10, and 98.5 % of normals; PTRS takes a second uniform
-/// from its own stream) costs one block. With N ≥ λ − kσ and R ≥ −kσ_r certain
+/// The draws are keyed by (seed, frame, pixel): the pixel's first Philox4x64 block
+/// ([`rng::first_block`]) holds the first two words of the Poisson draw (words 0–1: an
+/// inversion's uniform, or a PTRS attempt's two) and of the read noise (words 2–3: the
+/// ziggurat's word and a wedge's or a retry's), so a pixel whose draws are accepted at once
+/// (an inversion below λ = 10, a PTRS draw on its first attempt, and 98.5 % of normals)
+/// costs one block. With N ≥ λ − kσ and R ≥ −kσ_r certain
 /// ([`CERTAIN_SIGMAS`]):
 /// when even ⌊(min(λ − k√λ, FW) − kσ_r)/g⌋ + bias reads as full scale, the DN is full scale
 /// whatever the draws, and none is made (a saturated plateau costs no random numbers); when
