@@ -5,7 +5,7 @@
 
 use crate::camera::regime::{falloff_start_distance, plateau_end_distance, Regime};
 use crate::camera::sensor::exposure::{self, Limits};
-use crate::camera::sensor::noise::{certain_dn, noiseless_dn, sample_dn, DrawKey};
+use crate::camera::sensor::noise::{draw_or_certain, noiseless_dn, sample_dn, DrawKey};
 use crate::camera::sensor::psf::{
     airy_centre_fraction, centre_stencil, convolve_frame, gaussian_disk_fraction, Kernel,
 };
@@ -24,10 +24,12 @@ static EVALUATORS: AtomicU64 = AtomicU64::new(0);
 
 thread_local! {
     /// Per worker thread, the last frame of the fixed-exposure path whose DN needed no draw:
-    /// (evaluator, pixel value's bits, its record). The next frame with a bit-identical pixel
+    /// (evaluator, pixel value's bits); its record in `LAST_RECORD`. The next frame with a bit-identical pixel
     /// value (a saturated plateau's) reuses the record: the same arithmetic on the same value,
     /// and a DN that did not depend on the frame's draws.
-    static LAST_CERTAIN: Cell<Option<(u64, u64, SensorRecord)>> = const { Cell::new(None) };
+    static LAST_CERTAIN: Cell<(u64, u64)> = const { Cell::new((NO_EVALUATOR, 0)) };
+    /// The record of `LAST_CERTAIN` (kept apart: the key is compared without copying it).
+    static LAST_RECORD: Cell<SensorRecord> = const { Cell::new(SensorRecord::NONE) };
 }
 
 /// What the sensor recorded in one frame (the centre pixel).
@@ -37,6 +39,26 @@ pub struct SensorRecord {
     pub expected: Expected,
     /// One noisy sample (or, with `noise = false`, the noise-free quantised value) \[DN\].
     pub dn: f64,
+}
+
+/// The evaluator number no [`SensorEvaluator`] has (`LAST_CERTAIN` before any record).
+const NO_EVALUATOR: u64 = u64::MAX;
+
+impl SensorRecord {
+    /// A record of zeros (what `LAST_RECORD` holds before a frame is recorded: never read,
+    /// its key is [`NO_EVALUATOR`]).
+    const NONE: SensorRecord = SensorRecord {
+        expected: Expected {
+            signal_e: 0.0,
+            dark_e: 0.0,
+            noise_e: 0.0,
+            snr: 0.0,
+            dn_mean: 0.0,
+            saturated: false,
+            exposure_s: 0.0,
+        },
+        dn: 0.0,
+    };
 }
 
 /// Largest Airy kernel radius \[pixels\]: its 1/r tail is cut here and the lost energy reported.
@@ -233,7 +255,29 @@ impl<'a> SensorEvaluator<'a> {
     }
 
     /// The sensor's record of a frame at (time, distance) whose centre pixel value is given.
+    ///
+    /// Inlined into the frame loop: the common case (a fixed exposure, no PSF, no blur, and
+    /// the frame's pixel value the same as the one this thread recorded last with a DN that
+    /// needed no draw: a saturated plateau's) is a comparison and a copy; every other frame
+    /// goes through [`SensorEvaluator::record_computed`].
+    #[inline]
     pub fn record(
+        &self,
+        eval: &PixelEvaluator,
+        frame: u64,
+        time_s: f64,
+        distance_m: f64,
+        pixel_value: f64,
+    ) -> SensorRecord {
+        if self.fixed.is_some() && LAST_CERTAIN.get() == (self.id, pixel_value.to_bits()) {
+            return LAST_RECORD.get();
+        }
+        self.record_computed(eval, frame, time_s, distance_m, pixel_value)
+    }
+
+    /// [`SensorEvaluator::record`] of a frame whose record is not the one reused.
+    #[inline(never)]
+    fn record_computed(
         &self,
         eval: &PixelEvaluator,
         frame: u64,
@@ -259,26 +303,30 @@ impl<'a> SensorEvaluator<'a> {
             &self.sensor,
             expected.signal_e,
             expected.dark_e,
-            DrawKey {
-                seed: self.sensor.seed,
-                frame: frame as u32,
-                pixel: self.centre_index,
-            },
+            self.key(frame),
         )
+    }
+
+    /// The keys of the centre pixel's draws in `frame`.
+    #[inline]
+    fn key(&self, frame: u64) -> DrawKey {
+        DrawKey {
+            seed: self.sensor.seed,
+            frame: frame as u32,
+            pixel: self.centre_index,
+        }
     }
 
     /// [`SensorEvaluator::record`] with a fixed exposure, no PSF and no blur: a frame whose
     /// pixel value is bit for bit the last one this thread recorded with a DN that needed no
-    /// draw (noiseless, or full scale for certain) gets that record again, which is what the
-    /// arithmetic would give (the `sensor_cli` and `reproducible` tests compare runs on any
-    /// number of threads and resumed ones, byte for byte); other frames are computed and drawn.
+    /// draw (noiseless, or full scale for certain) gets that record again ([`record`], before
+    /// this is called), which is what the arithmetic would give (the `sensor_cli` and
+    /// `reproducible` tests compare runs on any number of threads and resumed ones, byte for
+    /// byte); other frames are computed here and drawn.
+    ///
+    /// [`record`]: SensorEvaluator::record
     fn record_fixed(&self, f: &FixedExposure, frame: u64, pixel_value: f64) -> SensorRecord {
         let bits = pixel_value.to_bits();
-        if let Some((id, b, r)) = LAST_CERTAIN.get() {
-            if id == self.id && b == bits {
-                return r;
-            }
-        }
         // The same arithmetic as `record_expected` with the run's constants (bit for bit: the
         // `sensor_cli` tests compare both paths).
         let expected = Expected::with_floor(
@@ -288,24 +336,25 @@ impl<'a> SensorEvaluator<'a> {
             f.dark_e,
             f.floor_var_e2,
         );
-        let certain = if self.sensor.noise {
-            certain_dn(&self.sensor, expected.signal_e, expected.dark_e)
-        } else {
-            Some(noiseless_dn(
+        // the DN, and whether it needed no draw (noiseless, or full scale for certain: what
+        // `certain_dn` tells, decided once inside `draw_or_certain`)
+        let (dn, certain) = if self.sensor.noise {
+            draw_or_certain(
                 &self.sensor,
                 expected.signal_e,
                 expected.dark_e,
-            ))
+                self.key(frame),
+            )
+        } else {
+            let dn = noiseless_dn(&self.sensor, expected.signal_e, expected.dark_e);
+            (dn, true)
         };
-        let dn = match certain {
-            Some(dn) => {
-                let r = SensorRecord { expected, dn };
-                LAST_CERTAIN.set(Some((self.id, bits, r)));
-                return r;
-            }
-            None => self.draw(&expected, frame),
-        };
-        SensorRecord { expected, dn }
+        let r = SensorRecord { expected, dn };
+        if certain {
+            LAST_CERTAIN.set((self.id, bits));
+            LAST_RECORD.set(r);
+        }
+        r
     }
 
     /// The collected value averaged over [t − T/2, t + T/2] along a linear trajectory (the plan

@@ -4,7 +4,7 @@
 //! → DN = ⌊x/g⌋ + bias → clip to [0, 2^bits − 1].
 
 use super::rng::{self, PixelStream, Purpose};
-use super::special::normal_sf;
+use super::special::{floor, normal_sf};
 use super::SensorPlan;
 use super::{normal, poisson};
 
@@ -21,8 +21,7 @@ pub struct DrawKey {
 
 /// ADC: DN = ⌊x/g⌋ + bias, clipped to [0, 2^bits − 1], for x electrons after read noise.
 pub fn quantise(sensor: &SensorPlan, x_e: f64) -> f64 {
-    ((x_e / sensor.gain_e_per_dn).floor() + sensor.bias_dn as f64)
-        .clamp(0.0, sensor.full_scale_dn())
+    (floor(x_e / sensor.gain_e_per_dn) + sensor.bias_dn as f64).clamp(0.0, sensor.full_scale_dn())
 }
 
 /// The noise-free DN (`noise = false`): the expected electrons, clipped at the full well,
@@ -40,22 +39,42 @@ pub const CERTAIN_SIGMAS: f64 = 20.0;
 
 /// One sample of the pixel's DN for expected photo- and dark electrons `signal_e`, `dark_e`.
 ///
-/// The draws are keyed by (seed, frame, pixel): the pixel's first Philox block
-/// ([`rng::first_block`]) holds the first uniform of the Poisson draw (words 0–1) and the
-/// first word of the read noise's ziggurat (words 2–3), so a pixel whose draws are accepted
-/// at once (an inversion below λ = 10, and 98.5 % of normals; PTRS takes a second uniform
-/// from its own stream) costs one block. With N ≥ λ − kσ and R ≥ −kσ_r certain
+/// The draws are keyed by (seed, frame, pixel): the pixel's first Philox4x64 block
+/// ([`rng::first_block`]) holds the first two words of the Poisson draw (words 0–1: an
+/// inversion's uniform, or a PTRS attempt's two) and of the read noise (words 2–3: the
+/// ziggurat's word and a wedge's or a retry's), so a pixel whose draws are accepted at once
+/// (an inversion below λ = 10, a PTRS draw on its first attempt, and 98.5 % of normals)
+/// costs one block. With N ≥ λ − kσ and R ≥ −kσ_r certain
 /// ([`CERTAIN_SIGMAS`]):
 /// when even ⌊(min(λ − k√λ, FW) − kσ_r)/g⌋ + bias reads as full scale, the DN is full scale
 /// whatever the draws, and none is made (a saturated plateau costs no random numbers); when
 /// λ − k√λ ≥ FW, N is clipped to FW for certain and only the read noise is drawn.
 pub fn sample_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) -> f64 {
+    draw_or_certain(sensor, signal_e, dark_e, key).0
+}
+
+/// [`sample_dn`], and whether its DN needed no draw (full scale for certain: what
+/// [`certain_dn`] tells, decided here once).
+#[inline]
+pub fn draw_or_certain(
+    sensor: &SensorPlan,
+    signal_e: f64,
+    dark_e: f64,
+    key: DrawKey,
+) -> (f64, bool) {
     let lambda = signal_e + dark_e;
-    let fw = sensor.full_well_e;
     let (full_scale, well) = certain(sensor, lambda);
     if full_scale {
-        return sensor.full_scale_dn();
+        return (sensor.full_scale_dn(), true);
     }
+    (drawn(sensor, lambda, well, key), false)
+}
+
+/// The drawn DN for a Poisson mean `lambda` that is not full scale for certain (`well`: N is
+/// clipped to the full well for certain).
+#[inline(never)]
+fn drawn(sensor: &SensorPlan, lambda: f64, well: bool, key: DrawKey) -> f64 {
+    let fw = sensor.full_well_e;
     let first = rng::first_block(key.seed, key.frame, key.pixel);
     let electrons = if well {
         fw

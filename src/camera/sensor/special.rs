@@ -147,6 +147,25 @@ pub fn bessel_j(n: u32, x: f64) -> f64 {
     (2.0 / (PI * x)).sqrt() * (p * cos_chi - q * sin_chi)
 }
 
+/// ⌊x⌋, bit for bit `f64::floor` (a unit test compares them): through an integer conversion
+/// below 2⁵², where every f64 of a fraction is. Without SSE4.1 (the build's baseline x86-64
+/// target) `f64::floor` is a call into the runtime's software floor; the draws' floors (the
+/// PTRS candidate, the ADC) take it once or twice a pixel.
+#[inline]
+pub fn floor(x: f64) -> f64 {
+    if x.abs() < 4_503_599_627_370_496.0 {
+        let t = x as i64 as f64;
+        // truncation rounds towards 0: one less below 0; the sign of a zero kept (⌊−0⌋ = −0)
+        if t > x {
+            t - 1.0
+        } else {
+            t.copysign(x)
+        }
+    } else {
+        x.floor()
+    }
+}
+
 /// ln k! for k ≥ 0 (k an integer-valued f64): a table of ln of exactly rounded products below
 /// 30, Stirling's series with four correction terms above (truncation < 5e-17 at k = 30).
 pub fn ln_factorial(k: f64) -> f64 {
@@ -174,22 +193,37 @@ pub fn stirling_correction(k: f64) -> f64 {
 }
 
 /// (1 + x)·ln(1 + x) − x for x > −1, without cancellation near 0: the series
-/// Σ_{n≥2} (−x)ⁿ/(n(n−1)) for |x| < 0.1 (30 terms: 1e-32), the direct form elsewhere.
+/// Σ_{n≥2} (−x)ⁿ/(n(n−1)) for |x| < 0.1 (30 terms: 1e-32), the direct form elsewhere. The
+/// series is summed by Horner's rule from its coefficients, computed once when the program is
+/// built (thirty multiply-adds, where summing term by term took a division a term).
 pub fn one_plus_x_ln_one_plus_x_minus_x(x: f64) -> f64 {
     if x.abs() < 0.1 {
+        // x²·Σ_{n=2}^{31} cₙ xⁿ⁻², cₙ = (−1)ⁿ/(n(n−1))
         let mut s = 0.0;
-        let mut p = x * x; // x^n, n = 2
-        for n in 2..32 {
-            let nf = n as f64;
-            let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
-            s += sign * p / (nf * (nf - 1.0));
-            p *= x;
+        let mut i = SERIES.len();
+        while i > 0 {
+            i -= 1;
+            s = s * x + SERIES[i];
         }
-        s
+        x * x * s
     } else {
         (1.0 + x) * x.ln_1p() - x
     }
 }
+
+/// The coefficients (−1)ⁿ/(n(n−1)), n = 2 … 31, of [`one_plus_x_ln_one_plus_x_minus_x`]'s
+/// series.
+const SERIES: [f64; 30] = {
+    let mut c = [0.0; 30];
+    let mut i = 0;
+    while i < 30 {
+        let n = (i + 2) as f64;
+        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+        c[i] = sign / (n * (n - 1.0));
+        i += 1;
+    }
+    c
+};
 
 /// Gauss–Legendre nodes and weights on [−1, 1] for n points, by Newton's method on Pₙ from
 /// Tricomi's initial guesses (converged to ~1 ulp).
@@ -258,6 +292,74 @@ pub fn gl_rule(n: usize) -> &'static (Vec<f64>, Vec<f64>) {
 #[allow(clippy::excessive_precision)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_series_by_horner_is_the_series_term_by_term() {
+        // (1 + x)ln(1 + x) − x for |x| < 0.1: Horner's sum against the terms summed one by one
+        // (each term's own division, smallest last) and, away from 0, against the direct form
+        // in double-double-free f64 (good to ~2e-15 relative at |x| ≥ 0.05).
+        let by_terms = |x: f64| {
+            let mut t = [0.0; 30];
+            let mut p = x * x;
+            for (i, v) in t.iter_mut().enumerate() {
+                let n = (i + 2) as f64;
+                let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+                *v = sign * p / (n * (n - 1.0));
+                p *= x;
+            }
+            t.iter().rev().sum::<f64>()
+        };
+        let mut x = -0.0999;
+        while x < 0.1 {
+            for y in [x, x * 1e-3, x * 1e-9] {
+                let (a, b) = (one_plus_x_ln_one_plus_x_minus_x(y), by_terms(y));
+                assert!(rel(a, b) < 4.0 * f64::EPSILON, "x = {y:e}: {a:e} vs {b:e}");
+            }
+            if x.abs() >= 0.05 {
+                let direct = (1.0 + x) * x.ln_1p() - x;
+                let a = one_plus_x_ln_one_plus_x_minus_x(x);
+                assert!(rel(a, direct) < 1e-14, "x = {x}: {a:e} vs {direct:e}");
+            }
+            x += 0.000_37;
+        }
+    }
+
+    #[test]
+    fn floor_is_the_standard_librarys_bit_for_bit() {
+        let mut s: u64 = 0x2545_F491_4F6C_DD1D;
+        let mut values = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            4_503_599_627_370_495.5,
+            -4_503_599_627_370_495.5,
+            4_503_599_627_370_496.0,
+            9_007_199_254_740_993.0,
+            f64::MAX,
+            f64::MIN,
+            5e-324,
+            -5e-324,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for i in 0..1_000_000u64 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            values.push(match i % 3 {
+                0 => f64::from_bits(s),
+                1 => (s as i64 as f64) * 2f64.powi(-((s % 64) as i32)),
+                _ => (s % 20_000) as f64 / 8.0 - 1250.0,
+            });
+        }
+        for x in values {
+            assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "{x:e}");
+        }
+    }
 
     fn rel(a: f64, b: f64) -> f64 {
         ((a - b) / b).abs()
