@@ -421,6 +421,64 @@ impl Panel {
     }
 }
 
+/// Below these relative distances δ the gradings of [`grade_from_tangency`] and
+/// [`grade_toward_limb`] are not needed: the near-singularity's amplitude is of order δ³ (the
+/// tangency) or δ⁴·ln(1/δ) (the limb) of the region's integral, ≤ 1e-17 here, and a rule's
+/// error a small fraction of that (measured ~1e-3 of it where the grading was missing).
+const GRADE_FLOOR: f64 = 1e-6;
+const LIMB_GRADE_FLOOR: f64 = 3e-5;
+
+/// Grading above the terminator's tangency ψ* (g near 90°: ψ* small). Φ(ψ) there holds
+/// √(A² − B²) (A = s⊥ sin γ, B = s_z cos γ), whose branch points are ψ* (mapped: a region
+/// end) and its mirror image −ψ* (γ is odd in ψ), 2ψ* below the region [ψ*, …]. A region
+/// much longer than ψ* then sees a singularity at a relative distance ~ψ*/L from its end: its
+/// amplitude is small ((ψ*/L)³ of the region), so K21 and G10 differ little, but neither
+/// converges geometrically, and QUADPACK's (200·|K − G|/resasc)^{3/2} shrinks that small
+/// difference a thousandfold below the true error (Lambert, g = 89.999°, a/f = 1e-4,
+/// d/R = 252: 2.3e-13 relative, the estimate 2.28e-13 from rounding alone, the
+/// `pixel-vs-reference` check failed; with the regions graded 7e-15). Points at
+/// ψ* + 2ψ*·(2ᵏ − 1), k ≥ 1: each region [ψ*(2ᵏ − 1), ψ*(2ᵏ⁺¹ − 1)] then lies a
+/// half-length or more from both branch points (Bernstein ϱ ≥ 2 + √3).
+fn grade_from_tangency(tangent: Emission, top: Emission, pts: &mut Vec<(Emission, bool)>) {
+    let (psi, end) = (tangent.psi, top.psi);
+    if !(psi > 0.0) || psi >= FRAC_PI_4 || !(end > 3.0 * psi) {
+        return;
+    }
+    if psi < GRADE_FLOOR * end {
+        return; // g = 90° (ψ* = 0 but for the rounding of η*) or within ~1e-4° of it
+    }
+    let mut x = 3.0 * psi;
+    while x < 0.5 * end.min(FRAC_PI_2) {
+        let (s, c) = x.sin_cos();
+        pts.push((Emission::new(s, c), false));
+        x = 2.0 * x + psi;
+    }
+}
+
+/// Grading toward the limb at the scale cot α (a camera a hair above the surface, cot α ≈
+/// √(2(d − R)/R)): cos θ = √(cos²α + sin²α sin²χ) has branch points at sin χ = ±i·cot α, a
+/// distance c = asinh(cot α) from the limb χ = 0, across the limb region, whose length is
+/// ~π/4. Their amplitude is small (~c⁴), so K21 and G10 differ little while neither
+/// converges geometrically, and QUADPACK's (200·|K − G|/resasc)^{3/2} shrinks the difference
+/// ~20–80× below the true error (Lambert's whole disk at d/R − 1 = 5e-7 … 1.5e-5: up to
+/// 4.3e-12 relative against an estimate of 2e-13; the body-irradiance check failed at
+/// d/R − 1 = 1e-6). Points at χ = c·2ᵏ below π/8 (χ ≤ π/8 stays clear of the ψ–χ switch):
+/// each region [c·2ᵏ, c·2ᵏ⁺¹] lies its own length or more from both branch points.
+/// (The ratio laws' limb panel, mapped as χ = χ_k·y², resolves them already.)
+fn grade_toward_limb(cot_alpha: f64, pts: &mut Vec<(Emission, bool)>) {
+    let c = cot_alpha.asinh();
+    if !(c < 0.25 * std::f64::consts::FRAC_PI_8) {
+        return;
+    }
+    let mut x = c.max(LIMB_GRADE_FLOOR);
+    while x < std::f64::consts::FRAC_PI_8 {
+        // χ = x: (sin ψ, cos ψ) = (cos χ, sin χ)
+        let (s, co) = x.sin_cos();
+        pts.push((Emission::new(co, s), false));
+        x *= 2.0;
+    }
+}
+
 impl Problem<'_, '_> {
     /// The regions and panels of the ψ integral (the breakpoints of the module docs), as the
     /// regions and the breakpoints in the quadrature variable τ (region i is τ ∈ [i, i + 1]).
@@ -461,8 +519,15 @@ impl Problem<'_, '_> {
             let eta = self.s_perp.atan2(self.sz.abs());
             if eta > alpha {
                 let den = 2.0 * (0.5 * (eta + alpha)).cos() * (0.5 * (eta - alpha)).sin();
-                pts.push((Emission::new(eta.cos(), den), true));
+                let tangent = Emission::new(eta.cos(), den);
+                pts.push((tangent, true));
+                grade_from_tangency(tangent, top, &mut pts);
             }
+        }
+        // a camera a hair above the surface: cos θ = √(cos²α + sin²α sin²χ) has its branch
+        // points at sin χ = ±i·cot α, within cot α of the limb (see `grade_toward_limb`)
+        if top.chi == 0.0 && !self.fp.surface.depends_on_mu() {
+            grade_toward_limb(self.ca / self.sa, &mut pts);
         }
         // where the variable changes from ψ to χ: the breakpoint nearest to π/4 within
         // (π/8, 3π/8), else π/4 itself (a panel fewer where a breakpoint lies there: measured
