@@ -1,0 +1,231 @@
+//! The frame-by-frame ("direct") path against 40-digit mpmath references where its error
+//! estimates did not bound its true error (review of session 6):
+//!
+//! - Lambert's whole disk a hair above the surface (d/R − 1 = 1e-6 … 1.2e-5): 0.3–4.2e-12
+//!   relative off, 20–60× its estimate (cos θ's branch points at sin χ = ±i·cot α, within
+//!   cot α of the limb, fooled QUADPACK's error estimate; `footprint_arcs::grade_toward_limb`);
+//!   the `body-irradiance` check of an outbound run failed on its first frame for that reason
+//!   (the value was wrong, the check's reference right: 1.3e-16 off mpmath);
+//! - the Lambertian centre pixel at g = 89.999° and 90.001° (a/f = 1e-4, d/R = 252): 2.3e-13
+//!   and 2.4e-13 relative off, just above estimates made of rounding bounds alone (the
+//!   terminator's tangency ψ* and its mirror branch point −ψ*; `grade_from_tangency`).
+//!
+//! References: tests/mpmath/direct_path.py (prints every literal below; the whole disk by a
+//! surface integral over the visible cap with Lambert's azimuth integral in closed form,
+//! checked against an image-plane quadrature with its own ray–sphere intersection to 1e-27;
+//! the pixel by an image-plane quadrature split at the terminator and the limb). Inputs are
+//! the f64 values exactly; R = 1737.4e3 m, albedo 0.12, E = 1361 W m⁻².
+
+use lunacam::camera::regime::SphereView;
+use lunacam::camera::{Rect, Weighting};
+use lunacam::config::parse_plan;
+use lunacam::integrate::footprint::Footprint;
+use lunacam::pipeline::check::Checker;
+use lunacam::pipeline::sequence::{run_frames, FrameRecord};
+use lunacam::scene::{Sun, Surface};
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+const R: f64 = 1737.4e3;
+
+/// (law, phase [°], distance [m], mpmath's whole-disk irradiance [W m⁻²]).
+#[allow(clippy::excessive_precision)] // mpmath's digits, kept as printed
+const BODY: [(&str, f64, f64, f64); 10] = [
+    // frame 0 of the outbound runs s4_out_lin_0.0 / _60.0 (d/R − 1 = 1e-6): was 2.8e-13 off
+    (
+        "lambertian",
+        0.0,
+        1737401.7373999998,
+        163.3196733594277212130097,
+    ),
+    (
+        "lambertian",
+        60.0,
+        1737401.7373999998,
+        81.65983667971386060650485,
+    ),
+    // frames 1, 3, 4, 5 of s5_near_0.0: were 1.5e-12, 4.2e-12, 4.2e-12, 3.5e-12 off
+    (
+        "lambertian",
+        0.0,
+        1737404.4967093233,
+        163.3191545925575827001618,
+    ),
+    (
+        "lambertian",
+        0.0,
+        1737413.142680237,
+        163.3175290862528903511184,
+    ),
+    (
+        "lambertian",
+        0.0,
+        1737417.4656818288,
+        163.3167163245597916388626,
+    ),
+    (
+        "lambertian",
+        0.0,
+        1737421.7886941766,
+        163.3159035576030695477079,
+    ),
+    // s5_near_45.0
+    (
+        "lambertian",
+        45.0,
+        1737413.142680237,
+        115.4829323035206333904287,
+    ),
+    (
+        "lambertian",
+        45.0,
+        1737417.4656818288,
+        115.4823575942159546314084,
+    ),
+    // the ratio laws' limb panel resolved this already: kept as a guard
+    (
+        "lommel-seeliger",
+        0.0,
+        1737404.4967093233,
+        25.05747152855318342447321,
+    ),
+    (
+        "lommel-seeliger",
+        45.0,
+        1737417.4656818288,
+        21.75541878373665911917599,
+    ),
+];
+
+/// (phase [°], distance [m], a/f, mpmath's centre-pixel value [W m⁻² sr⁻¹], irradiance weighting).
+#[allow(clippy::excessive_precision)] // mpmath's digits, kept as printed
+const PIXEL: [(f64, f64, f64, f64); 2] = [
+    // frame 320 of s1_lambertian_89.999 / _90.001 (plateau): were 2.3e-13 / 2.4e-13 off
+    (89.999, 437623317.3790146, 1e-4, 0.3265178258462632431801413),
+    (90.001, 437623317.3790146, 1e-4, 0.3256106829083792668587508),
+];
+
+fn sun(g: f64) -> glam::DVec3 {
+    Sun {
+        irradiance_w_m2: 1361.0,
+        phase_angle_deg: g,
+    }
+    .direction()
+}
+
+#[test]
+fn the_whole_disk_a_hair_above_the_surface_is_within_its_estimate_of_mpmath() {
+    for (law, g, d, want) in BODY {
+        let surface = Surface::sunlit(law, 0.12, 1361.0, g).unwrap();
+        let fp = Footprint {
+            view: SphereView::new(R, d),
+            rect: Rect::centred(1e-4),
+            weighting: Weighting::Irradiance,
+            surface: &surface,
+            sun: Some(sun(g)),
+        };
+        let e = fp.disk_integral(1e-12);
+        let err = (e.value - want).abs();
+        assert!(
+            e.converged && err <= e.error,
+            "{law} g={g} d/R−1={:e}: true error {:e} > estimate {:e} (relative)",
+            d / R - 1.0,
+            err / want,
+            e.error / want
+        );
+        // the value itself, not only its estimate (was up to 4.2e-12)
+        assert!(err <= 2e-15 * want, "{law} g={g} d={d}: {:e}", err / want);
+    }
+}
+
+#[test]
+fn the_lambertian_pixel_next_to_half_phase_is_within_its_estimate_of_mpmath() {
+    for (g, d, u, want) in PIXEL {
+        let surface = Surface::sunlit("lambertian", 0.12, 1361.0, g).unwrap();
+        let fp = Footprint {
+            view: SphereView::new(R, d),
+            rect: Rect::centred(u),
+            weighting: Weighting::Irradiance,
+            surface: &surface,
+            sun: Some(sun(g)),
+        };
+        let p = fp.pixel_value(1e-12);
+        let err = (p.value - want).abs();
+        assert!(
+            p.converged && err <= p.error,
+            "g={g}: true error {:e} > estimate {:e} (relative)",
+            err / want,
+            p.error / want
+        );
+        assert!(err <= 1e-14 * want, "g={g}: {:e}", err / want);
+    }
+}
+
+/// The outbound linear-time run of the review (s4_out_lin_G: from 1 + 1e-6 R at 2.4 km/s, 0 …
+/// 1e8 s), shortened to 40 frames: below the tables' 512, so every frame is direct.
+fn outbound_frames(g: f64) -> (lunacam::config::Plan, Vec<FrameRecord>) {
+    let text = format!(
+        r#"name = "t"
+[body]
+radius_m = 1737400.0
+[surface]
+model = "lambertian"
+albedo = 0.12
+[sun]
+irradiance_w_m2 = 1361.0
+phase_angle_deg = {g:?}
+[camera]
+focal_length_m = 0.05
+pixel_pitch_m = 1e-05
+weighting = "irradiance"
+[trajectory]
+kind = "linear"
+start_distance_m = 1737401.7373999998
+speed_m_s = 2400.0
+[frames]
+count = 40
+spacing = "linear"
+start_s = 0.0
+end_s = 1.0e8
+[integrator]
+method = "adaptive"
+tolerance = 1e-12
+"#
+    );
+    let plan = parse_plan(&text, Path::new("t.toml")).expect("valid plan");
+    let mut frames = Vec::new();
+    run_frames::<anyhow::Error>(&plan, &AtomicBool::new(false), |r| {
+        frames.push(*r);
+        Ok(())
+    })
+    .unwrap();
+    (plan, frames)
+}
+
+#[test]
+fn the_body_check_passes_an_outbound_run_and_still_catches_1e_11() {
+    for g in [0.0, 60.0] {
+        let (plan, frames) = outbound_frames(g);
+        let checker = Checker::new(&plan);
+        let fault = lunacam::fault::Faults::parse("body-bias=1e-11").unwrap();
+        for r in &frames {
+            let (_, body) = checker.verify_frame(r);
+            let body = body.expect("a sunlit surface has a body pair");
+            assert!(
+                !body.failed(),
+                "g={g} frame {} (d = {:e}): {body:?}",
+                r.frame,
+                r.distance_m
+            );
+            let mut biased = *r;
+            fault.apply_frame(r.frame, &mut biased.pixel, &mut biased.body_irradiance);
+            let (_, b) = checker.verify_frame(&biased);
+            let b = b.unwrap();
+            assert!(
+                b.failed() && (b.value - b.reference).abs() > 2.0 * b.allowance,
+                "g={g} frame {}: a 1e-11 bias not caught with margin: {b:?}",
+                r.frame
+            );
+        }
+    }
+}
