@@ -229,3 +229,79 @@ fn the_body_check_passes_an_outbound_run_and_still_catches_1e_11() {
         }
     }
 }
+
+/// The review's s1_lambertian_179.9 (a/f = 1e-4, 2000 frames log-spaced from 1 + 1e-7 R to
+/// 1e15 R), frame by frame (below the tables' tolerance floor it would not matter: the slope
+/// is the physics').
+fn crescent_plan() -> lunacam::config::Plan {
+    let text = r#"name = "t"
+[body]
+radius_m = 1737400.0
+[surface]
+model = "lambertian"
+albedo = 0.12
+[sun]
+irradiance_w_m2 = 1361.0
+phase_angle_deg = 179.9
+[camera]
+focal_length_m = 0.05
+pixel_pitch_m = 1e-05
+weighting = "irradiance"
+[trajectory]
+kind = "linear"
+start_distance_m = 1737400.0868699998
+speed_m_s = 2400.0
+[frames]
+count = 2000
+spacing = "log"
+from_distance_m = 1737400.17374
+to_distance_m = 1.7374e+21
+[integrator]
+method = "adaptive"
+tolerance = 1e-12
+"#;
+    parse_plan(text, Path::new("t.toml")).expect("valid plan")
+}
+
+/// The `falloff-slope` check on the run's own frames, each pixel value times (d/d₀)^`bend`
+/// (a fault bending the 1/d² law).
+fn slope_check(plan: &lunacam::config::Plan, bend: f64) -> lunacam::pipeline::check::CheckResult {
+    let mut checker = Checker::new(plan);
+    let d0 = 1.7374e6;
+    run_frames::<anyhow::Error>(plan, &AtomicBool::new(false), |r| {
+        let mut r = *r;
+        r.pixel.value *= (r.distance_m / d0).powf(bend);
+        checker.observe(&r);
+        Ok(())
+    })
+    .unwrap();
+    checker
+        .finish()
+        .into_iter()
+        .find(|c| c.name == "falloff-slope")
+        .expect("the check runs")
+}
+
+#[test]
+fn the_falloff_slope_of_a_thin_crescent_is_the_physics_and_a_bent_law_still_fails() {
+    // A lit crescent of width β − α (β = π − g = 1.745e-3 rad) flattens the far falloff:
+    // mpmath's whole-disk integral (tests/mpmath/direct_path.py, `lambert_surface`) at
+    // d = 1.758e11 m gives the local slope −1.97998, and over the run's 1332 far frames from
+    // 1.788e11 m the least-squares slope −1.99979442622032, where the run's own values give
+    // −1.99979442623308: the values are right, and the departure 2.06e-4 exceeds the old
+    // allowance 20·R/d = 1.98e-4 (the check's physics, not the values, was wrong).
+    let plan = crescent_plan();
+    let c = slope_check(&plan, 0.0);
+    assert!(c.passed, "{c:?}");
+    let departure = (c.measured + 2.0).abs();
+    assert!(
+        departure > 1.9e-4 && c.tolerance < 1.5 * departure,
+        "the allowance must stay close to the physics: {c:?}"
+    );
+    // a law bent in the exponent by half the crescent's own departure (toward it) or by a
+    // little more than the allowance (away from it) still fails
+    for bend in [1e-4, -5e-4] {
+        let bent = slope_check(&plan, bend);
+        assert!(!bent.passed, "bend {bend}: {bent:?}");
+    }
+}
