@@ -441,7 +441,9 @@ const LIMB_GRADE_FLOOR: f64 = 3e-5;
 /// half-length or more from both branch points (Bernstein ϱ ≥ 2 + √3).
 fn grade_from_tangency(tangent: Emission, top: Emission, pts: &mut Vec<(Emission, bool)>) {
     let (psi, end) = (tangent.psi, top.psi);
-    if !(psi > 0.0) || psi >= FRAC_PI_4 || !(end > 3.0 * psi) {
+    // (false for a NaN as well)
+    let applies = psi > 0.0 && psi < FRAC_PI_4 && end > 3.0 * psi;
+    if !applies {
         return;
     }
     if psi < GRADE_FLOOR * end {
@@ -467,7 +469,8 @@ fn grade_from_tangency(tangent: Emission, top: Emission, pts: &mut Vec<(Emission
 /// (The ratio laws' limb panel, mapped as χ = χ_k·y², resolves them already.)
 fn grade_toward_limb(cot_alpha: f64, pts: &mut Vec<(Emission, bool)>) {
     let c = cot_alpha.asinh();
-    if !(c < 0.25 * std::f64::consts::FRAC_PI_8) {
+    let near = c < 0.25 * std::f64::consts::FRAC_PI_8; // false for a NaN
+    if !near {
         return;
     }
     let mut x = c.max(LIMB_GRADE_FLOOR);

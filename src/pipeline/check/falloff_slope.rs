@@ -79,7 +79,8 @@ impl<'a> Checker<'a> {
         let xs: Vec<f64> = pts.iter().map(|p| p.0.ln()).collect();
         let mx = xs.iter().sum::<f64>() / n;
         let sxx: f64 = xs.iter().map(|x| (x - mx) * (x - mx)).sum();
-        if !(sxx > 0.0) {
+        let spread = sxx > 0.0; // false for a NaN
+        if !spread {
             return f64::INFINITY;
         }
         // K on (x_j, x_{j+1}) = Σ_{i > j} c_i, accumulated from the far end
@@ -136,7 +137,8 @@ fn crescent_sensitivity(plan: &crate::config::Plan, alpha: f64) -> Option<f64> {
         return Some(0.0);
     };
     let g = sun.phase_angle_deg;
-    if !(g > 90.0) {
+    let past_half = g > 90.0; // false for a NaN
+    if !past_half {
         return Some(0.0);
     }
     // β = π − g from 180° − g (exact in degrees), as the sun's direction has it
