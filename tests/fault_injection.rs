@@ -69,17 +69,28 @@ fn value_bias_1e_13_fails_every_uniform_config() {
 }
 
 /// An error estimate 1e-6 too small is caught where the true error is above the check's
-/// rounding floor (16ε + 8 ulps): sunlit-frames (tolerance 1e-9: its body irradiance is off by
-/// 1.2e-13 against an allowance of 6e-15 once the estimate is scaled). half-moon was in this
-/// list until its frames became exact to rounding (every frame within 1.2e-15 of the reference
-/// with `--verify all`, below the floor: issue 15's closed forms), so no estimate fault can
-/// show there.
+/// rounding floor (16ε + 8 ulps + the reference's error, ~6e-15): a sunlit run at tolerance
+/// 1e-6 (Lambert, g = 30°, 1 + 1e-7 R to 1e15 R, 512 frames: interpolated across the run,
+/// its pixels up to 1.5e-10 off the reference, within their estimates). sunlit-frames was this test's config until its body
+/// irradiance, 1.2e-13 off a hair above the surface, became exact to rounding (5e-15 of the
+/// reference: the arcs path's grading toward the limb, tests/direct_path.rs), as half-moon's
+/// frames did before it (issue 15's closed forms): no estimate fault can show below the floor.
 #[test]
 fn estimate_scale_1e_6_fails_a_sunlit_config() {
-    let name = "sunlit-frames";
-    let (code, out) = check(name, "estimate-scale=1e-6", &[]);
-    assert_eq!(code, 1, "{name}: {out}");
-    assert!(out.contains("FAIL"), "{name}: {out}");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("loose.toml");
+    let text = "name = \"loose\"\n[body]\nradius_m = 1737400.0\n[surface]\nmodel = \"lambertian\"\n\
+         albedo = 0.12\n[sun]\nirradiance_w_m2 = 1361.0\nphase_angle_deg = 30.0\n[camera]\n\
+         focal_length_m = 0.05\npixel_pitch_m = 1e-05\nweighting = \"irradiance\"\n[trajectory]\n\
+         kind = \"linear\"\nstart_distance_m = 1737400.0868699998\nspeed_m_s = 2400.0\n[frames]\n\
+         count = 512\nspacing = \"log\"\nfrom_distance_m = 1737400.17374\nto_distance_m = 1.7374e+21\n\
+         [integrator]\nmethod = \"auto\"\ntolerance = 1e-06\n";
+    std::fs::write(&path, text).unwrap();
+    let (code, out) = check_path_with(&path, "", &[]);
+    assert_eq!(code, 0, "no fault: {out}");
+    let (code, out) = check_path_with(&path, "estimate-scale=1e-6", &[]);
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("FAIL"), "{out}");
 }
 
 #[test]
