@@ -97,7 +97,7 @@ const BODY: [(&str, f64, f64, f64); 10] = [
     ),
 ];
 
-/// (phase [°], distance [m], a/f, mpmath's centre-pixel value [W m⁻² sr⁻¹], irradiance weighting).
+/// (phase [°], distance [m], the pixel's half-width u on the image plane (f = 1), mpmath's centre-pixel value [W m⁻² sr⁻¹], irradiance weighting).
 #[allow(clippy::excessive_precision)] // mpmath's digits, kept as printed
 const PIXEL: [(f64, f64, f64, f64); 2] = [
     // frame 320 of s1_lambertian_89.999 / _90.001 (plateau): were 2.3e-13 / 2.4e-13 off
@@ -113,18 +113,22 @@ fn sun(g: f64) -> glam::DVec3 {
     .direction()
 }
 
+/// The centred pixel of half-width `u` (irradiance weighting) at distance `d` and phase `g`.
+fn footprint(surface: &Surface, g: f64, d: f64, u: f64) -> Footprint<'_> {
+    Footprint {
+        view: SphereView::new(R, d),
+        rect: Rect::centred(u),
+        weighting: Weighting::Irradiance,
+        surface,
+        sun: Some(sun(g)),
+    }
+}
+
 #[test]
 fn the_whole_disk_a_hair_above_the_surface_is_within_its_estimate_of_mpmath() {
     for (law, g, d, want) in BODY {
         let surface = Surface::sunlit(law, 0.12, 1361.0, g).unwrap();
-        let fp = Footprint {
-            view: SphereView::new(R, d),
-            rect: Rect::centred(1e-4),
-            weighting: Weighting::Irradiance,
-            surface: &surface,
-            sun: Some(sun(g)),
-        };
-        let e = fp.disk_integral(1e-12);
+        let e = footprint(&surface, g, d, 1e-4).disk_integral(1e-12);
         let err = (e.value - want).abs();
         assert!(
             e.converged && err <= e.error,
@@ -142,14 +146,7 @@ fn the_whole_disk_a_hair_above_the_surface_is_within_its_estimate_of_mpmath() {
 fn the_lambertian_pixel_next_to_half_phase_is_within_its_estimate_of_mpmath() {
     for (g, d, u, want) in PIXEL {
         let surface = Surface::sunlit("lambertian", 0.12, 1361.0, g).unwrap();
-        let fp = Footprint {
-            view: SphereView::new(R, d),
-            rect: Rect::centred(u),
-            weighting: Weighting::Irradiance,
-            surface: &surface,
-            sun: Some(sun(g)),
-        };
-        let p = fp.pixel_value(1e-12);
+        let p = footprint(&surface, g, d, u).pixel_value(1e-12);
         let err = (p.value - want).abs();
         assert!(
             p.converged && err <= p.error,
