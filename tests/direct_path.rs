@@ -161,35 +161,11 @@ fn the_lambertian_pixel_next_to_half_phase_is_within_its_estimate_of_mpmath() {
 /// The outbound linear-time run of the review (s4_out_lin_G: from 1 + 1e-6 R at 2.4 km/s, 0 …
 /// 1e8 s), shortened to 40 frames: below the tables' 512, so every frame is direct.
 fn outbound_frames(g: f64) -> (lunacam::config::Plan, Vec<FrameRecord>) {
-    let text = format!(
-        r#"name = "t"
-[body]
-radius_m = 1737400.0
-[surface]
-model = "lambertian"
-albedo = 0.12
-[sun]
-irradiance_w_m2 = 1361.0
-phase_angle_deg = {g:?}
-[camera]
-focal_length_m = 0.05
-pixel_pitch_m = 1e-05
-weighting = "irradiance"
-[trajectory]
-kind = "linear"
-start_distance_m = 1737401.7373999998
-speed_m_s = 2400.0
-[frames]
-count = 40
-spacing = "linear"
-start_s = 0.0
-end_s = 1.0e8
-[integrator]
-method = "adaptive"
-tolerance = 1e-12
-"#
+    let plan = lambert_plan(
+        g,
+        1737401.7373999998,
+        "count = 40\nspacing = \"linear\"\nstart_s = 0.0\nend_s = 1.0e8",
     );
-    let plan = parse_plan(&text, Path::new("t.toml")).expect("valid plan");
     let mut frames = Vec::new();
     run_frames::<anyhow::Error>(&plan, &AtomicBool::new(false), |r| {
         frames.push(*r);
@@ -231,7 +207,19 @@ fn the_body_check_passes_an_outbound_run_and_still_catches_1e_11() {
 /// 1e15 R), frame by frame (below the tables' tolerance floor it would not matter: the slope
 /// is the physics').
 fn crescent_plan() -> lunacam::config::Plan {
-    let text = r#"name = "t"
+    lambert_plan(
+        179.9,
+        1737400.0868699998,
+        "count = 2000\nspacing = \"log\"\nfrom_distance_m = 1737400.17374\nto_distance_m = 1.7374e+21",
+    )
+}
+
+/// The reviews' Lambertian Moon (albedo 0.12, a/f = 2e-4, irradiance weighting, tolerance
+/// 1e-12) at phase `g`, on a straight line out from `start_m` at 2.4 km/s, with `frames` as
+/// the [frames] table's keys.
+fn lambert_plan(g: f64, start_m: f64, frames: &str) -> lunacam::config::Plan {
+    let text = format!(
+        r#"name = "t"
 [body]
 radius_m = 1737400.0
 [surface]
@@ -239,25 +227,23 @@ model = "lambertian"
 albedo = 0.12
 [sun]
 irradiance_w_m2 = 1361.0
-phase_angle_deg = 179.9
+phase_angle_deg = {g:?}
 [camera]
 focal_length_m = 0.05
 pixel_pitch_m = 1e-05
 weighting = "irradiance"
 [trajectory]
 kind = "linear"
-start_distance_m = 1737400.0868699998
+start_distance_m = {start_m:?}
 speed_m_s = 2400.0
 [frames]
-count = 2000
-spacing = "log"
-from_distance_m = 1737400.17374
-to_distance_m = 1.7374e+21
+{frames}
 [integrator]
 method = "adaptive"
 tolerance = 1e-12
-"#;
-    parse_plan(text, Path::new("t.toml")).expect("valid plan")
+"#
+    );
+    parse_plan(&text, Path::new("t.toml")).expect("valid plan")
 }
 
 /// The `falloff-slope` check on the run's own frames, each pixel value times (d/d₀)^`bend`
