@@ -2,6 +2,8 @@
 //! the module above).
 
 use super::table::{write_shortest, write_u64, Cell, Table};
+use crate::camera::sensor::Expected;
+use crate::pipeline::sensor::SensorRecord;
 use crate::pipeline::sequence::FrameRecord;
 use std::io::Write;
 
@@ -131,7 +133,7 @@ fn push_curve_row(
 
 /// The bits of a sensor record's eight columns, in [`SENSOR_COLUMNS`]' order.
 #[inline(always)]
-fn sensor_bits(s: &crate::pipeline::sensor::SensorRecord) -> [u64; 8] {
+fn sensor_bits(s: &SensorRecord) -> [u64; 8] {
     let e = &s.expected;
     [
         e.exposure_s.to_bits(),
@@ -156,11 +158,8 @@ fn same_bits(a: &[u64; 8], b: &[u64; 8]) -> bool {
 pub struct CurveWriter<W: Write> {
     table: Table<W>,
     columns: CurveColumns,
-    /// The sensor columns of the row before and the buffer of the next row's
-    /// ([`SensorText`]): `texts[cur]` is the row before's when `have_last`.
-    texts: [SensorText; 2],
-    cur: usize,
-    have_last: bool,
+    /// The sensor columns of the row before ([`SensorText`]).
+    sensor: SensorText,
 }
 
 /// The longest text of curve.csv's eight sensor fields with their commas (six floats, a comma
@@ -168,68 +167,97 @@ pub struct CurveWriter<W: Write> {
 /// to spare for the fixed-size copies that write a field.
 const SENSOR_BLOCK: usize = 6 * 25 + 2 * 21 + 32;
 
-/// The sensor columns of one row: their values' bits, their bytes (commas included) and where
-/// each field's bytes end. A row whose sensor values are bit for bit the row before's (a
-/// saturated plateau at a fixed exposure) copies that row's bytes instead of writing eight
-/// fields; otherwise a column whose value repeats (the exposure, the dark electrons) copies
-/// its field, and the others are formatted, straight into the other of two blocks (no cell,
-/// no per-field bookkeeping of the table, no allocation), which the table takes as one.
+/// The sensor columns of the row before: their values' bits and their bytes (commas
+/// included), with the exposure's and the dark electrons' fields kept apart. A row whose
+/// sensor values are bit for bit the row before's (a saturated plateau at a fixed exposure)
+/// copies these bytes instead of writing eight fields. Otherwise the block is written again
+/// in place: the exposure's field is the block's first and stays where it is while the
+/// exposure does not change, and the dark electrons' (which change only with the exposure)
+/// is copied from its own small block, so a changing row at a fixed exposure is four floats
+/// formatted and two integers written one after the other, without a per-field test or
+/// table (no cell, no per-field bookkeeping of the table, no allocation).
+///
+/// It always describes some record: it starts as the text of the all-zero one, so that the
+/// first row needs no flag (a first row of zeros copies the bytes that it would have written).
 #[derive(Clone, Copy)]
 struct SensorText {
+    /// The bits of the eight values, in [`SENSOR_COLUMNS`]' order ([`sensor_bits`]).
     bits: [u64; 8],
+    /// The eight fields, each with the comma before it.
     bytes: [u8; SENSOR_BLOCK],
     len: usize,
-    /// Where each float field's bytes begin (after its comma) and how many there are.
-    starts: [u8; 6],
-    lens: [u8; 6],
+    /// Where the exposure's field (the block's first) ends: the signal's comma.
+    exposure_end: usize,
+    /// The dark electrons' field, with its comma (at most 25 bytes), and its length.
+    dark: [u8; 32],
+    dark_len: usize,
+}
+
+/// `x`'s field, its comma and its shortest text ([`write_shortest`]), written at `p` of
+/// `blk` (with 25 bytes free from `p`); where it ends.
+#[inline(always)]
+fn put_float(blk: &mut [u8], p: usize, x: f64) -> usize {
+    let field = &mut blk[p..p + 25];
+    field[0] = b',';
+    p + 1 + write_shortest(&mut field[1..], x)
 }
 
 impl SensorText {
-    const EMPTY: SensorText = SensorText {
-        bits: [0; 8],
-        bytes: [0; SENSOR_BLOCK],
-        len: 0,
-        starts: [0; 6],
-        lens: [0; 6],
-    };
+    /// The text of the all-zero record (every float 0.0, not saturated, DN 0).
+    fn new() -> SensorText {
+        let mut t = SensorText {
+            // not the zero record's: its exposure and dark fields are written below
+            bits: [u64::MAX; 8],
+            bytes: [0; SENSOR_BLOCK],
+            len: 0,
+            exposure_end: 0,
+            dark: [0; 32],
+            dark_len: 0,
+        };
+        t.fill(&SensorRecord {
+            expected: Expected {
+                signal_e: 0.0,
+                dark_e: 0.0,
+                noise_e: 0.0,
+                snr: 0.0,
+                dn_mean: 0.0,
+                saturated: false,
+                exposure_s: 0.0,
+            },
+            dn: 0.0,
+        });
+        t
+    }
 
-    /// This block written for a row whose sensor values (`bits`: the six floats', then the
-    /// two integers') are not all the row before's (`last`, if there is one): a float whose
-    /// bits are the same copies that row's field (a fixed 24-byte copy advanced by its
-    /// length; a field is at most 24 bytes), the others are formatted in place. Out of line:
-    /// the common row (all the same) stays a comparison and a copy in the row writer.
+    /// This block written again for a row whose sensor values (`bits`, [`sensor_bits`]) are
+    /// not all the block's: the exposure's field and the dark electrons' only where their
+    /// bits changed, the others always. Out of line: the common row (all the same) stays a
+    /// comparison and a copy in the row writer.
     #[inline(never)]
-    fn fill(
-        &mut self,
-        last: Option<&SensorText>,
-        bits: &[u64; 8],
-        floats: &[f64; 6],
-        ints: [u64; 2],
-    ) {
+    fn fill(&mut self, s: &SensorRecord) {
+        let bits = sensor_bits(s);
+        let [exposure, signal, dark, noise, snr, dn_mean, saturated, dn] = bits;
+        if exposure != self.bits[0] {
+            self.exposure_end = put_float(&mut self.bytes, 0, f64::from_bits(exposure));
+        }
+        if dark != self.bits[2] {
+            self.dark_len = put_float(&mut self.dark, 0, f64::from_bits(dark));
+        }
         let blk = &mut self.bytes;
-        let mut p = 0;
-        for (k, &x) in floats.iter().enumerate() {
-            blk[p] = b',';
-            p += 1;
-            let n = match last {
-                Some(l) if l.bits[k] == bits[k] => {
-                    let (from, n) = (l.starts[k] as usize, l.lens[k] as usize);
-                    blk[p..p + 24].copy_from_slice(&l.bytes[from..from + 24]);
-                    n
-                }
-                _ => write_shortest(&mut blk[p..p + 24], x),
-            };
-            self.starts[k] = p as u8;
-            self.lens[k] = n as u8;
-            p += n;
-        }
-        for v in ints {
-            blk[p] = b',';
-            p += 1;
-            p += write_u64(&mut blk[p..p + 24], v);
-        }
+        let mut p = put_float(blk, self.exposure_end, f64::from_bits(signal));
+        blk[p..p + 32].copy_from_slice(&self.dark);
+        p += self.dark_len;
+        p = put_float(blk, p, f64::from_bits(noise));
+        p = put_float(blk, p, f64::from_bits(snr));
+        p = put_float(blk, p, f64::from_bits(dn_mean));
+        // `saturated` is 0 or 1
+        blk[p] = b',';
+        blk[p + 1] = b'0' + saturated as u8;
+        blk[p + 2] = b',';
+        p += 3;
+        p += write_u64(&mut blk[p..p + 24], f64::from_bits(dn) as u64);
         self.len = p;
-        self.bits = *bits;
+        self.bits = bits;
     }
 }
 
@@ -239,9 +267,7 @@ impl<W: Write> CurveWriter<W> {
         CurveWriter {
             table: Table::append(w),
             columns,
-            texts: [SensorText::EMPTY; 2],
-            cur: 0,
-            have_last: false,
+            sensor: SensorText::new(),
         }
     }
 
@@ -251,9 +277,7 @@ impl<W: Write> CurveWriter<W> {
         Ok(CurveWriter {
             table: Table::new(w, &header)?,
             columns,
-            texts: [SensorText::EMPTY; 2],
-            cur: 0,
-            have_last: false,
+            sensor: SensorText::new(),
         })
     }
 
@@ -284,32 +308,11 @@ impl<W: Write> CurveWriter<W> {
         if c.sensor {
             match &r.sensor {
                 Some(s) => {
-                    let e = &s.expected;
-                    let [t0, t1] = &mut self.texts;
-                    let (last, next) = if self.cur == 0 {
-                        (&*t0, t1)
-                    } else {
-                        (&*t1, t0)
-                    };
-                    let have_last = self.have_last;
-                    if have_last && same_bits(&last.bits, &sensor_bits(s)) {
-                        t.repeat_block(SENSOR_COLUMNS.len(), &last.bytes, last.len)?;
-                    } else {
-                        let floats = [
-                            e.exposure_s,
-                            e.signal_e,
-                            e.dark_e,
-                            e.noise_e,
-                            e.snr,
-                            e.dn_mean,
-                        ];
-                        let ints = [e.saturated as u64, s.dn as u64];
-                        next.fill(have_last.then_some(last), &sensor_bits(s), &floats, ints);
-                        let p = next.len;
-                        t.repeat_block(SENSOR_COLUMNS.len(), &next.bytes, p)?;
-                        self.cur ^= 1;
-                        self.have_last = true;
+                    let text = &mut self.sensor;
+                    if !same_bits(&text.bits, &sensor_bits(s)) {
+                        text.fill(s);
                     }
+                    t.repeat_block(SENSOR_COLUMNS.len(), &text.bytes, text.len)?;
                 }
                 None => {
                     for _ in SENSOR_COLUMNS {
