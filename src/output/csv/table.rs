@@ -209,13 +209,13 @@ fn needs_quotes(s: &[u8]) -> bool {
     s.iter().any(|&b| matches!(b, b',' | b'"' | b'\r' | b'\n'))
 }
 
-/// A repeated group up to this many bytes is copied by [`Table::repeat_block`] as one
-/// fixed-size copy.
+/// A repeated group up to this many bytes is copied by [`Table::repeat_block`] as fixed-size
+/// copies (one of half this size, or two that overlap).
 pub(super) const SHORT_BLOCK: usize = 128;
 
 /// Size of a table's buffer \[bytes\].
 const BUFFER: usize = 1 << 16;
-/// Room kept free in the buffer before each number: the longest number cell (24 bytes) and
+/// Room made free in the buffer before each field: the longest number cell (24 bytes) and
 /// its comma, copied as a fixed 24-byte block and cut to length.
 const SLACK: usize = 32;
 
@@ -225,10 +225,16 @@ const SLACK: usize = 32;
 /// ([`Table::f64`], [`Table::u64`], [`Table::str`], [`Table::empty`], then
 /// [`Table::end_row`]: no `Cell` is built, which is what curve.csv's writer uses); both go
 /// through the same field writers, so their bytes are the same.
+///
+/// The buffer is a fixed, initialised block with a length of its own (not a `Vec`): a field
+/// is a fixed-size copy at a position and a new length, with no capacity to check and no
+/// `truncate` after, and a group of fields can be copied as two fixed-size halves that
+/// overlap ([`Table::repeat_block`]), which a `Vec` cannot do without `unsafe`.
 pub struct Table<W: Write> {
     out: W,
-    /// Bytes not yet handed to `out` (flushed when fewer than [`SLACK`] bytes are free).
-    buf: Vec<u8>,
+    /// Bytes not yet handed to `out`: the first `len` (flushed when a field would not fit).
+    buf: Box<[u8; BUFFER]>,
+    len: usize,
     /// Per column, the last float written there.
     last: Vec<Option<Formatted>>,
     /// Fields of the first row written: every later row must have as many.
@@ -244,7 +250,11 @@ impl<W: Write> Table<W> {
     pub fn append(w: W) -> Self {
         Table {
             out: w,
-            buf: Vec::with_capacity(BUFFER),
+            buf: vec![0; BUFFER]
+                .into_boxed_slice()
+                .try_into()
+                .expect("a buffer of BUFFER bytes"),
+            len: 0,
             last: Vec::new(),
             fields: None,
             n: 0,
@@ -273,26 +283,38 @@ impl<W: Write> Table<W> {
         self.end_row()
     }
 
-    /// Start the next field: room for a number, and its comma. The column's index.
+    /// Where the next `n` bytes (`n` at most [`BUFFER`]) go, with at least `n` bytes free
+    /// from there: the buffer is flushed first where they would not fit.
+    #[inline(always)]
+    fn room(&mut self, n: usize) -> std::io::Result<usize> {
+        if self.len > BUFFER - n {
+            self.flush_buf()?;
+            return Ok(0);
+        }
+        Ok(self.len)
+    }
+
+    /// Start the next field: room for a number, and its comma. Where the field's bytes go.
     #[inline]
     fn field(&mut self) -> std::io::Result<usize> {
-        if self.buf.capacity() - self.buf.len() < SLACK {
-            self.flush_buf()?;
-        }
-        let col = self.n;
-        if col > 0 {
-            self.buf.push(b',');
-            self.wrote = true;
-        }
+        let at = self.room(SLACK)?;
+        // the comma is stored either way (one store, no branch) but counted only after the
+        // row's first field; a first field's bytes overwrite it
+        self.buf[at] = b',';
+        let comma = self.n > 0;
+        self.wrote |= comma;
         self.n += 1;
-        Ok(col)
+        let at = at + comma as usize;
+        self.len = at;
+        Ok(at)
     }
 
     /// A float field, in shortest round-trip form; the column's last text is reused when the
     /// value repeats.
     #[inline]
     pub fn f64(&mut self, x: f64) -> std::io::Result<()> {
-        let col = self.field()?;
+        let col = self.n;
+        let at = self.field()?;
         if self.last.len() <= col {
             self.last.resize(col + 1, None);
         }
@@ -300,10 +322,9 @@ impl<W: Write> Table<W> {
             Some(f) if f.bits == x.to_bits() => f,
             _ => self.last[col].insert(Formatted::new(x)),
         };
-        // a fixed 24-byte copy cut to length: no call to memcpy for a short cell
-        let at = self.buf.len();
-        self.buf.extend_from_slice(&f.bytes);
-        self.buf.truncate(at + f.len as usize);
+        // a fixed 24-byte copy, then the length: no call to memcpy for a short cell
+        self.buf[at..at + 24].copy_from_slice(&f.bytes);
+        self.len = at + f.len as usize;
         self.wrote = true;
         Ok(())
     }
@@ -311,16 +332,29 @@ impl<W: Write> Table<W> {
     /// An unsigned integer field.
     #[inline]
     pub fn u64(&mut self, v: u64) -> std::io::Result<()> {
-        self.field()?;
+        let at = self.field()?;
         // Written by hand rather than through `itoa`: the digits are written right-aligned
         // ending at byte 20 of a 44-byte block, and the 24 bytes from the first digit are
         // copied whole, then cut: a fixed-size copy, no call to memcpy, no digit count.
         let mut digits = [0u8; 44];
         let i = crate::numeric::fmt::digits_before(&mut digits, 20, v);
-        let at = self.buf.len();
-        self.buf.extend_from_slice(&digits[i..i + 24]);
-        self.buf.truncate(at + 20 - i);
+        self.buf[at..at + 24].copy_from_slice(&digits[i..i + 24]);
+        self.len = at + 20 - i;
         self.wrote = true;
+        Ok(())
+    }
+
+    /// `bytes` appended as they are, of any length: through the buffer, or (longer than the
+    /// whole buffer) straight to the writer after it.
+    fn put(&mut self, bytes: &[u8]) -> std::io::Result<()> {
+        if bytes.len() > BUFFER - self.len {
+            self.flush_buf()?;
+            if bytes.len() > BUFFER {
+                return self.out.write_all(bytes);
+            }
+        }
+        self.buf[self.len..self.len + bytes.len()].copy_from_slice(bytes);
+        self.len += bytes.len();
         Ok(())
     }
 
@@ -329,20 +363,20 @@ impl<W: Write> Table<W> {
     #[cold]
     #[inline(never)]
     fn repeat_fields(&mut self, fields: usize, bytes: &[u8]) -> std::io::Result<()> {
-        if self.buf.capacity() - self.buf.len() < bytes.len() + SLACK {
-            self.flush_buf()?;
-        }
         // the first field's comma is in `bytes` only when it was not the row's first field
         debug_assert!(self.n > 0, "a repeated group never starts a row");
-        self.buf.extend_from_slice(bytes);
+        self.put(bytes)?;
         self.n += fields;
         self.wrote = true;
         Ok(())
     }
 
     /// [`Table::repeat_fields`] of the first `len` bytes of `block`: up to [`SHORT_BLOCK`]
-    /// bytes as one fixed-size copy cut to length (no call to memcpy; the sensor's eight
-    /// fields are about 60 to 100 bytes), a longer group as it is.
+    /// bytes as fixed-size copies (no call to memcpy; the sensor's eight fields are about 60
+    /// to 125 bytes), a longer group as it is. Up to half of [`SHORT_BLOCK`] is one copy of
+    /// that size; more is its first half and its last (`len` bytes ending at `len`), which
+    /// overlap where it is shorter than [`SHORT_BLOCK`]: every byte of the group is written
+    /// and none after it is counted.
     #[inline(always)]
     pub(super) fn repeat_block<const N: usize>(
         &mut self,
@@ -350,14 +384,21 @@ impl<W: Write> Table<W> {
         block: &[u8; N],
         len: usize,
     ) -> std::io::Result<()> {
-        if len > SHORT_BLOCK || self.buf.capacity() - self.buf.len() < SHORT_BLOCK + SLACK {
+        const HALF: usize = SHORT_BLOCK / 2;
+        const { assert!(N >= SHORT_BLOCK, "a block holds SHORT_BLOCK bytes to copy") };
+        if len > SHORT_BLOCK {
             return self.repeat_fields(fields, &block[..len]);
         }
         debug_assert!(self.n > 0, "a repeated group never starts a row");
-        let at = self.buf.len();
-        let head: &[u8; SHORT_BLOCK] = block[..SHORT_BLOCK].try_into().expect("a fixed slice");
-        self.buf.extend_from_slice(head);
-        self.buf.truncate(at + len);
+        let at = self.room(SHORT_BLOCK)?;
+        let dst = &mut self.buf[at..at + SHORT_BLOCK];
+        if len <= HALF {
+            dst[..HALF].copy_from_slice(&block[..HALF]);
+        } else {
+            dst[..HALF].copy_from_slice(&block[..HALF]);
+            dst[len - HALF..len].copy_from_slice(&block[len - HALF..len]);
+        }
+        self.len = at + len;
         self.n += fields;
         self.wrote = true;
         Ok(())
@@ -369,18 +410,16 @@ impl<W: Write> Table<W> {
         let b = s.as_bytes();
         self.wrote |= !b.is_empty();
         if !needs_quotes(b) {
-            self.buf.extend_from_slice(b);
-            return Ok(());
+            return self.put(b);
         }
-        self.buf.push(b'"');
+        self.put(b"\"")?;
         for part in b.split_inclusive(|&c| c == b'"') {
-            self.buf.extend_from_slice(part);
+            self.put(part)?;
             if part.last() == Some(&b'"') {
-                self.buf.push(b'"');
+                self.put(b"\"")?;
             }
         }
-        self.buf.push(b'"');
-        Ok(())
+        self.put(b"\"")
     }
 
     /// An empty field (a value that does not exist for this row).
@@ -393,14 +432,14 @@ impl<W: Write> Table<W> {
     /// refused.
     pub fn end_row(&mut self) -> std::io::Result<()> {
         let n = std::mem::take(&mut self.n);
+        let mut at = self.room(3)?;
         if !std::mem::take(&mut self.wrote) {
             // An empty record (or one empty field) reads back only quoted.
-            if self.buf.capacity() - self.buf.len() < SLACK {
-                self.flush_buf()?;
-            }
-            self.buf.extend_from_slice(b"\"\"");
+            self.buf[at..at + 2].copy_from_slice(b"\"\"");
+            at += 2;
         }
-        self.buf.push(b'\n');
+        self.buf[at] = b'\n';
+        self.len = at + 1;
         match self.fields {
             None => self.fields = Some(n),
             Some(f) if f != n => {
@@ -415,8 +454,8 @@ impl<W: Write> Table<W> {
 
     /// Hand the buffered bytes to the writer.
     fn flush_buf(&mut self) -> std::io::Result<()> {
-        self.out.write_all(&self.buf)?;
-        self.buf.clear();
+        self.out.write_all(&self.buf[..self.len])?;
+        self.len = 0;
         Ok(())
     }
 
