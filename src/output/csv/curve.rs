@@ -168,14 +168,17 @@ pub struct CurveWriter<W: Write> {
 const SENSOR_BLOCK: usize = 6 * 25 + 2 * 21 + 32;
 
 /// The sensor columns of the row before: their values' bits and their bytes (commas
-/// included), with the exposure's and the dark electrons' fields kept apart. A row whose
-/// sensor values are bit for bit the row before's (a saturated plateau at a fixed exposure)
-/// copies these bytes instead of writing eight fields. Otherwise the block is written again
-/// in place: the exposure's field is the block's first and stays where it is while the
-/// exposure does not change, and the dark electrons' (which change only with the exposure)
-/// is copied from its own small block, so a changing row at a fixed exposure is four floats
-/// formatted and two integers written one after the other, without a per-field test or
-/// table (no cell, no per-field bookkeeping of the table, no allocation).
+/// included), with the fields that seldom change kept apart. A row whose sensor values are
+/// bit for bit the row before's (a saturated plateau at a fixed exposure) copies these bytes
+/// instead of writing eight fields. Otherwise the block is written again in place: the
+/// exposure's field is the block's first and stays where it is while the exposure does not
+/// change, and the dark electrons' (which change only with the exposure) is copied from a
+/// [`Field`] of its own, formatted again only when its value changes; so a changing row at a
+/// fixed exposure is four floats formatted and two integers written one after the other,
+/// without a test per field or a table (no cell, no per-field bookkeeping of the table, no
+/// allocation). (A field of its own for the mean DN, which repeats in the rows where the ADC
+/// clips a signal that still changes, did not pay: 7 % of the changing rows at 200 000
+/// frames, less than the copy and the test cost in the others.)
 ///
 /// It always describes some record: it starts as the text of the all-zero one, so that the
 /// first row needs no flag (a first row of zeros copies the bytes that it would have written).
@@ -188,9 +191,35 @@ struct SensorText {
     len: usize,
     /// Where the exposure's field (the block's first) ends: the signal's comma.
     exposure_end: usize,
-    /// The dark electrons' field, with its comma (at most 25 bytes), and its length.
-    dark: [u8; 32],
-    dark_len: usize,
+    /// The dark electrons' field.
+    dark: Field,
+}
+
+/// One float field of [`SensorText`] kept apart from its block: its comma and its text (at
+/// most 25 bytes), copied into the block as one fixed 32-byte copy.
+#[derive(Clone, Copy)]
+struct Field {
+    bytes: [u8; 32],
+    len: usize,
+}
+
+impl Field {
+    const EMPTY: Field = Field {
+        bytes: [0; 32],
+        len: 0,
+    };
+
+    /// The field of `x`.
+    fn set(&mut self, x: f64) {
+        self.len = put_float(&mut self.bytes, 0, x);
+    }
+
+    /// This field copied to `p` of `blk` (with 32 bytes free from `p`); where it ends.
+    #[inline(always)]
+    fn copy_to(&self, blk: &mut [u8], p: usize) -> usize {
+        blk[p..p + 32].copy_from_slice(&self.bytes);
+        p + self.len
+    }
 }
 
 /// `x`'s field, its comma and its shortest text ([`write_shortest`]), written at `p` of
@@ -202,6 +231,25 @@ fn put_float(blk: &mut [u8], p: usize, x: f64) -> usize {
     p + 1 + write_shortest(&mut field[1..], x)
 }
 
+/// [`write_u64`] of `dn as u64` (a DN, a whole number: NaN and negatives give 0, from 2⁶⁴ on
+/// `u64::MAX`): one conversion where it is below 10 000 (a 12-bit ADC's always is), where the
+/// saturating `as u64` is a dozen instructions.
+#[inline(always)]
+fn write_dn(dst: &mut [u8], dn: f64) -> usize {
+    if (0.0..10_000.0).contains(&dn) {
+        write_u64(dst, dn as u16 as u64)
+    } else {
+        write_dn_wide(dst, dn)
+    }
+}
+
+/// [`write_dn`] from 10 000 on, or not a number.
+#[cold]
+#[inline(never)]
+fn write_dn_wide(dst: &mut [u8], dn: f64) -> usize {
+    write_u64(dst, dn as u64)
+}
+
 impl SensorText {
     /// The text of the all-zero record (every float 0.0, not saturated, DN 0).
     fn new() -> SensorText {
@@ -211,8 +259,7 @@ impl SensorText {
             bytes: [0; SENSOR_BLOCK],
             len: 0,
             exposure_end: 0,
-            dark: [0; 32],
-            dark_len: 0,
+            dark: Field::EMPTY,
         };
         t.fill(&SensorRecord {
             expected: Expected {
@@ -229,9 +276,9 @@ impl SensorText {
         t
     }
 
-    /// This block written again for a row whose sensor values (`bits`, [`sensor_bits`]) are
-    /// not all the block's: the exposure's field and the dark electrons' only where their
-    /// bits changed, the others always. Out of line: the common row (all the same) stays a
+    /// This block written again for a row whose sensor values (`s`) are not all the
+    /// block's: the exposure's and the dark electrons' fields only where their bits changed,
+    /// the others always. Out of line: the common row (all the same) stays a
     /// comparison and a copy in the row writer.
     #[inline(never)]
     fn fill(&mut self, s: &SensorRecord) {
@@ -241,12 +288,11 @@ impl SensorText {
             self.exposure_end = put_float(&mut self.bytes, 0, f64::from_bits(exposure));
         }
         if dark != self.bits[2] {
-            self.dark_len = put_float(&mut self.dark, 0, f64::from_bits(dark));
+            self.dark.set(f64::from_bits(dark));
         }
         let blk = &mut self.bytes;
         let mut p = put_float(blk, self.exposure_end, f64::from_bits(signal));
-        blk[p..p + 32].copy_from_slice(&self.dark);
-        p += self.dark_len;
+        p = self.dark.copy_to(blk, p);
         p = put_float(blk, p, f64::from_bits(noise));
         p = put_float(blk, p, f64::from_bits(snr));
         p = put_float(blk, p, f64::from_bits(dn_mean));
@@ -255,7 +301,7 @@ impl SensorText {
         blk[p + 1] = b'0' + saturated as u8;
         blk[p + 2] = b',';
         p += 3;
-        p += write_u64(&mut blk[p..p + 24], f64::from_bits(dn) as u64);
+        p += write_dn(&mut blk[p..p + 24], f64::from_bits(dn));
         self.len = p;
         self.bits = bits;
     }

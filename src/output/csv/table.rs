@@ -373,10 +373,10 @@ impl<W: Write> Table<W> {
 
     /// [`Table::repeat_fields`] of the first `len` bytes of `block`: up to [`SHORT_BLOCK`]
     /// bytes as fixed-size copies (no call to memcpy; the sensor's eight fields are about 60
-    /// to 125 bytes), a longer group as it is. Up to half of [`SHORT_BLOCK`] is one copy of
-    /// that size; more is its first half and its last (`len` bytes ending at `len`), which
-    /// overlap where it is shorter than [`SHORT_BLOCK`]: every byte of the group is written
-    /// and none after it is counted.
+    /// to 125 bytes), a longer group as it is. The group's first half of [`SHORT_BLOCK`] is
+    /// copied, and where it is longer, its last half or (up to three quarters) its last
+    /// quarter, ending at `len`: the copies overlap, every byte of the group is written, and
+    /// none after it is counted.
     #[inline(always)]
     pub(super) fn repeat_block<const N: usize>(
         &mut self,
@@ -392,11 +392,12 @@ impl<W: Write> Table<W> {
         debug_assert!(self.n > 0, "a repeated group never starts a row");
         let at = self.room(SHORT_BLOCK)?;
         let dst = &mut self.buf[at..at + SHORT_BLOCK];
-        if len <= HALF {
-            dst[..HALF].copy_from_slice(&block[..HALF]);
-        } else {
-            dst[..HALF].copy_from_slice(&block[..HALF]);
+        const QUARTER: usize = SHORT_BLOCK / 4;
+        dst[..HALF].copy_from_slice(&block[..HALF]);
+        if len > HALF + QUARTER {
             dst[len - HALF..len].copy_from_slice(&block[len - HALF..len]);
+        } else if len > HALF {
+            dst[len - QUARTER..len].copy_from_slice(&block[len - QUARTER..len]);
         }
         self.len = at + len;
         self.n += fields;
