@@ -444,6 +444,39 @@ pub fn parse_row(header: &[&str], line: &str, tolerance: f64) -> Option<FrameRec
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::camera::regime::Regime;
+    use crate::integrate::footprint::PixelValue;
+
+    fn pv(value: f64, error: f64, evaluations: u64) -> PixelValue {
+        PixelValue {
+            value,
+            error,
+            evaluations,
+            converged: true,
+        }
+    }
+
+    /// CurveWriter::write's bytes for `records` against the reference, Table::row of
+    /// curve_row_with, with the optional groups of `c`.
+    fn assert_writes_its_cells(records: &[FrameRecord], c: CurveColumns) {
+        let mut w = CurveWriter::new(Vec::new(), c).unwrap();
+        let mut t = Table::new(Vec::new(), &curve_columns(c)).unwrap();
+        for r in records {
+            w.write(r).unwrap();
+            t.row(curve_row_with(r, c)).unwrap();
+        }
+        let got = String::from_utf8(w.table.finish().unwrap()).unwrap();
+        let want = String::from_utf8(t.finish().unwrap()).unwrap();
+        if got != want {
+            // the first row that differs, rather than two files of megabytes
+            let (g, w) = got
+                .lines()
+                .zip(want.lines())
+                .find(|(g, w)| g != w)
+                .unwrap_or(("(a row missing)", "(a row missing)"));
+            panic!("{c:?}: the writer wrote\n{g}\nwhere the cells are\n{w}");
+        }
+    }
 
     #[test]
     fn the_curve_writer_writes_the_bytes_of_its_cells() {
@@ -451,16 +484,6 @@ mod tests {
         // reference. Every optional group on and off, sensor records present and absent,
         // repeated and changing values (the column caches and the sensor group's copy),
         // integers of every width, and enough rows that the buffer is flushed mid-table.
-        use crate::camera::regime::Regime;
-        use crate::camera::sensor::Expected;
-        use crate::integrate::footprint::PixelValue;
-        use crate::pipeline::sensor::SensorRecord;
-        let pv = |value: f64, error: f64, evaluations: u64| PixelValue {
-            value,
-            error,
-            evaluations,
-            converged: true,
-        };
         let mut records = Vec::new();
         for i in 0..3000u64 {
             let x = i as f64;
@@ -510,21 +533,214 @@ mod tests {
                         efficacy_lm_w,
                         sensor,
                     };
-                    let mut w = CurveWriter::new(Vec::new(), c).unwrap();
-                    let mut t = Table::new(Vec::new(), &curve_columns(c)).unwrap();
-                    for r in &records {
-                        w.write(r).unwrap();
-                        t.row(curve_row_with(r, c)).unwrap();
-                    }
-                    let got = w.table.finish().unwrap();
-                    let want = t.finish().unwrap();
-                    assert_eq!(
-                        String::from_utf8(got).unwrap(),
-                        String::from_utf8(want).unwrap(),
-                        "{c:?}"
-                    );
+                    assert_writes_its_cells(&records, c);
                 }
             }
+        }
+    }
+
+    /// A sensor record's values from a pattern number `j`: fixed and automatic exposures
+    /// (the exposure's and the dark electrons' fields kept in the block, written again when
+    /// they change, the dark electrons also alone), the all-zero record the block starts
+    /// as, values that are not finite, huge (an exponent's '+' dropped) or tiny, DNs of every
+    /// width and the conversions of `as u64` at its edges, and blocks of every length the
+    /// row writer copies differently (up to 64, 96, 128 bytes, and longer).
+    fn sensor_record(j: u64) -> SensorRecord {
+        const ODD: [f64; 12] = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -0.0,
+            5e-324,
+            1e15,
+            9_999_999_999_999_998.0,
+            1e16,
+            -1.25e21,
+            1.7976931348623157e308,
+            2.2250738585072014e-308,
+            0.1 + 0.2,
+        ];
+        const DN: [f64; 20] = [
+            0.0,
+            4095.0,
+            9999.0,
+            9999.9,
+            10_000.0,
+            65_535.0,
+            65_536.0,
+            70_000.0,
+            1e20,
+            9_223_372_036_854_775_808.0,
+            18_446_744_073_709_551_616.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -1.0,
+            -0.0,
+            0.5,
+            12.7,
+            -1e300,
+            9.5,
+        ];
+        let x = j as f64;
+        if j % 41 == 0 {
+            // the all-zero record (the first row is one): the block it starts with
+            return SensorRecord {
+                expected: Expected {
+                    signal_e: 0.0,
+                    dark_e: 0.0,
+                    noise_e: 0.0,
+                    snr: 0.0,
+                    dn_mean: 0.0,
+                    saturated: false,
+                    exposure_s: 0.0,
+                },
+                dn: 0.0,
+            };
+        }
+        // a fixed exposure, an automatic one (a new one every row) and one held for 9 rows
+        let exposure_s = match (j / 200) % 3 {
+            0 => 3e-4,
+            1 => 1e-4 * (1.0 + (j % 17) as f64 / 7.0),
+            _ => 2e-3 / (1 + j / 9) as f64,
+        };
+        // the dark electrons follow the exposure, and sometimes change alone
+        let dark_e = 125.0 * exposure_s + if j % 13 == 0 { 1e-3 } else { 0.0 };
+        let long = j % 97 < 3; // six 22- to 24-byte floats and a 20-digit DN: > 128 bytes
+        let odd = |k: u64| ODD[((j + k) % ODD.len() as u64) as usize];
+        let pick = |k: u64, plain: f64| {
+            if long {
+                -1.234_567_890_123_456_7e-300 * (1.0 + k as f64)
+            } else if (j + k) % 23 == 0 {
+                odd(k)
+            } else {
+                plain
+            }
+        };
+        let signal_e = pick(1, 1e5 / (1.0 + x * x));
+        let noise_e = pick(2, (signal_e.abs() + 169.5).sqrt());
+        let dn_mean = pick(3, if j % 4 == 0 { 4095.0 } else { 100.0 + x / 3.3 });
+        SensorRecord {
+            expected: Expected {
+                signal_e,
+                dark_e: if long { pick(4, dark_e) } else { dark_e },
+                noise_e,
+                snr: pick(5, signal_e / noise_e),
+                dn_mean,
+                saturated: j % 3 == 0,
+                exposure_s: if long {
+                    pick(6, exposure_s)
+                } else {
+                    exposure_s
+                },
+            },
+            dn: if long {
+                1e20
+            } else if j % 5 == 0 {
+                DN[((j / 5) % DN.len() as u64) as usize]
+            } else {
+                (j * 37 % 4096) as f64
+            },
+        }
+    }
+
+    #[test]
+    fn the_sensor_block_writes_the_bytes_of_its_cells() {
+        // The sensor block's writer (SensorText::fill, the row writer's repeated-row copy,
+        // Table::repeat_block) against Table::row of curve_row_with: the records of
+        // `sensor_record`, each once in some stretches and six times over in others (the
+        // copy of the row before's block, including right after a changing row and where
+        // the row before had no sensor record), rows without a record, and enough rows
+        // that the buffer is flushed mid-table, at every offset of a block.
+        let mut records = Vec::new();
+        for i in 0..12_000u64 {
+            let j = if (i / 300) % 2 == 0 { i / 6 } else { i };
+            let x = i as f64;
+            records.push(FrameRecord {
+                frame: i,
+                time_s: 1.0 + x * 0.1,
+                distance_m: 1.7384e6 * (1.0 + x),
+                angular_radius_rad: 1.0 / (1.0 + x),
+                regime: Regime::Falloff,
+                pixel: pv(52.0 / (1.0 + x), 0.0, 0),
+                exact: Some(52.0),
+                body_irradiance: pv(162.7 / (1.0 + x), 0.0, 0),
+                sensor: (i % 59 != 58).then(|| sensor_record(j)),
+            });
+        }
+        // rows that differ from the row before in one value only, each of the eight in turn
+        // (and back): the repeated-row test must look at every one
+        let base = records[records.len() - 1];
+        for i in 0..160u64 {
+            let mut r = base;
+            let s = r.sensor.as_mut().expect("a sensor record");
+            let e = &mut s.expected;
+            if i % 2 == 1 {
+                match (i / 2) % 8 {
+                    0 => e.exposure_s *= 1.5,
+                    1 => e.signal_e += 1.0,
+                    2 => e.dark_e += 1e-3,
+                    3 => e.noise_e += 1.0,
+                    4 => e.snr += 1.0,
+                    5 => e.dn_mean += 1.0,
+                    6 => e.saturated = !e.saturated,
+                    _ => s.dn += 1.0,
+                }
+            }
+            records.push(r);
+        }
+        for exact in [false, true] {
+            let c = CurveColumns {
+                exact,
+                efficacy_lm_w: None,
+                sensor: true,
+            };
+            assert_writes_its_cells(&records, c);
+        }
+        // every length of block the row writer copies differently occurs
+        let lengths: Vec<usize> = (0..1000)
+            .map(|j| {
+                let mut text = SensorText::new();
+                text.fill(&sensor_record(j));
+                text.len
+            })
+            .collect();
+        for (lo, hi) in [(0, 64), (65, 96), (97, 128), (129, SENSOR_BLOCK)] {
+            assert!(
+                lengths.iter().any(|n| (lo..=hi).contains(n)),
+                "no block of {lo} to {hi} bytes"
+            );
+        }
+    }
+
+    #[test]
+    fn a_dn_is_written_as_its_integer() {
+        // write_dn (one conversion below 10 000) against write_u64 of `dn as u64`: every
+        // whole DN to 70 000, fractions, and the edges of `as u64`.
+        let mut values: Vec<f64> = (0..70_000).map(|v| v as f64).collect();
+        values.extend((0..20_000).map(|v| v as f64 * 0.37));
+        values.extend([
+            -0.0,
+            -0.5,
+            -1.0,
+            9_999.999_999_999_998,
+            10_000.0,
+            f64::NAN,
+            -f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            9_223_372_036_854_775_807.0,
+            9_223_372_036_854_775_808.0,
+            18_446_744_073_709_549_568.0,
+            18_446_744_073_709_551_616.0,
+            1e300,
+            5e-324,
+        ]);
+        let (mut got, mut want) = ([0u8; 24], [0u8; 24]);
+        for dn in values {
+            let n = write_dn(&mut got, dn);
+            let m = write_u64(&mut want, dn as u64);
+            assert_eq!(&got[..n], &want[..m], "{dn:e}");
         }
     }
 }

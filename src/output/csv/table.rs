@@ -553,7 +553,9 @@ mod tests {
         // rows longer than the buffer: many numbers, one long text
         let long: Vec<Cell> = (0..6000).map(|i| Cell::F64(i as f64 / 7.0)).collect();
         let text = vec![Cell::Text("ab\"c,".repeat(30_000)), Cell::F64(1.5)];
-        for r in [long, text] {
+        // and a text longer than the buffer without quotes: written past the buffer
+        let plain = vec![Cell::F64(2.5), Cell::Text("plain".repeat(40_000))];
+        for r in [long, text, plain] {
             let mut t = Table::append(Vec::new());
             t.row(r.clone()).unwrap();
             t.row(r.clone()).unwrap();
@@ -640,6 +642,31 @@ mod tests {
             let n = write_u64(&mut digits, v);
             assert_eq!(&digits[..n], v.to_string().as_bytes());
         }
+    }
+
+    #[test]
+    fn a_repeated_group_is_copied_as_it_is() {
+        // Table::repeat_block (fixed-size copies that overlap) against the same bytes put as
+        // they are (Table::repeat_fields): every length from 0 to past SHORT_BLOCK, at every
+        // offset of the buffer (the rows flush it on the way).
+        let mut block = [0u8; 2 * SHORT_BLOCK];
+        for (i, b) in block.iter_mut().enumerate() {
+            *b = b'a' + (i % 26) as u8;
+        }
+        let mut fast = Table::append(Vec::new());
+        let mut slow = Table::append(Vec::new());
+        for round in 0..5000 {
+            let len = round % (SHORT_BLOCK + 10);
+            fast.u64(round as u64).unwrap();
+            slow.u64(round as u64).unwrap();
+            fast.repeat_block(2, &block, len).unwrap();
+            slow.repeat_fields(2, &block[..len]).unwrap();
+            fast.end_row().unwrap();
+            slow.end_row().unwrap();
+        }
+        let (got, want) = (fast.finish().unwrap(), slow.finish().unwrap());
+        assert!(want.len() > 4 * BUFFER, "{} bytes", want.len());
+        assert!(got == want, "the copied groups differ");
     }
 
     #[test]
