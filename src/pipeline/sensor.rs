@@ -5,7 +5,7 @@
 
 use crate::camera::regime::{falloff_start_distance, plateau_end_distance, Regime};
 use crate::camera::sensor::exposure::{self, Limits};
-use crate::camera::sensor::noise::{draw_or_certain, noiseless_dn, sample_dn, DrawKey};
+use crate::camera::sensor::noise::{noiseless_dn, DrawKey, Sampler};
 use crate::camera::sensor::psf::{
     airy_centre_fraction, centre_stencil, convolve_frame, gaussian_disk_fraction, Kernel,
 };
@@ -69,6 +69,8 @@ pub struct SensorEvaluator<'a> {
     plan: &'a Plan,
     /// The plan's sensor.
     pub sensor: SensorPlan,
+    /// Its draws, with their constants computed once.
+    sampler: Sampler,
     /// Photo-electrons per second per W m⁻² sr⁻¹ of the centre pixel's value.
     pub rate_per_radiance: f64,
     /// G_pix of the centre pixel \[sr\].
@@ -143,6 +145,7 @@ impl<'a> SensorEvaluator<'a> {
             fixed,
             plan,
             sensor,
+            sampler: Sampler::new(&sensor),
             rate_per_radiance: sensor.electrons_per_s_per_radiance(cam.focal_length_m, g_pix),
             g_pix,
             centre_index,
@@ -231,8 +234,7 @@ impl<'a> SensorEvaluator<'a> {
             .enumerate()
             .map(|(p, &s)| {
                 if self.sensor.noise {
-                    sample_dn(
-                        &self.sensor,
+                    self.sampler.sample_dn(
                         s,
                         dark,
                         DrawKey {
@@ -299,12 +301,8 @@ impl<'a> SensorEvaluator<'a> {
 
     /// One noisy sample of the centre pixel's DN for `expected`, keyed by (seed, frame, pixel).
     fn draw(&self, expected: &Expected, frame: u64) -> f64 {
-        sample_dn(
-            &self.sensor,
-            expected.signal_e,
-            expected.dark_e,
-            self.key(frame),
-        )
+        self.sampler
+            .sample_dn(expected.signal_e, expected.dark_e, self.key(frame))
     }
 
     /// The keys of the centre pixel's draws in `frame`.
@@ -329,26 +327,23 @@ impl<'a> SensorEvaluator<'a> {
         let bits = pixel_value.to_bits();
         // The same arithmetic as `record_expected` with the run's constants (bit for bit: the
         // `sensor_cli` tests compare both paths).
+        let signal_e = self.rate_per_radiance * pixel_value * f.exposure_s;
+        // the DN, and whether it needed no draw (noiseless, or full scale for certain: what
+        // `certain_dn` tells, decided once inside `draw_or_certain`); drawn before the
+        // expected values are worked out, which then need not be kept across the draw's call
+        let (dn, certain) = if self.sensor.noise {
+            self.sampler
+                .draw_or_certain(signal_e, f.dark_e, self.key(frame))
+        } else {
+            (noiseless_dn(&self.sensor, signal_e, f.dark_e), true)
+        };
         let expected = Expected::with_floor(
             &self.sensor,
-            self.rate_per_radiance * pixel_value * f.exposure_s,
+            signal_e,
             f.exposure_s,
             f.dark_e,
             f.floor_var_e2,
         );
-        // the DN, and whether it needed no draw (noiseless, or full scale for certain: what
-        // `certain_dn` tells, decided once inside `draw_or_certain`)
-        let (dn, certain) = if self.sensor.noise {
-            draw_or_certain(
-                &self.sensor,
-                expected.signal_e,
-                expected.dark_e,
-                self.key(frame),
-            )
-        } else {
-            let dn = noiseless_dn(&self.sensor, expected.signal_e, expected.dark_e);
-            (dn, true)
-        };
         let r = SensorRecord { expected, dn };
         if certain {
             LAST_CERTAIN.set((self.id, bits));

@@ -21,7 +21,32 @@ pub struct DrawKey {
 
 /// ADC: DN = ⌊x/g⌋ + bias, clipped to [0, 2^bits − 1], for x electrons after read noise.
 pub fn quantise(sensor: &SensorPlan, x_e: f64) -> f64 {
-    (floor(x_e / sensor.gain_e_per_dn) + sensor.bias_dn as f64).clamp(0.0, sensor.full_scale_dn())
+    Adc::new(sensor).quantise(x_e)
+}
+
+/// The ADC's constants as f64 (the bias and full scale converted once, not per sample).
+#[derive(Debug, Clone, Copy)]
+struct Adc {
+    gain: f64,
+    bias: f64,
+    full_scale: f64,
+}
+
+impl Adc {
+    fn new(sensor: &SensorPlan) -> Adc {
+        Adc {
+            gain: sensor.gain_e_per_dn,
+            bias: sensor.bias_dn as f64,
+            full_scale: sensor.full_scale_dn(),
+        }
+    }
+
+    /// [`quantise`]: ⌊x/g⌋ + bias clipped to [0, full scale]. The division stays a division
+    /// (x·(1/g) rounds differently for some x).
+    #[inline]
+    fn quantise(&self, x_e: f64) -> f64 {
+        (floor(x_e / self.gain) + self.bias).clamp(0.0, self.full_scale)
+    }
 }
 
 /// The noise-free DN (`noise = false`): the expected electrons, clipped at the full well,
@@ -37,92 +62,169 @@ pub fn noiseless_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64) -> f64 {
 /// of the 2⁻⁵³ resolution of one uniform: no test, and no run, can tell.
 pub const CERTAIN_SIGMAS: f64 = 20.0;
 
-/// One sample of the pixel's DN for expected photo- and dark electrons `signal_e`, `dark_e`.
-///
-/// The draws are keyed by (seed, frame, pixel): the pixel's first Philox4x64 block
-/// ([`rng::first_block`]) holds the first two words of the Poisson draw (words 0–1: an
-/// inversion's uniform, or a PTRS attempt's two) and of the read noise (words 2–3: the
-/// ziggurat's word and a wedge's or a retry's), so a pixel whose draws are accepted at once
-/// (an inversion below λ = 10, a PTRS draw on its first attempt, and 98.5 % of normals)
-/// costs one block. With N ≥ λ − kσ and R ≥ −kσ_r certain
-/// ([`CERTAIN_SIGMAS`]):
-/// when even ⌊(min(λ − k√λ, FW) − kσ_r)/g⌋ + bias reads as full scale, the DN is full scale
-/// whatever the draws, and none is made (a saturated plateau costs no random numbers); when
-/// λ − k√λ ≥ FW, N is clipped to FW for certain and only the read noise is drawn.
+/// One sample of the pixel's DN for expected photo- and dark electrons `signal_e`, `dark_e`
+/// ([`Sampler::sample_dn`]; a caller with many samples of one sensor builds the [`Sampler`]
+/// once).
 pub fn sample_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) -> f64 {
-    draw_or_certain(sensor, signal_e, dark_e, key).0
-}
-
-/// [`sample_dn`], and whether its DN needed no draw (full scale for certain: what
-/// [`certain_dn`] tells, decided here once).
-#[inline]
-pub fn draw_or_certain(
-    sensor: &SensorPlan,
-    signal_e: f64,
-    dark_e: f64,
-    key: DrawKey,
-) -> (f64, bool) {
-    let lambda = signal_e + dark_e;
-    let (full_scale, well) = certain(sensor, lambda);
-    if full_scale {
-        return (sensor.full_scale_dn(), true);
-    }
-    (drawn(sensor, lambda, well, key), false)
-}
-
-/// The drawn DN for a Poisson mean `lambda` that is not full scale for certain (`well`: N is
-/// clipped to the full well for certain).
-#[inline(never)]
-fn drawn(sensor: &SensorPlan, lambda: f64, well: bool, key: DrawKey) -> f64 {
-    let fw = sensor.full_well_e;
-    let first = rng::first_block(key.seed, key.frame, key.pixel);
-    let electrons = if well {
-        fw
-    } else {
-        let mut shot = PixelStream::primed(
-            key.seed,
-            key.frame,
-            key.pixel,
-            Purpose::Shot,
-            [first[0], first[1]],
-        );
-        poisson::sample(lambda, &mut shot).min(fw)
-    };
-    let read = if sensor.read_noise_e > 0.0 {
-        let mut r = PixelStream::primed(
-            key.seed,
-            key.frame,
-            key.pixel,
-            Purpose::Read,
-            [first[2], first[3]],
-        );
-        sensor.read_noise_e * normal::standard(&mut r)
-    } else {
-        0.0
-    };
-    quantise(sensor, electrons + read)
+    Sampler::new(sensor).sample_dn(signal_e, dark_e, key)
 }
 
 /// The DN of `signal_e`, `dark_e` when no draw can change it: full scale for certain
 /// ([`CERTAIN_SIGMAS`]), the one [`sample_dn`] returns then whatever its key; else None.
-#[inline]
 pub fn certain_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64) -> Option<f64> {
-    certain(sensor, signal_e + dark_e)
+    let sampler = Sampler::new(sensor);
+    sampler
+        .certain(signal_e + dark_e)
         .0
-        .then(|| sensor.full_scale_dn())
+        .then_some(sampler.adc.full_scale)
 }
 
-/// What is certain for a Poisson mean `lambda` ([`CERTAIN_SIGMAS`]): (the DN is full scale
-/// whatever the draws, N ≥ FW).
+/// λ − k√λ: the count a Poisson draw of mean λ is taken never to fall below
+/// ([`CERTAIN_SIGMAS`]).
 #[inline]
-fn certain(sensor: &SensorPlan, lambda: f64) -> (bool, bool) {
-    let lowest_n = lambda - CERTAIN_SIGMAS * lambda.sqrt();
-    let fw = sensor.full_well_e;
-    let full_scale = quantise(
-        sensor,
-        lowest_n.min(fw) - CERTAIN_SIGMAS * sensor.read_noise_e,
-    ) == sensor.full_scale_dn();
-    (full_scale, lowest_n >= fw)
+fn lowest_count(lambda: f64) -> f64 {
+    lambda - CERTAIN_SIGMAS * lambda.sqrt()
+}
+
+/// Whether the DN is full scale whatever the read noise for a count `n` (already clipped to
+/// the full well): ⌊(n − kσ_r)/g⌋ + bias reads as full scale.
+fn full_scale_at(adc: &Adc, read_noise_e: f64, n: f64) -> bool {
+    adc.quantise(n - CERTAIN_SIGMAS * read_noise_e) == adc.full_scale
+}
+
+/// The least f64 n (in the order of the f64s, −∞ to +∞) at which [`full_scale_at`] holds, NaN
+/// when none does. The test is monotone in n: n − kσ_r, the division by g > 0, ⌊·⌋ and the
+/// clip each keep the order, and a clipped DN equals full scale exactly when the unclipped
+/// one reaches it; so it holds exactly for n ≥ the value returned, and a bisection over the
+/// f64s' bit patterns in their order (64 steps) finds the edge.
+fn least_full_scale_count(adc: &Adc, read_noise_e: f64) -> f64 {
+    // the keys as i128: those of −∞ and +∞ are 2⁶⁴ − 2⁵³ apart
+    let holds = |key: i128| full_scale_at(adc, read_noise_e, from_order_key(key as i64));
+    let (mut lo, mut hi) = (
+        order_key(f64::NEG_INFINITY) as i128,
+        order_key(f64::INFINITY) as i128,
+    );
+    if !holds(hi) {
+        return f64::NAN;
+    }
+    if holds(lo) {
+        return f64::NEG_INFINITY;
+    }
+    // holds(lo) is false and holds(hi) true throughout
+    while hi - lo > 1 {
+        let mid = (lo + hi) / 2;
+        if holds(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    from_order_key(hi as i64)
+}
+
+/// The f64's bit pattern as an integer in the f64s' order (−0 just below +0; NaNs outside
+/// [−∞, +∞]).
+fn order_key(x: f64) -> i64 {
+    let b = x.to_bits() as i64;
+    if b < 0 {
+        b ^ i64::MAX
+    } else {
+        b
+    }
+}
+
+/// The inverse of [`order_key`].
+fn from_order_key(k: i64) -> f64 {
+    f64::from_bits(if k < 0 { k ^ i64::MAX } else { k } as u64)
+}
+
+/// A sensor's draws, with their constants computed once: the ADC's, and the least clipped
+/// count whose DN is full scale for certain, so that deciding that a draw cannot change the
+/// DN is one comparison where it was a division, a floor and the ADC's clip per sample.
+#[derive(Debug, Clone, Copy)]
+pub struct Sampler {
+    adc: Adc,
+    full_well_e: f64,
+    read_noise_e: f64,
+    /// [`least_full_scale_count`]: min(λ − k√λ, FW) ≥ this (never when NaN) ⟺ the DN is full
+    /// scale whatever the draws.
+    full_scale_from: f64,
+}
+
+impl Sampler {
+    /// The draws of `sensor`.
+    pub fn new(sensor: &SensorPlan) -> Sampler {
+        let adc = Adc::new(sensor);
+        Sampler {
+            adc,
+            full_well_e: sensor.full_well_e,
+            read_noise_e: sensor.read_noise_e,
+            full_scale_from: least_full_scale_count(&adc, sensor.read_noise_e),
+        }
+    }
+
+    /// One sample of the pixel's DN for expected photo- and dark electrons `signal_e`, `dark_e`.
+    ///
+    /// The draws are keyed by (seed, frame, pixel): the pixel's first Philox4x64 block
+    /// ([`rng::first_block`]) holds the first two words of the Poisson draw (words 0–1: an
+    /// inversion's uniform, or a PTRS attempt's two) and of the read noise (words 2–3: the
+    /// ziggurat's word and a wedge's or a retry's), so a pixel whose draws are accepted at once
+    /// (an inversion below λ = 10, a PTRS draw on its first attempt, and 98.5 % of normals)
+    /// costs one block. With N ≥ λ − kσ and R ≥ −kσ_r certain ([`CERTAIN_SIGMAS`]): when even
+    /// ⌊(min(λ − k√λ, FW) − kσ_r)/g⌋ + bias reads as full scale, the DN is full scale whatever
+    /// the draws, and none is made (a saturated plateau costs no random numbers); when
+    /// λ − k√λ ≥ FW, N is clipped to FW for certain and only the read noise is drawn.
+    pub fn sample_dn(&self, signal_e: f64, dark_e: f64, key: DrawKey) -> f64 {
+        self.draw_or_certain(signal_e, dark_e, key).0
+    }
+
+    /// [`Sampler::sample_dn`], and whether its DN needed no draw (full scale for certain: what
+    /// [`certain_dn`] tells, decided here once).
+    #[inline]
+    pub fn draw_or_certain(&self, signal_e: f64, dark_e: f64, key: DrawKey) -> (f64, bool) {
+        let lambda = signal_e + dark_e;
+        let (full_scale, well) = self.certain(lambda);
+        if full_scale {
+            return (self.adc.full_scale, true);
+        }
+        (self.drawn(lambda, well, key), false)
+    }
+
+    /// What is certain for a Poisson mean `lambda` ([`CERTAIN_SIGMAS`]): (the DN is full scale
+    /// whatever the draws, N ≥ FW). The first is [`full_scale_at`] of min(λ − k√λ, FW), told
+    /// by the comparison with its precomputed edge.
+    #[inline]
+    fn certain(&self, lambda: f64) -> (bool, bool) {
+        let lowest_n = lowest_count(lambda);
+        let fw = self.full_well_e;
+        (lowest_n.min(fw) >= self.full_scale_from, lowest_n >= fw)
+    }
+
+    /// The drawn DN for a Poisson mean `lambda` that is not full scale for certain (`well`: N
+    /// is clipped to the full well for certain). The samplers take their first words from the
+    /// first block directly ([`poisson::sample_primed`], [`normal::standard_primed`]): the
+    /// draws of streams primed with them, bit for bit, with a stream built only for a draw that
+    /// reads further.
+    #[inline(never)]
+    fn drawn(&self, lambda: f64, well: bool, key: DrawKey) -> f64 {
+        let fw = self.full_well_e;
+        let first = rng::first_block(key.seed, key.frame, key.pixel);
+        let electrons = if well {
+            fw
+        } else {
+            let rest = || PixelStream::new(key.seed, key.frame, key.pixel, Purpose::Shot);
+            poisson::sample_primed(lambda, [first[0], first[1]], rest).min(fw)
+        };
+        let read = if self.read_noise_e > 0.0 {
+            let words = [first[2], first[3]];
+            let primed =
+                || PixelStream::primed(key.seed, key.frame, key.pixel, Purpose::Read, words);
+            self.read_noise_e * normal::standard_primed(words, primed)
+        } else {
+            0.0
+        };
+        self.adc.quantise(electrons + read)
+    }
 }
 
 /// The exact mean and variance of [`sample_dn`] (in DN and DN²) for Poisson mean
@@ -202,6 +304,177 @@ mod tests {
 
     use crate::camera::sensor::SensorPlan;
 
+    /// What is certain for `lambda`, as it was computed before [`Sampler`] (b9cdb2f): the
+    /// ADC's test itself, applied to min(λ − k√λ, FW) − kσ_r.
+    fn reference_certain(sensor: &SensorPlan, lambda: f64) -> (bool, bool) {
+        let lowest_n = lambda - CERTAIN_SIGMAS * lambda.sqrt();
+        let fw = sensor.full_well_e;
+        let full_scale = quantise(
+            sensor,
+            lowest_n.min(fw) - CERTAIN_SIGMAS * sensor.read_noise_e,
+        ) == sensor.full_scale_dn();
+        (full_scale, lowest_n >= fw)
+    }
+
+    /// [`sample_dn`] as it was computed before [`Sampler`] (b9cdb2f): [`reference_certain`],
+    /// then the samplers on streams primed with the first block's words (the samplers
+    /// themselves pinned to their own references in `poisson` and `normal`).
+    fn reference_sample_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) -> f64 {
+        let lambda = signal_e + dark_e;
+        let (full_scale, well) = reference_certain(sensor, lambda);
+        if full_scale {
+            return sensor.full_scale_dn();
+        }
+        let fw = sensor.full_well_e;
+        let first = rng::first_block(key.seed, key.frame, key.pixel);
+        let electrons = if well {
+            fw
+        } else {
+            let words = [first[0], first[1]];
+            let mut shot =
+                PixelStream::primed(key.seed, key.frame, key.pixel, Purpose::Shot, words);
+            poisson::sample(lambda, &mut shot).min(fw)
+        };
+        let read = if sensor.read_noise_e > 0.0 {
+            let words = [first[2], first[3]];
+            let mut r = PixelStream::primed(key.seed, key.frame, key.pixel, Purpose::Read, words);
+            sensor.read_noise_e * normal::standard(&mut r)
+        } else {
+            0.0
+        };
+        quantise(sensor, electrons + read)
+    }
+
+    /// Sensors whose edges differ: the lander camera, the example, no read noise, an ADC
+    /// that clips after the well, odd gains, 8, 16 and 1 bits, a bias at full scale.
+    fn sensors() -> Vec<SensorPlan> {
+        let e = SensorPlan::example();
+        let lander = SensorPlan {
+            full_well_e: 13500.0,
+            read_noise_e: 13.0,
+            gain_e_per_dn: 3.3,
+            ..e
+        };
+        vec![
+            lander,
+            e,
+            SensorPlan {
+                read_noise_e: 0.0,
+                ..lander
+            },
+            SensorPlan {
+                full_well_e: 4000.0,
+                ..e
+            },
+            SensorPlan {
+                gain_e_per_dn: 0.37,
+                adc_bits: 16,
+                full_well_e: 30000.0,
+                ..e
+            },
+            SensorPlan {
+                gain_e_per_dn: 7.3,
+                adc_bits: 8,
+                bias_dn: 3,
+                read_noise_e: 2.5,
+                ..e
+            },
+            SensorPlan {
+                adc_bits: 1,
+                bias_dn: 0,
+                full_well_e: 3.0,
+                ..e
+            },
+            SensorPlan {
+                adc_bits: 8,
+                bias_dn: 255,
+                ..e
+            },
+        ]
+    }
+
+    #[test]
+    fn the_precomputed_edge_is_the_adcs_own_test() {
+        // At the edge, at every f64 within 64 of it either side, over counts from −1e10 to
+        // 1e10 and at ±∞: `n ≥ full_scale_from` is `full_scale_at(n)`; and `certain` is the
+        // reference's at 1.2 million λ from 0 to 3·FW (steps of 1e-5 relative) and within 64
+        // f64s of each well. Caught: the edge one f64 higher (tried: fails at the edge), and
+        // the least count searched with `>` for `>=` in `full_scale_at` (fails).
+        for sensor in sensors() {
+            let sampler = Sampler::new(&sensor);
+            let (adc, sr) = (sampler.adc, sensor.read_noise_e);
+            let t = sampler.full_scale_from;
+            assert!(t.is_finite(), "{sensor:?}: edge {t}");
+            let fast = |n: f64| n >= t;
+            let mut counts = vec![f64::NEG_INFINITY, f64::INFINITY, -0.0, 0.0];
+            for d in -64i64..=64 {
+                counts.push(from_order_key(order_key(t) + d));
+                counts.push(from_order_key(order_key(sensor.full_well_e) + d));
+            }
+            let mut n = 1e-3;
+            while n < 1e10 {
+                counts.extend([n, -n]);
+                n *= 1.001;
+            }
+            for &n in &counts {
+                assert_eq!(fast(n), full_scale_at(&adc, sr, n), "{sensor:?}: n = {n:e}");
+            }
+            let mut lambdas = vec![0.0];
+            let mut lambda = 1e-3;
+            while lambda < 3.0 * sensor.full_well_e {
+                lambdas.push(lambda);
+                lambda *= 1.00001;
+            }
+            for d in -64i64..=64 {
+                lambdas.push(from_order_key(order_key(sensor.full_well_e) + d));
+            }
+            for &lambda in &lambdas {
+                assert_eq!(
+                    sampler.certain(lambda),
+                    reference_certain(&sensor, lambda),
+                    "{sensor:?}: λ = {lambda:e}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_sampler_draws_the_reference_dn_bit_for_bit() {
+        // 160 000 samples per sensor: λ from 0.03 to 1e5 (log-spaced) and within a few √λ of
+        // the well and of the saturated plateau's edge, 400 keys each. Caught: the Poisson draw's
+        // further uniforms taken from the read noise's stream (tried: fails), and the read
+        // noise's primed stream built from the Poisson's words (fails).
+        for sensor in sensors() {
+            let sampler = Sampler::new(&sensor);
+            let fw = sensor.full_well_e;
+            let mut lambdas: Vec<f64> = (0..300)
+                .map(|i| 0.03 * 10f64.powf(i as f64 * 6.5 / 300.0))
+                .collect();
+            for i in -50..50 {
+                let step = i as f64 * 0.5 * fw.sqrt();
+                lambdas.push((fw + step).max(0.0));
+                lambdas.push((fw + CERTAIN_SIGMAS * fw.sqrt() + step).max(0.0));
+            }
+            for (li, &lambda) in lambdas.iter().enumerate() {
+                for k in 0..400u32 {
+                    let key = DrawKey {
+                        seed: u64::from(k) * 31 + 5,
+                        frame: li as u32,
+                        pixel: k.wrapping_mul(2_654_435_761),
+                    };
+                    let (signal, dark) = (0.9 * lambda, 0.1 * lambda);
+                    let want = reference_sample_dn(&sensor, signal, dark, key);
+                    let got = sampler.sample_dn(signal, dark, key);
+                    assert_eq!(
+                        got.to_bits(),
+                        want.to_bits(),
+                        "{sensor:?}: λ = {lambda}, {key:?}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn quantised_mean_is_half_a_dn_below_the_linear_mean_when_noise_dithers() {
         // σ/g = 2.5 ≫ 1: E[DN] = bias + (S + D)/g − ½ to ~1e-6.
@@ -258,10 +531,11 @@ mod tests {
             ..SensorPlan::example()
         };
         for sensor in [lander, SensorPlan::example()] {
+            let sampler = Sampler::new(&sensor);
             let mut lambda = 1.0;
             let (mut skipped, mut well) = (0, 0);
             while lambda < 3.0 * sensor.full_well_e {
-                let (full_scale, at_well) = certain(&sensor, lambda);
+                let (full_scale, at_well) = sampler.certain(lambda);
                 if full_scale {
                     let p = p_below_full_scale(&sensor, lambda);
                     assert!(p < 1e-80, "λ = {lambda}: skipped, but P(DN < fs) = {p:e}");
@@ -282,7 +556,7 @@ mod tests {
                 "{skipped} skipped, {well} at the well"
             );
         }
-        assert!(certain(&lander, 17670.283530319506).0);
+        assert!(Sampler::new(&lander).certain(17670.283530319506).0);
     }
 
     #[test]

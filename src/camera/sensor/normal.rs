@@ -21,7 +21,7 @@
 //! equals v to 1e-12 relative. 98.5 % of draws are one word, one multiplication and one
 //! comparison; the rest evaluate one exponential (a wedge) or two logarithms (the tail).
 
-use super::rng::PixelStream;
+use super::rng::{uniform, PixelStream};
 use super::special::normal_sf;
 use std::sync::OnceLock;
 
@@ -107,9 +107,6 @@ pub fn ziggurat() -> &'static Ziggurat {
     TABLE.get_or_init(|| layers(f64::from_bits(R_BITS)).0)
 }
 
-/// 2⁻⁵³.
-const TWO_M53: f64 = 1.0 / 9_007_199_254_740_992.0;
-
 impl PixelStream {
     /// A standard normal deviate by the ziggurat ([`standard`]: exact, usually one 64-bit
     /// word). Kept here beside the sampler, so that the stream (`rng`) does not import it.
@@ -124,15 +121,11 @@ impl PixelStream {
 pub fn standard(rng: &mut PixelStream) -> f64 {
     let z = ziggurat();
     loop {
-        let bits = rng.next_u64();
-        let i = (bits & 0xff) as usize;
-        let negative = bits & 0x100 != 0;
-        // bits 11…63: a uniform on (0, 1), never 0, disjoint from the index and the sign
-        let u = ((bits >> 11) as f64 + 0.5) * TWO_M53;
-        let x = u * z.x[i];
-        let accepted = if x < z.x[i + 1] {
-            Some(x)
-        } else if i == 0 {
+        let (i, x, negative) = match rectangle(z, rng.next_u64()) {
+            Ok(x) => return x,
+            Err(outside) => outside,
+        };
+        let accepted = if i == 0 {
             Some(tail(z.r, rng))
         } else {
             // the wedge: y uniform over the layer's height, kept if under the curve
@@ -142,6 +135,35 @@ pub fn standard(rng: &mut PixelStream) -> f64 {
         if let Some(x) = accepted {
             return if negative { -x } else { x };
         }
+    }
+}
+
+/// [`standard`] from a stream primed with the two words `first` ([`PixelStream::primed`]), bit
+/// for bit: a draw whose first word's point falls inside its layer's rectangle (98.5 %) is
+/// that word's arithmetic alone; any other is [`standard`] on the primed stream `primed`
+/// makes (which repeats the first word's test, for 1.5 % of draws), so the stream is built
+/// only for the draws that read a second word.
+#[inline]
+pub fn standard_primed(first: [u64; 2], primed: impl FnOnce() -> PixelStream) -> f64 {
+    match rectangle(ziggurat(), first[0]) {
+        Ok(x) => x,
+        Err(_) => standard(&mut primed()),
+    }
+}
+
+/// The first step of a draw from the word `bits`: its layer i (bits 0–7), its sign (bit 8)
+/// and x = u·xᵢ for the uniform u of bits 11–63 (disjoint from the index and the sign).
+/// Ok(±x) when x < xᵢ₊₁, inside the layer's rectangle where every point is under the curve;
+/// else Err((i, x, negative)) for the tail's or the wedge's test.
+#[inline]
+fn rectangle(z: &Ziggurat, bits: u64) -> Result<f64, (usize, f64, bool)> {
+    let i = (bits & 0xff) as usize;
+    let negative = bits & 0x100 != 0;
+    let x = uniform(bits) * z.x[i];
+    if x < z.x[i + 1] {
+        Ok(if negative { -x } else { x })
+    } else {
+        Err((i, x, negative))
     }
 }
 
@@ -161,6 +183,65 @@ pub fn tail(r: f64, rng: &mut PixelStream) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::camera::sensor::rng::{first_block, Purpose};
+
+    /// The ziggurat loop as it was written before [`rectangle`] and [`standard_primed`]
+    /// (b9cdb2f), kept as the reference they must reproduce draw for draw.
+    fn reference(rng: &mut PixelStream) -> f64 {
+        let z = ziggurat();
+        loop {
+            let bits = rng.next_u64();
+            let i = (bits & 0xff) as usize;
+            let negative = bits & 0x100 != 0;
+            let u = ((bits >> 11) as f64 + 0.5) * (1.0 / 9_007_199_254_740_992.0);
+            let x = u * z.x[i];
+            let accepted = if x < z.x[i + 1] {
+                Some(x)
+            } else if i == 0 {
+                Some(tail(z.r, rng))
+            } else {
+                let y = z.f[i] + rng.uniform() * (z.f[i + 1] - z.f[i]);
+                (y < (-0.5 * x * x).exp()).then_some(x)
+            };
+            if let Some(x) = accepted {
+                return if negative { -x } else { x };
+            }
+        }
+    }
+
+    #[test]
+    fn standard_and_standard_primed_are_the_reference_draws_bit_for_bit() {
+        // 200 000 keys: `standard` on a primed stream gives the reference's deviate and leaves
+        // the stream where the reference does; `standard_primed` gives it from the two words,
+        // building the stream only for a draw outside the first rectangle (~1.5 %, wedges and
+        // tails among them). Caught: `standard_primed` returning the rectangle's x without its
+        // sign, and with the stream primed by the words swapped (tried: both fail here).
+        let (mut built, mut tails) = (0, 0);
+        for key in 0..200_000u32 {
+            let (seed, frame, pixel) = (u64::from(key % 1000) + 3, key / 1000, key % 7919);
+            let b = first_block(seed, frame, pixel);
+            let primed = || PixelStream::primed(seed, frame, pixel, Purpose::Read, [b[2], b[3]]);
+            let mut want_rng = primed();
+            let want = reference(&mut want_rng);
+            let mut got_rng = primed();
+            let got = standard(&mut got_rng);
+            assert_eq!(got.to_bits(), want.to_bits(), "standard, key {key}");
+            assert_eq!(got_rng.next_u64(), want_rng.next_u64(), "key {key}");
+            let called = std::cell::Cell::new(false);
+            let fast = standard_primed([b[2], b[3]], || {
+                called.set(true);
+                primed()
+            });
+            assert_eq!(fast.to_bits(), want.to_bits(), "primed, key {key}");
+            assert_eq!(called.get(), rectangle(ziggurat(), b[2]).is_err());
+            built += called.get() as u32;
+            tails += (want.abs() > ziggurat().r) as u32;
+        }
+        assert!(
+            built > 2000 && tails > 10,
+            "{built} streams built, {tails} tails"
+        );
+    }
 
     #[test]
     fn the_kept_r_is_the_bisections() {

@@ -147,12 +147,19 @@ impl PixelStream {
         self.pos = 0;
     }
 
-    /// A uniform on (0, 1): (k + ½)·2⁻⁵³ for k the top 53 bits of one word, so never 0 and
-    /// never 1 (ln u and ln(1 − u) are finite).
+    /// A uniform on (0, 1) from the next word ([`uniform`]).
     #[inline]
     pub fn uniform(&mut self) -> f64 {
-        ((self.next_u64() >> 11) as f64 + 0.5) * (1.0 / 9_007_199_254_740_992.0)
+        uniform(self.next_u64())
     }
+}
+
+/// The uniform on (0, 1) of one random word: (k + ½)·2⁻⁵³ for k its top 53 bits, so never 0
+/// and never 1 (ln u and ln(1 − u) are finite). A function of the word, so that a sampler
+/// handed the words of a pixel's [`first_block`] makes the uniforms a stream would.
+#[inline]
+pub fn uniform(word: u64) -> f64 {
+    ((word >> 11) as f64 + 0.5) * (1.0 / 9_007_199_254_740_992.0)
 }
 
 #[cfg(test)]
