@@ -23,13 +23,24 @@ use std::sync::atomic::{AtomicU64, Ordering};
 static EVALUATORS: AtomicU64 = AtomicU64::new(0);
 
 thread_local! {
-    /// Per worker thread, the last frame of the fixed-exposure path whose DN needed no draw:
-    /// (evaluator, pixel value's bits); its record in `LAST_RECORD`. The next frame with a bit-identical pixel
-    /// value (a saturated plateau's) reuses the record: the same arithmetic on the same value,
-    /// and a DN that did not depend on the frame's draws.
-    static LAST_CERTAIN: Cell<(u64, u64)> = const { Cell::new((NO_EVALUATOR, 0)) };
-    /// The record of `LAST_CERTAIN` (kept apart: the key is compared without copying it).
-    static LAST_RECORD: Cell<SensorRecord> = const { Cell::new(SensorRecord::NONE) };
+    /// Per worker thread, the last frame of the fixed-exposure path whose DN needed no draw
+    /// ([`LastCertain`]). The next frame with a bit-identical pixel value (a saturated
+    /// plateau's) reuses the record: the same arithmetic on the same value, and a DN that did
+    /// not depend on the frame's draws.
+    static LAST_CERTAIN: LastCertain = const {
+        LastCertain {
+            key: Cell::new((NO_EVALUATOR, 0)),
+            record: Cell::new(SensorRecord::NONE),
+        }
+    };
+}
+
+/// A thread's last record that needed no draw, and its key: (evaluator, pixel value's bits).
+/// One thread-local, so that the comparison and the copy find both from one address; the key
+/// apart from the record, so that it is compared without copying the record.
+struct LastCertain {
+    key: Cell<(u64, u64)>,
+    record: Cell<SensorRecord>,
 }
 
 /// What the sensor recorded in one frame (the centre pixel).
@@ -44,8 +55,12 @@ pub struct SensorRecord {
 /// The evaluator number no [`SensorEvaluator`] has (`LAST_CERTAIN` before any record).
 const NO_EVALUATOR: u64 = u64::MAX;
 
+/// The reuse key of an evaluator that reuses no record (not the fixed-exposure path): no
+/// evaluator's number and not [`NO_EVALUATOR`], so no key in `LAST_CERTAIN` matches it.
+const NO_REUSE: u64 = u64::MAX - 1;
+
 impl SensorRecord {
-    /// A record of zeros (what `LAST_RECORD` holds before a frame is recorded: never read,
+    /// A record of zeros (what `LAST_CERTAIN` holds before a frame is recorded: never read,
     /// its key is [`NO_EVALUATOR`]).
     const NONE: SensorRecord = SensorRecord {
         expected: Expected {
@@ -88,6 +103,10 @@ pub struct SensorEvaluator<'a> {
     fixed: Option<FixedExposure>,
     /// This evaluator's number ([`EVALUATORS`]): a thread's reused record is its own.
     id: u64,
+    /// The key `record` looks for in `LAST_CERTAIN`: `id` on the fixed-exposure path, else
+    /// [`NO_REUSE`] (one comparison tells both whether a record may be reused and whether it
+    /// is this one).
+    reuse_id: u64,
 }
 
 /// Photon-transfer constants of a run with a fixed exposure, no PSF and no motion blur.
@@ -140,8 +159,10 @@ impl<'a> SensorEvaluator<'a> {
             }
             _ => None,
         };
+        let id = EVALUATORS.fetch_add(1, Ordering::Relaxed);
         Some(SensorEvaluator {
-            id: EVALUATORS.fetch_add(1, Ordering::Relaxed),
+            id,
+            reuse_id: if fixed.is_some() { id } else { NO_REUSE },
             fixed,
             plan,
             sensor,
@@ -271,8 +292,10 @@ impl<'a> SensorEvaluator<'a> {
         distance_m: f64,
         pixel_value: f64,
     ) -> SensorRecord {
-        if self.fixed.is_some() && LAST_CERTAIN.get() == (self.id, pixel_value.to_bits()) {
-            return LAST_RECORD.get();
+        let key = (self.reuse_id, pixel_value.to_bits());
+        let reused = LAST_CERTAIN.with(|last| (last.key.get() == key).then(|| last.record.get()));
+        if let Some(r) = reused {
+            return r;
         }
         self.record_computed(eval, frame, time_s, distance_m, pixel_value)
     }
@@ -346,8 +369,10 @@ impl<'a> SensorEvaluator<'a> {
         );
         let r = SensorRecord { expected, dn };
         if certain {
-            LAST_CERTAIN.set((self.id, bits));
-            LAST_RECORD.set(r);
+            LAST_CERTAIN.with(|last| {
+                last.key.set((self.id, bits));
+                last.record.set(r);
+            });
         }
         r
     }

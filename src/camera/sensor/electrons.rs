@@ -1,5 +1,6 @@
 //! The expected-value chain: photo-electrons, dark electrons, noise, SNR and the mean DN.
 
+use super::special::min_positive;
 use super::SensorPlan;
 use serde::Serialize;
 
@@ -58,13 +59,14 @@ impl Expected {
     ) -> Expected {
         let noise_e = (signal_e + floor_var_e2).sqrt();
         let electrons = signal_e + dark_e;
-        let dn = sensor.bias_dn as f64 + electrons.min(sensor.full_well_e) / sensor.gain_e_per_dn;
+        let dn = sensor.bias_dn as f64
+            + min_positive(electrons, sensor.full_well_e) / sensor.gain_e_per_dn;
         Expected {
             signal_e,
             dark_e,
             noise_e,
             snr: signal_e / noise_e,
-            dn_mean: dn.min(sensor.full_scale_dn()),
+            dn_mean: min_positive(dn, sensor.full_scale_dn()),
             saturated: electrons >= sensor.full_well_e,
             exposure_s,
         }

@@ -4,7 +4,7 @@
 //! → DN = ⌊x/g⌋ + bias → clip to [0, 2^bits − 1].
 
 use super::rng::{self, PixelStream, Purpose};
-use super::special::{floor, normal_sf};
+use super::special::{floor, min_positive, normal_sf};
 use super::SensorPlan;
 use super::{normal, poisson};
 
@@ -197,7 +197,10 @@ impl Sampler {
     fn certain(&self, lambda: f64) -> (bool, bool) {
         let lowest_n = lowest_count(lambda);
         let fw = self.full_well_e;
-        (lowest_n.min(fw) >= self.full_scale_from, lowest_n >= fw)
+        (
+            min_positive(lowest_n, fw) >= self.full_scale_from,
+            lowest_n >= fw,
+        )
     }
 
     /// The drawn DN for a Poisson mean `lambda` that is not full scale for certain (`well`: N
@@ -213,7 +216,10 @@ impl Sampler {
             fw
         } else {
             let rest = || PixelStream::new(key.seed, key.frame, key.pixel, Purpose::Shot);
-            poisson::sample_primed(lambda, [first[0], first[1]], rest).min(fw)
+            min_positive(
+                poisson::sample_primed(lambda, [first[0], first[1]], rest),
+                fw,
+            )
         };
         let read = if self.read_noise_e > 0.0 {
             let words = [first[2], first[3]];

@@ -151,18 +151,38 @@ pub fn bessel_j(n: u32, x: f64) -> f64 {
 /// below 2⁵², where every f64 of a fraction is. Without SSE4.1 (the build's baseline x86-64
 /// target) `f64::floor` is a call into the runtime's software floor; the draws' floors (the
 /// PTRS candidate, the ADC) take it once or twice a pixel.
+///
+/// The integer nearest x is (x + c) − c with c = ±2⁵² of x's sign: x + c lies where the f64s
+/// are the integers, so the sum rounds x to its nearest integer and the difference is exact.
+/// One less where that is above x; the sign of a zero kept (⌊−0⌋ = −0). Two additions where
+/// `x as i64` took a conversion and the five instructions of its saturation and NaN checks,
+/// which the compiler keeps although |x| < 2⁵² rules both out.
 #[inline]
 pub fn floor(x: f64) -> f64 {
-    if x.abs() < 4_503_599_627_370_496.0 {
-        let t = x as i64 as f64;
-        // truncation rounds towards 0: one less below 0; the sign of a zero kept (⌊−0⌋ = −0)
-        if t > x {
-            t - 1.0
+    const TWO_52: f64 = 4_503_599_627_370_496.0;
+    if x.abs() < TWO_52 {
+        let c = TWO_52.copysign(x);
+        let nearest = (x + c) - c;
+        if nearest > x {
+            nearest - 1.0
         } else {
-            t.copysign(x)
+            nearest.copysign(x)
         }
     } else {
         x.floor()
+    }
+}
+
+/// min(a, b) for a `b` that is a positive number (a plan's full well or full scale): the value
+/// `a.min(b)` gives for every `a` (a NaN `a` gives `b` either way; a tie is one value, no
+/// signed zero), as one `minsd`, where `f64::min`'s handling of a NaN in either argument
+/// costs five instructions more.
+#[inline]
+pub fn min_positive(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
     }
 }
 
