@@ -5,7 +5,7 @@
 
 use crate::camera::regime::{falloff_start_distance, plateau_end_distance, Regime};
 use crate::camera::sensor::exposure::{self, Limits};
-use crate::camera::sensor::noise::{noiseless_dn, DrawKey, Sampler};
+use crate::camera::sensor::noise::{noiseless_dn, Sampler};
 use crate::camera::sensor::psf::{
     airy_centre_fraction, centre_stencil, convolve_frame, gaussian_disk_fraction, Kernel,
 };
@@ -255,15 +255,7 @@ impl<'a> SensorEvaluator<'a> {
             .enumerate()
             .map(|(p, &s)| {
                 if self.sensor.noise {
-                    self.sampler.sample_dn(
-                        s,
-                        dark,
-                        DrawKey {
-                            seed: self.sensor.seed,
-                            frame: frame as u32,
-                            pixel: p as u32,
-                        },
-                    )
+                    self.sampler.sample_dn(s, dark, frame as u32, p as u32)
                 } else {
                     noiseless_dn(&self.sensor, s, dark)
                 }
@@ -324,18 +316,9 @@ impl<'a> SensorEvaluator<'a> {
 
     /// One noisy sample of the centre pixel's DN for `expected`, keyed by (seed, frame, pixel).
     fn draw(&self, expected: &Expected, frame: u64) -> f64 {
+        let (signal, dark) = (expected.signal_e, expected.dark_e);
         self.sampler
-            .sample_dn(expected.signal_e, expected.dark_e, self.key(frame))
-    }
-
-    /// The keys of the centre pixel's draws in `frame`.
-    #[inline]
-    fn key(&self, frame: u64) -> DrawKey {
-        DrawKey {
-            seed: self.sensor.seed,
-            frame: frame as u32,
-            pixel: self.centre_index,
-        }
+            .sample_dn(signal, dark, frame as u32, self.centre_index)
     }
 
     /// [`SensorEvaluator::record`] with a fixed exposure, no PSF and no blur: a frame whose
@@ -356,7 +339,7 @@ impl<'a> SensorEvaluator<'a> {
         // expected values are worked out, which then need not be kept across the draw's call
         let (dn, certain) = if self.sensor.noise {
             self.sampler
-                .draw_or_certain(signal_e, f.dark_e, self.key(frame))
+                .draw_or_certain(signal_e, f.dark_e, frame as u32, self.centre_index)
         } else {
             (noiseless_dn(&self.sensor, signal_e, f.dark_e), true)
         };

@@ -3,7 +3,7 @@
 //! Order of effects (SENSOR.md): N ~ Poisson(S + D) → min(N, FW) → + read noise R ~ N(0, σ_r²)
 //! → DN = ⌊x/g⌋ + bias → clip to [0, 2^bits − 1].
 
-use super::rng::{self, PixelStream, Purpose};
+use super::rng::{KeySchedule, PixelStream, Purpose};
 use super::special::{floor, min_positive, normal_sf};
 use super::SensorPlan;
 use super::{normal, poisson};
@@ -63,10 +63,14 @@ pub fn noiseless_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64) -> f64 {
 pub const CERTAIN_SIGMAS: f64 = 20.0;
 
 /// One sample of the pixel's DN for expected photo- and dark electrons `signal_e`, `dark_e`
-/// ([`Sampler::sample_dn`]; a caller with many samples of one sensor builds the [`Sampler`]
-/// once).
+/// ([`Sampler::sample_dn`] with the key's seed; a caller with many samples of one sensor and
+/// seed builds the [`Sampler`] once).
 pub fn sample_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) -> f64 {
-    Sampler::new(sensor).sample_dn(signal_e, dark_e, key)
+    let keyed = SensorPlan {
+        seed: key.seed,
+        ..*sensor
+    };
+    Sampler::new(&keyed).sample_dn(signal_e, dark_e, key.frame, key.pixel)
 }
 
 /// The DN of `signal_e`, `dark_e` when no draw can change it: full scale for certain
@@ -138,11 +142,14 @@ fn from_order_key(k: i64) -> f64 {
     f64::from_bits(if k < 0 { k ^ i64::MAX } else { k } as u64)
 }
 
-/// A sensor's draws, with their constants computed once: the ADC's, and the least clipped
-/// count whose DN is full scale for certain, so that deciding that a draw cannot change the
-/// DN is one comparison where it was a division, a floor and the ADC's clip per sample.
+/// A sensor's draws (with its seed), with their constants computed once: the ADC's, the
+/// seed's Philox key schedule ([`KeySchedule`]), and the least clipped count whose DN is full
+/// scale for certain, so that deciding that a draw cannot change the DN is one comparison
+/// where it was a division, a floor and the ADC's clip per sample.
 #[derive(Debug, Clone, Copy)]
 pub struct Sampler {
+    seed: u64,
+    keys: KeySchedule,
     adc: Adc,
     full_well_e: f64,
     read_noise_e: f64,
@@ -152,10 +159,12 @@ pub struct Sampler {
 }
 
 impl Sampler {
-    /// The draws of `sensor`.
+    /// The draws of `sensor`, keyed by its seed.
     pub fn new(sensor: &SensorPlan) -> Sampler {
         let adc = Adc::new(sensor);
         Sampler {
+            seed: sensor.seed,
+            keys: KeySchedule::of_seed(sensor.seed),
             adc,
             full_well_e: sensor.full_well_e,
             read_noise_e: sensor.read_noise_e,
@@ -163,10 +172,11 @@ impl Sampler {
         }
     }
 
-    /// One sample of the pixel's DN for expected photo- and dark electrons `signal_e`, `dark_e`.
+    /// One sample of the DN of `pixel` in `frame` for expected photo- and dark electrons
+    /// `signal_e`, `dark_e`.
     ///
     /// The draws are keyed by (seed, frame, pixel): the pixel's first Philox4x64 block
-    /// ([`rng::first_block`]) holds the first two words of the Poisson draw (words 0–1: an
+    /// ([`super::rng::first_block`]) holds the first two words of the Poisson draw (words 0–1: an
     /// inversion's uniform, or a PTRS attempt's two) and of the read noise (words 2–3: the
     /// ziggurat's word and a wedge's or a retry's), so a pixel whose draws are accepted at once
     /// (an inversion below λ = 10, a PTRS draw on its first attempt, and 98.5 % of normals)
@@ -174,20 +184,26 @@ impl Sampler {
     /// ⌊(min(λ − k√λ, FW) − kσ_r)/g⌋ + bias reads as full scale, the DN is full scale whatever
     /// the draws, and none is made (a saturated plateau costs no random numbers); when
     /// λ − k√λ ≥ FW, N is clipped to FW for certain and only the read noise is drawn.
-    pub fn sample_dn(&self, signal_e: f64, dark_e: f64, key: DrawKey) -> f64 {
-        self.draw_or_certain(signal_e, dark_e, key).0
+    pub fn sample_dn(&self, signal_e: f64, dark_e: f64, frame: u32, pixel: u32) -> f64 {
+        self.draw_or_certain(signal_e, dark_e, frame, pixel).0
     }
 
     /// [`Sampler::sample_dn`], and whether its DN needed no draw (full scale for certain: what
     /// [`certain_dn`] tells, decided here once).
     #[inline]
-    pub fn draw_or_certain(&self, signal_e: f64, dark_e: f64, key: DrawKey) -> (f64, bool) {
+    pub fn draw_or_certain(
+        &self,
+        signal_e: f64,
+        dark_e: f64,
+        frame: u32,
+        pixel: u32,
+    ) -> (f64, bool) {
         let lambda = signal_e + dark_e;
         let (full_scale, well) = self.certain(lambda);
         if full_scale {
             return (self.adc.full_scale, true);
         }
-        (self.drawn(lambda, well, key), false)
+        (self.drawn(lambda, well, frame, pixel), false)
     }
 
     /// What is certain for a Poisson mean `lambda` ([`CERTAIN_SIGMAS`]): (the DN is full scale
@@ -209,13 +225,14 @@ impl Sampler {
     /// draws of streams primed with them, bit for bit, with a stream built only for a draw that
     /// reads further.
     #[inline(never)]
-    fn drawn(&self, lambda: f64, well: bool, key: DrawKey) -> f64 {
+    fn drawn(&self, lambda: f64, well: bool, frame: u32, pixel: u32) -> f64 {
         let fw = self.full_well_e;
-        let first = rng::first_block(key.seed, key.frame, key.pixel);
+        let seed = self.seed;
+        let first = self.keys.first_block(frame, pixel);
         let electrons = if well {
             fw
         } else {
-            let rest = || PixelStream::new(key.seed, key.frame, key.pixel, Purpose::Shot);
+            let rest = || PixelStream::new(seed, frame, pixel, Purpose::Shot);
             min_positive(
                 poisson::sample_primed(lambda, [first[0], first[1]], rest),
                 fw,
@@ -223,8 +240,7 @@ impl Sampler {
         };
         let read = if self.read_noise_e > 0.0 {
             let words = [first[2], first[3]];
-            let primed =
-                || PixelStream::primed(key.seed, key.frame, key.pixel, Purpose::Read, words);
+            let primed = || PixelStream::primed(seed, frame, pixel, Purpose::Read, words);
             self.read_noise_e * normal::standard_primed(words, primed)
         } else {
             0.0
@@ -308,7 +324,7 @@ fn conditional_moments(sensor: &SensorPlan, x: f64) -> (f64, f64) {
 mod tests {
     use super::*;
 
-    use crate::camera::sensor::SensorPlan;
+    use crate::camera::sensor::{rng, SensorPlan};
 
     /// What is certain for `lambda`, as it was computed before [`Sampler`] (b9cdb2f): the
     /// ADC's test itself, applied to min(λ − k√λ, FW) − kσ_r.
@@ -451,7 +467,6 @@ mod tests {
         // further uniforms taken from the read noise's stream (tried: fails), and the read
         // noise's primed stream built from the Poisson's words (fails).
         for sensor in sensors() {
-            let sampler = Sampler::new(&sensor);
             let fw = sensor.full_well_e;
             let mut lambdas: Vec<f64> = (0..300)
                 .map(|i| 0.03 * 10f64.powf(i as f64 * 6.5 / 300.0))
@@ -461,21 +476,32 @@ mod tests {
                 lambdas.push((fw + step).max(0.0));
                 lambdas.push((fw + CERTAIN_SIGMAS * fw.sqrt() + step).max(0.0));
             }
+            // one sampler per seed, drawing many frames and pixels (as in a run)
+            let seeds: Vec<u64> = (0..8).map(|i| i * 31 + 5).collect();
+            let samplers: Vec<Sampler> = seeds
+                .iter()
+                .map(|&seed| Sampler::new(&SensorPlan { seed, ..sensor }))
+                .collect();
             for (li, &lambda) in lambdas.iter().enumerate() {
                 for k in 0..400u32 {
+                    let s = k as usize % seeds.len();
                     let key = DrawKey {
-                        seed: u64::from(k) * 31 + 5,
+                        seed: seeds[s],
                         frame: li as u32,
                         pixel: k.wrapping_mul(2_654_435_761),
                     };
                     let (signal, dark) = (0.9 * lambda, 0.1 * lambda);
                     let want = reference_sample_dn(&sensor, signal, dark, key);
-                    let got = sampler.sample_dn(signal, dark, key);
+                    let got = samplers[s].sample_dn(signal, dark, key.frame, key.pixel);
                     assert_eq!(
                         got.to_bits(),
                         want.to_bits(),
                         "{sensor:?}: λ = {lambda}, {key:?}"
                     );
+                    if k % 16 == 0 {
+                        let once = sample_dn(&sensor, signal, dark, key);
+                        assert_eq!(once.to_bits(), want.to_bits(), "λ = {lambda}, {key:?}");
+                    }
                 }
             }
         }
