@@ -417,11 +417,11 @@ mod tests {
 
     #[test]
     fn the_precomputed_edge_is_the_adcs_own_test() {
-        // At the edge, at every f64 within 64 of it either side, over counts from −1e10 to
-        // 1e10 and at ±∞: `n ≥ full_scale_from` is `full_scale_at(n)`; and `certain` is the
-        // reference's at 1.2 million λ from 0 to 3·FW (steps of 1e-5 relative) and within 64
-        // f64s of each well. Caught: the edge one f64 higher (tried: fails at the edge), and
-        // the least count searched with `>` for `>=` in `full_scale_at` (fails).
+        // At the edge, at every f64 within 64 of it either side, over counts ±1e-3 to ±1e10
+        // and at ±∞: `n ≥ full_scale_from` is `full_scale_at(n)`; and `certain` is the
+        // reference's at 1–2 million λ from 0 to 3·FW (steps of 1e-5 relative) and within 64
+        // f64s of each well. Caught: the edge one f64 higher (tried: fails), and `certain`
+        // comparing λ − k√λ with the edge without its clip at the well (tried: fails).
         for sensor in sensors() {
             let sampler = Sampler::new(&sensor);
             let (adc, sr) = (sampler.adc, sensor.read_noise_e);
@@ -462,10 +462,9 @@ mod tests {
 
     #[test]
     fn a_sampler_draws_the_reference_dn_bit_for_bit() {
-        // 160 000 samples per sensor: λ from 0.03 to 1e5 (log-spaced) and within a few √λ of
+        // 200 000 samples per sensor: λ from 0.03 to 1e5 (log-spaced) and within a few √λ of
         // the well and of the saturated plateau's edge, 400 keys each. Caught: the Poisson draw's
-        // further uniforms taken from the read noise's stream (tried: fails), and the read
-        // noise's primed stream built from the Poisson's words (fails).
+        // further uniforms taken from the read noise's stream (tried: fails).
         for sensor in sensors() {
             let fw = sensor.full_well_e;
             let mut lambdas: Vec<f64> = (0..300)

@@ -214,8 +214,8 @@ mod tests {
         // 200 000 keys: `standard` on a primed stream gives the reference's deviate and leaves
         // the stream where the reference does; `standard_primed` gives it from the two words,
         // building the stream only for a draw outside the first rectangle (~1.5 %, wedges and
-        // tails among them). Caught: `standard_primed` returning the rectangle's x without its
-        // sign, and with the stream primed by the words swapped (tried: both fail here).
+        // tails among them). Caught: `standard_primed` dropping the sign of the rectangle's x,
+        // and testing the first rectangle on the second word (tried: both fail here).
         let (mut built, mut tails) = (0, 0);
         for key in 0..200_000u32 {
             let (seed, frame, pixel) = (u64::from(key % 1000) + 3, key / 1000, key % 7919);

@@ -195,8 +195,8 @@ mod tests {
         // switch to PTRS, the lander's well and plateau), 500 keys each. `sample` on a primed
         // stream must give the reference's count and leave the stream where the reference
         // does; `sample_primed` the same count from the two words, calling `rest` exactly when
-        // the reference went past them. Caught: `sample_primed` with its two words swapped, and
-        // with `rest` a stream of another purpose (tried: both fail here).
+        // the reference went past them. Caught: `sample_primed`'s first PTRS attempt with its two
+        // words swapped, and its inversion taking the second word (tried: both fail here).
         let mut lambdas: Vec<f64> = (0..=230)
             .map(|i| 0.03 * 10f64.powf(i as f64 * 6.5 / 230.0))
             .collect();

@@ -250,8 +250,9 @@ mod tests {
     #[test]
     fn a_kept_schedule_gives_the_first_blocks_of_its_seed() {
         // 30 000 (seed, frame, pixel): the first block from a seed's kept schedule is Philox of
-        // counter [0, Pixel, pixel, frame] and key [seed, 0]. Caught: the schedule's round keys
-        // built with the Weyl constants swapped (tried: fails here and in the known answers).
+        // counter [0, Pixel, pixel, frame] and key [seed, 0]. Caught: the first block's counter
+        // with another purpose (tried: fails here); round keys built with the Weyl constants
+        // swapped fail the known answers instead (tried: both paths there fail).
         let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
         for i in 0..30_000u64 {
             x ^= x << 13;
