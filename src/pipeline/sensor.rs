@@ -9,7 +9,9 @@ use crate::camera::sensor::noise::{noiseless_dn, Sampler};
 use crate::camera::sensor::psf::{
     airy_centre_fraction, centre_stencil, convolve_frame, gaussian_disk_fraction, Kernel,
 };
-use crate::camera::sensor::{blur, Expected, Psf, SensorPlan, PLANCK_J_S, SPEED_OF_LIGHT_M_S};
+use crate::camera::sensor::{
+    blur, Expected, ExposureConstants, Psf, SensorPlan, PLANCK_J_S, SPEED_OF_LIGHT_M_S,
+};
 use crate::camera::{Camera, Weighting};
 use crate::config::Plan;
 use crate::pipeline::evaluator::PixelEvaluator;
@@ -100,24 +102,13 @@ pub struct SensorEvaluator<'a> {
     /// The per-run constants of the common case (fixed exposure, no PSF, no motion blur),
     /// computed once: each frame is then a few multiplications, one square root and (with
     /// noise) its draws.
-    fixed: Option<FixedExposure>,
+    fixed: Option<ExposureConstants>,
     /// This evaluator's number ([`EVALUATORS`]): a thread's reused record is its own.
     id: u64,
     /// The key `record` looks for in `LAST_CERTAIN`: `id` on the fixed-exposure path, else
     /// [`NO_REUSE`] (one comparison tells both whether a record may be reused and whether it
     /// is this one).
     reuse_id: u64,
-}
-
-/// Photon-transfer constants of a run with a fixed exposure, no PSF and no motion blur.
-#[derive(Debug, Clone, Copy)]
-struct FixedExposure {
-    /// The exposure \[s\].
-    exposure_s: f64,
-    /// Dark electrons D = I_d·t \[e⁻\].
-    dark_e: f64,
-    /// D + σ_r² + g²/12 \[e⁻²\].
-    floor_var_e2: f64,
 }
 
 impl<'a> SensorEvaluator<'a> {
@@ -150,12 +141,7 @@ impl<'a> SensorEvaluator<'a> {
             crate::camera::sensor::Exposure::Fixed { exposure_s }
                 if kernel.is_none() && !sensor.motion_blur =>
             {
-                let dark_e = sensor.dark_current_e_s * exposure_s;
-                Some(FixedExposure {
-                    exposure_s,
-                    dark_e,
-                    floor_var_e2: sensor.noise_floor_var_e2(dark_e),
-                })
+                Some(ExposureConstants::new(&sensor, exposure_s))
             }
             _ => None,
         };
@@ -329,7 +315,7 @@ impl<'a> SensorEvaluator<'a> {
     /// byte); other frames are computed here and drawn.
     ///
     /// [`record`]: SensorEvaluator::record
-    fn record_fixed(&self, f: &FixedExposure, frame: u64, pixel_value: f64) -> SensorRecord {
+    fn record_fixed(&self, f: &ExposureConstants, frame: u64, pixel_value: f64) -> SensorRecord {
         let bits = pixel_value.to_bits();
         // The same arithmetic as `record_expected` with the run's constants (bit for bit: the
         // `sensor_cli` tests compare both paths).
@@ -343,13 +329,7 @@ impl<'a> SensorEvaluator<'a> {
         } else {
             (noiseless_dn(&self.sensor, signal_e, f.dark_e), true)
         };
-        let expected = Expected::with_floor(
-            &self.sensor,
-            signal_e,
-            f.exposure_s,
-            f.dark_e,
-            f.floor_var_e2,
-        );
+        let expected = Expected::with_constants(&self.sensor, signal_e, f);
         let r = SensorRecord { expected, dn };
         if certain {
             LAST_CERTAIN.with(|last| {

@@ -28,6 +28,38 @@ pub struct Expected {
     pub exposure_s: f64,
 }
 
+/// The constants of [`Expected`] for one sensor and exposure, computed once per run with a
+/// fixed exposure ([`Expected::with_constants`]): a frame's expected values are then a few
+/// additions and multiplications, two divisions and a square root.
+#[derive(Debug, Clone, Copy)]
+pub struct ExposureConstants {
+    /// The exposure \[s\].
+    pub exposure_s: f64,
+    /// Dark electrons D = I_d·t \[e⁻\].
+    pub dark_e: f64,
+    /// The signal-independent variance D + σ_r² + g²/12 \[e⁻²\]
+    /// ([`SensorPlan::noise_floor_var_e2`]).
+    pub floor_var_e2: f64,
+    /// The bias \[DN\] as f64.
+    bias_dn: f64,
+    /// The ADC's full scale 2^bits − 1 \[DN\].
+    full_scale_dn: f64,
+}
+
+impl ExposureConstants {
+    /// The constants of `sensor` for an exposure of `exposure_s`.
+    pub fn new(sensor: &SensorPlan, exposure_s: f64) -> ExposureConstants {
+        let dark_e = sensor.dark_current_e_s * exposure_s;
+        ExposureConstants {
+            exposure_s,
+            dark_e,
+            floor_var_e2: sensor.noise_floor_var_e2(dark_e),
+            bias_dn: sensor.bias_dn as f64,
+            full_scale_dn: sensor.full_scale_dn(),
+        }
+    }
+}
+
 impl Expected {
     /// The expected values for `signal_e` photo-electrons in an exposure of `exposure_s`.
     ///
@@ -36,39 +68,27 @@ impl Expected {
     /// `floor`, E\[DN\] is about ½ DN below it once σ/g ≳ 1 ([`super::noise::quantised_moments`]
     /// gives the exact expectation).
     pub fn new(sensor: &SensorPlan, signal_e: f64, exposure_s: f64) -> Expected {
-        let dark_e = sensor.dark_current_e_s * exposure_s;
-        Expected::with_floor(
+        Expected::with_constants(
             sensor,
             signal_e,
-            exposure_s,
-            dark_e,
-            sensor.noise_floor_var_e2(dark_e),
+            &ExposureConstants::new(sensor, exposure_s),
         )
     }
 
-    /// As [`Expected::new`], with the exposure's constants computed once per run: the dark
-    /// electrons `dark_e` = I_d·t and the signal-independent variance `floor_var_e2` =
-    /// [`SensorPlan::noise_floor_var_e2`]`(dark_e)`.
+    /// As [`Expected::new`], with the exposure's constants `c` computed once per run.
     #[inline]
-    pub fn with_floor(
-        sensor: &SensorPlan,
-        signal_e: f64,
-        exposure_s: f64,
-        dark_e: f64,
-        floor_var_e2: f64,
-    ) -> Expected {
-        let noise_e = (signal_e + floor_var_e2).sqrt();
-        let electrons = signal_e + dark_e;
-        let dn = sensor.bias_dn as f64
-            + min_positive(electrons, sensor.full_well_e) / sensor.gain_e_per_dn;
+    pub fn with_constants(sensor: &SensorPlan, signal_e: f64, c: &ExposureConstants) -> Expected {
+        let noise_e = (signal_e + c.floor_var_e2).sqrt();
+        let electrons = signal_e + c.dark_e;
+        let dn = c.bias_dn + min_positive(electrons, sensor.full_well_e) / sensor.gain_e_per_dn;
         Expected {
             signal_e,
-            dark_e,
+            dark_e: c.dark_e,
             noise_e,
             snr: signal_e / noise_e,
-            dn_mean: min_positive(dn, sensor.full_scale_dn()),
+            dn_mean: min_positive(dn, c.full_scale_dn),
             saturated: electrons >= sensor.full_well_e,
-            exposure_s,
+            exposure_s: c.exposure_s,
         }
     }
 

@@ -25,7 +25,7 @@ pub mod psf;
 pub mod rng;
 pub mod special;
 
-pub use electrons::{Expected, PLANCK_J_S, SPEED_OF_LIGHT_M_S};
+pub use electrons::{Expected, ExposureConstants, PLANCK_J_S, SPEED_OF_LIGHT_M_S};
 
 use serde::Serialize;
 
