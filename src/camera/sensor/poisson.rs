@@ -48,8 +48,9 @@ pub fn sample(lambda: f64, rng: &mut PixelStream) -> f64 {
 /// [`sample`] from a stream primed with the two words `first` ([`PixelStream::primed`]), bit
 /// for bit, without building that stream for the common draw: an inversion takes its one
 /// uniform from `first[0]`, a PTRS draw its first attempt's two from `first`, and only a
-/// second attempt (15 % of PTRS draws at λ ≈ 10, fewer above) calls `rest` for the stream that
-/// continues it (the primed stream after its two words: its purpose's blocks from block 0).
+/// second attempt (one PTRS draw in seven in the 200 000-frame lander run) calls `rest` for the
+/// stream that continues it (the primed stream after its two words: its purpose's blocks from
+/// block 0).
 /// Most draws are then arithmetic on two words, where the stream cost a dozen stores to build
 /// and a load, a test and a store of its position per uniform.
 #[inline]
