@@ -5,11 +5,13 @@
 
 use crate::camera::regime::{falloff_start_distance, plateau_end_distance, Regime};
 use crate::camera::sensor::exposure::{self, Limits};
-use crate::camera::sensor::noise::{draw_or_certain, noiseless_dn, sample_dn, DrawKey};
+use crate::camera::sensor::noise::{noiseless_dn, Sampler};
 use crate::camera::sensor::psf::{
     airy_centre_fraction, centre_stencil, convolve_frame, gaussian_disk_fraction, Kernel,
 };
-use crate::camera::sensor::{blur, Expected, Psf, SensorPlan, PLANCK_J_S, SPEED_OF_LIGHT_M_S};
+use crate::camera::sensor::{
+    blur, Expected, ExposureConstants, Psf, SensorPlan, PLANCK_J_S, SPEED_OF_LIGHT_M_S,
+};
 use crate::camera::{Camera, Weighting};
 use crate::config::Plan;
 use crate::pipeline::evaluator::PixelEvaluator;
@@ -23,13 +25,24 @@ use std::sync::atomic::{AtomicU64, Ordering};
 static EVALUATORS: AtomicU64 = AtomicU64::new(0);
 
 thread_local! {
-    /// Per worker thread, the last frame of the fixed-exposure path whose DN needed no draw:
-    /// (evaluator, pixel value's bits); its record in `LAST_RECORD`. The next frame with a bit-identical pixel
-    /// value (a saturated plateau's) reuses the record: the same arithmetic on the same value,
-    /// and a DN that did not depend on the frame's draws.
-    static LAST_CERTAIN: Cell<(u64, u64)> = const { Cell::new((NO_EVALUATOR, 0)) };
-    /// The record of `LAST_CERTAIN` (kept apart: the key is compared without copying it).
-    static LAST_RECORD: Cell<SensorRecord> = const { Cell::new(SensorRecord::NONE) };
+    /// Per worker thread, the last frame of the fixed-exposure path whose DN needed no draw
+    /// ([`LastCertain`]). The next frame with a bit-identical pixel value (a saturated
+    /// plateau's) reuses the record: the same arithmetic on the same value, and a DN that did
+    /// not depend on the frame's draws.
+    static LAST_CERTAIN: LastCertain = const {
+        LastCertain {
+            key: Cell::new((NO_EVALUATOR, 0)),
+            record: Cell::new(SensorRecord::NONE),
+        }
+    };
+}
+
+/// A thread's last record that needed no draw, and its key: (evaluator, pixel value's bits).
+/// One thread-local, so that the comparison and the copy find both from one address; the key
+/// apart from the record, so that it is compared without copying the record.
+struct LastCertain {
+    key: Cell<(u64, u64)>,
+    record: Cell<SensorRecord>,
 }
 
 /// What the sensor recorded in one frame (the centre pixel).
@@ -44,8 +57,12 @@ pub struct SensorRecord {
 /// The evaluator number no [`SensorEvaluator`] has (`LAST_CERTAIN` before any record).
 const NO_EVALUATOR: u64 = u64::MAX;
 
+/// The reuse key of an evaluator that reuses no record (not the fixed-exposure path): no
+/// evaluator's number and not [`NO_EVALUATOR`], so no key in `LAST_CERTAIN` matches it.
+const NO_REUSE: u64 = u64::MAX - 1;
+
 impl SensorRecord {
-    /// A record of zeros (what `LAST_RECORD` holds before a frame is recorded: never read,
+    /// A record of zeros (what `LAST_CERTAIN` holds before a frame is recorded: never read,
     /// its key is [`NO_EVALUATOR`]).
     const NONE: SensorRecord = SensorRecord {
         expected: Expected {
@@ -69,6 +86,8 @@ pub struct SensorEvaluator<'a> {
     plan: &'a Plan,
     /// The plan's sensor.
     pub sensor: SensorPlan,
+    /// Its draws, with their constants computed once.
+    sampler: Sampler,
     /// Photo-electrons per second per W m⁻² sr⁻¹ of the centre pixel's value.
     pub rate_per_radiance: f64,
     /// G_pix of the centre pixel \[sr\].
@@ -83,20 +102,13 @@ pub struct SensorEvaluator<'a> {
     /// The per-run constants of the common case (fixed exposure, no PSF, no motion blur),
     /// computed once: each frame is then a few multiplications, one square root and (with
     /// noise) its draws.
-    fixed: Option<FixedExposure>,
+    fixed: Option<ExposureConstants>,
     /// This evaluator's number ([`EVALUATORS`]): a thread's reused record is its own.
     id: u64,
-}
-
-/// Photon-transfer constants of a run with a fixed exposure, no PSF and no motion blur.
-#[derive(Debug, Clone, Copy)]
-struct FixedExposure {
-    /// The exposure \[s\].
-    exposure_s: f64,
-    /// Dark electrons D = I_d·t \[e⁻\].
-    dark_e: f64,
-    /// D + σ_r² + g²/12 \[e⁻²\].
-    floor_var_e2: f64,
+    /// The key `record` looks for in `LAST_CERTAIN`: `id` on the fixed-exposure path, else
+    /// [`NO_REUSE`] (one comparison tells both whether a record may be reused and whether it
+    /// is this one).
+    reuse_id: u64,
 }
 
 impl<'a> SensorEvaluator<'a> {
@@ -129,20 +141,18 @@ impl<'a> SensorEvaluator<'a> {
             crate::camera::sensor::Exposure::Fixed { exposure_s }
                 if kernel.is_none() && !sensor.motion_blur =>
             {
-                let dark_e = sensor.dark_current_e_s * exposure_s;
-                Some(FixedExposure {
-                    exposure_s,
-                    dark_e,
-                    floor_var_e2: sensor.noise_floor_var_e2(dark_e),
-                })
+                Some(ExposureConstants::new(&sensor, exposure_s))
             }
             _ => None,
         };
+        let id = EVALUATORS.fetch_add(1, Ordering::Relaxed);
         Some(SensorEvaluator {
-            id: EVALUATORS.fetch_add(1, Ordering::Relaxed),
+            id,
+            reuse_id: if fixed.is_some() { id } else { NO_REUSE },
             fixed,
             plan,
             sensor,
+            sampler: Sampler::new(&sensor),
             rate_per_radiance: sensor.electrons_per_s_per_radiance(cam.focal_length_m, g_pix),
             g_pix,
             centre_index,
@@ -231,16 +241,7 @@ impl<'a> SensorEvaluator<'a> {
             .enumerate()
             .map(|(p, &s)| {
                 if self.sensor.noise {
-                    sample_dn(
-                        &self.sensor,
-                        s,
-                        dark,
-                        DrawKey {
-                            seed: self.sensor.seed,
-                            frame: frame as u32,
-                            pixel: p as u32,
-                        },
-                    )
+                    self.sampler.sample_dn(s, dark, frame as u32, p as u32)
                 } else {
                     noiseless_dn(&self.sensor, s, dark)
                 }
@@ -269,8 +270,10 @@ impl<'a> SensorEvaluator<'a> {
         distance_m: f64,
         pixel_value: f64,
     ) -> SensorRecord {
-        if self.fixed.is_some() && LAST_CERTAIN.get() == (self.id, pixel_value.to_bits()) {
-            return LAST_RECORD.get();
+        let key = (self.reuse_id, pixel_value.to_bits());
+        let reused = LAST_CERTAIN.with(|last| (last.key.get() == key).then(|| last.record.get()));
+        if let Some(r) = reused {
+            return r;
         }
         self.record_computed(eval, frame, time_s, distance_m, pixel_value)
     }
@@ -299,22 +302,9 @@ impl<'a> SensorEvaluator<'a> {
 
     /// One noisy sample of the centre pixel's DN for `expected`, keyed by (seed, frame, pixel).
     fn draw(&self, expected: &Expected, frame: u64) -> f64 {
-        sample_dn(
-            &self.sensor,
-            expected.signal_e,
-            expected.dark_e,
-            self.key(frame),
-        )
-    }
-
-    /// The keys of the centre pixel's draws in `frame`.
-    #[inline]
-    fn key(&self, frame: u64) -> DrawKey {
-        DrawKey {
-            seed: self.sensor.seed,
-            frame: frame as u32,
-            pixel: self.centre_index,
-        }
+        let (signal, dark) = (expected.signal_e, expected.dark_e);
+        self.sampler
+            .sample_dn(signal, dark, frame as u32, self.centre_index)
     }
 
     /// [`SensorEvaluator::record`] with a fixed exposure, no PSF and no blur: a frame whose
@@ -325,34 +315,27 @@ impl<'a> SensorEvaluator<'a> {
     /// byte); other frames are computed here and drawn.
     ///
     /// [`record`]: SensorEvaluator::record
-    fn record_fixed(&self, f: &FixedExposure, frame: u64, pixel_value: f64) -> SensorRecord {
+    fn record_fixed(&self, f: &ExposureConstants, frame: u64, pixel_value: f64) -> SensorRecord {
         let bits = pixel_value.to_bits();
         // The same arithmetic as `record_expected` with the run's constants (bit for bit: the
         // `sensor_cli` tests compare both paths).
-        let expected = Expected::with_floor(
-            &self.sensor,
-            self.rate_per_radiance * pixel_value * f.exposure_s,
-            f.exposure_s,
-            f.dark_e,
-            f.floor_var_e2,
-        );
+        let signal_e = self.rate_per_radiance * pixel_value * f.exposure_s;
         // the DN, and whether it needed no draw (noiseless, or full scale for certain: what
-        // `certain_dn` tells, decided once inside `draw_or_certain`)
+        // `certain_dn` tells, decided once inside `draw_or_certain`); drawn before the
+        // expected values are worked out, which then need not be kept across the draw's call
         let (dn, certain) = if self.sensor.noise {
-            draw_or_certain(
-                &self.sensor,
-                expected.signal_e,
-                expected.dark_e,
-                self.key(frame),
-            )
+            self.sampler
+                .draw_or_certain(signal_e, f.dark_e, frame as u32, self.centre_index)
         } else {
-            let dn = noiseless_dn(&self.sensor, expected.signal_e, expected.dark_e);
-            (dn, true)
+            (noiseless_dn(&self.sensor, signal_e, f.dark_e), true)
         };
+        let expected = Expected::with_constants(&self.sensor, signal_e, f);
         let r = SensorRecord { expected, dn };
         if certain {
-            LAST_CERTAIN.set((self.id, bits));
-            LAST_RECORD.set(r);
+            LAST_CERTAIN.with(|last| {
+                last.key.set((self.id, bits));
+                last.record.set(r);
+            });
         }
         r
     }
