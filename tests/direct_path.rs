@@ -3,12 +3,14 @@
 //!
 //! - Lambert's whole disk a hair above the surface (d/R − 1 = 1e-6 … 1.2e-5): 0.3–4.2e-12
 //!   relative off, 20–60× its estimate (cos θ's branch points at sin χ = ±i·cot α, within
-//!   cot α of the limb, fooled QUADPACK's error estimate; `footprint_arcs::grade_toward_limb`);
+//!   cot α of the limb, fooled QUADPACK's error estimate;
+//!   `footprint_arcs_grading::grade_toward_limb`);
 //!   the `body-irradiance` check of an outbound run failed on its first frame for that reason
 //!   (the value was wrong, the check's reference right: 1.3e-16 off mpmath);
 //! - the Lambertian centre pixel at g = 89.999° and 90.001° (a/f = 1e-4, d/R = 252): 2.3e-13
 //!   and 2.4e-13 relative off, just above estimates made of rounding bounds alone (the
-//!   terminator's tangency ψ* and its mirror branch point −ψ*; `grade_from_tangency`).
+//!   terminator's tangency ψ* and its mirror branch point −ψ*;
+//!   `footprint_arcs_grading::grade_from_tangency`).
 //!
 //! References: tests/mpmath/direct_path.py (prints every literal below; the whole disk by a
 //! surface integral over the visible cap with Lambert's azimuth integral in closed form,
