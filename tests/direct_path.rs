@@ -10,7 +10,12 @@
 //! - the Lambertian centre pixel at g = 89.999° and 90.001° (a/f = 1e-4, d/R = 252): 2.3e-13
 //!   and 2.4e-13 relative off, just above estimates made of rounding bounds alone (the
 //!   terminator's tangency ψ* and its mirror branch point −ψ*;
-//!   `footprint_arcs_grading::grade_from_tangency`).
+//!   `footprint_arcs_grading::grade_from_tangency`);
+//! - Lommel–Seeliger's whole disk where the terminator touches the limb (g a hair above the
+//!   angular radius α; review of session 7: g = 60°, d = 1.1561 R): 4.4e-12 relative off,
+//!   3.6× its estimate, and up to 430× in a sweep (the branch point of the circles lit all
+//!   round, χ*/2 or more beyond the tangency χ*; `footprint_arcs_grading::grade_lit_side`);
+//!   the run's `body-irradiance` check failed at tolerance 1e-11.
 //!
 //! References: tests/mpmath/direct_path.py (prints every literal below; the whole disk by a
 //! surface integral over the visible cap with Lambert's azimuth integral in closed form,
@@ -99,6 +104,59 @@ const BODY: [(&str, f64, f64, f64); 10] = [
     ),
 ];
 
+/// Lommel–Seeliger's whole disk where the terminator touches the limb: (phase [°], distance
+/// [m], mpmath's irradiance [W m⁻²]). From `python3 tests/mpmath/direct_path.py ls` (the sun
+/// as `Sun::direction` builds it, 45 digits working precision).
+#[allow(clippy::excessive_precision)] // mpmath's digits, kept as printed
+const LS_TANGENT: [(f64, f64, f64); 3] = [
+    // the session-7 repro (direct_body_ls60_f84): was 4.4e-12 off, 3.6× its estimate
+    (
+        60.0,
+        2008643.9812425086,
+        13.44178044628026771070349013879068156757,
+    ),
+    // the worst two of the sweep g = α + 1e-4° … 3°, d/R = 1.0001 … 58: were 430× and 8.9×
+    (
+        74.94502246566508,
+        1.8e6,
+        11.53613186827236746434448190007496960076,
+    ),
+    (
+        30.046769268770866,
+        3.47e6,
+        5.557219951387234741151741955934897284066,
+    ),
+];
+
+/// Lommel–Seeliger's whole disk at g = 179.9° (configs/half-moon.toml with the law and the
+/// phase changed; frames 250, 253, 265, 302, 349): (distance [m], mpmath's irradiance
+/// [W m⁻²]), from the same command. The run's `body-irradiance` check fails on 36 of its 400
+/// frames at tolerance 1e-12, by its reference's fault: the values below are within 2e-15 of
+/// mpmath, the reference 4e-14 … 3e-13 off with |I₃₀ − I₂₀| 2–7× smaller (docs/numerics.md).
+#[allow(clippy::excessive_precision)] // mpmath's digits, kept as printed
+const LS_CRESCENT: [(f64, f64); 5] = [
+    (
+        1047202167.3667054,
+        1.489626817047079436584020965040028849517e-14,
+    ),
+    (
+        1223476616.4888034,
+        3.030234998681435660861064260796851107505e-13,
+    ),
+    (
+        2280268923.026198,
+        1.40691634194999167611693343410880815916e-12,
+    ),
+    (
+        15570042883.492418,
+        1.09084203186642267161792138632076951312e-13,
+    ),
+    (
+        178811692969.4938,
+        9.646885206433915270882049266214388547425e-16,
+    ),
+];
+
 /// (phase [°], distance [m], the pixel's half-width u on the image plane (f = 1), mpmath's centre-pixel value [W m⁻² sr⁻¹], irradiance weighting).
 #[allow(clippy::excessive_precision)] // mpmath's digits, kept as printed
 const PIXEL: [(f64, f64, f64, f64); 2] = [
@@ -160,6 +218,72 @@ fn the_lambertian_pixel_next_to_half_phase_is_within_its_estimate_of_mpmath() {
     }
 }
 
+#[test]
+fn the_lommel_seeliger_disk_with_the_terminator_at_the_limb_is_within_its_estimate_of_mpmath() {
+    for (g, d, want) in LS_TANGENT {
+        let surface = Surface::sunlit("lommel-seeliger", 0.12, 1361.0, g).unwrap();
+        for tol in [1e-10, 1e-11, 1e-12, 1e-13] {
+            let e = footprint(&surface, g, d, 1e-4).disk_integral(tol);
+            let err = (e.value - want).abs();
+            assert!(
+                e.converged && err <= e.error,
+                "g={g} d={d} tol {tol:e}: true error {:e} > estimate {:e} (relative)",
+                err / want,
+                e.error / want
+            );
+            assert!(
+                err <= 1e-14 * want,
+                "g={g} d={d} tol {tol:e}: {:e}",
+                err / want
+            );
+        }
+    }
+}
+
+#[test]
+fn the_lommel_seeliger_crescent_at_179_9_is_within_its_estimate_of_mpmath() {
+    // a guard: these values were right before the gradings of this round too (the check's
+    // reference is what misses there)
+    let g = 179.9;
+    let surface = Surface::sunlit("lommel-seeliger", 0.12, 1361.0, g).unwrap();
+    for (d, want) in LS_CRESCENT {
+        for tol in [1e-10, 1e-12] {
+            let e = footprint(&surface, g, d, 1e-4).disk_integral(tol);
+            let err = (e.value - want).abs();
+            assert!(
+                e.converged && err <= e.error,
+                "d={d} tol {tol:e}: true error {:e} > estimate {:e} (relative)",
+                err / want,
+                e.error / want
+            );
+        }
+    }
+}
+
+#[test]
+fn the_body_check_passes_the_lommel_seeliger_repro_and_still_catches_1e_11() {
+    // /work/bugs/session7/repro/direct_body_ls60_f84_tol1e-1{1,2}.toml: one frame
+    for tol in [1e-11, 1e-12] {
+        let plan = sunlit_plan(
+            "lommel-seeliger",
+            60.0,
+            1e-4,
+            tol,
+            2008643.9792338647,
+            "count = 1\nspacing = \"log\"\nfrom_distance_m = 2008643.9812425086\nto_distance_m = 2028730.4210549337",
+        );
+        let frames = run(&plan);
+        let checker = Checker::new(&plan);
+        let (_, body) = checker.verify_frame(&frames[0]);
+        let body = body.expect("a sunlit surface has a body pair");
+        assert!(!body.failed(), "tol {tol:e}: {body:?}");
+        let mut biased = frames[0];
+        biased.body_irradiance.value *= 1.0 + 1e-11;
+        let (_, b) = checker.verify_frame(&biased);
+        assert!(b.unwrap().failed(), "tol {tol:e}: a 1e-11 bias not caught");
+    }
+}
+
 /// The outbound linear-time run of the review (s4_out_lin_G: from 1 + 1e-6 R at 2.4 km/s, 0 …
 /// 1e8 s), shortened to 40 frames: below the tables' 512, so every frame is direct.
 fn outbound_frames(g: f64) -> (lunacam::config::Plan, Vec<FrameRecord>) {
@@ -168,13 +292,19 @@ fn outbound_frames(g: f64) -> (lunacam::config::Plan, Vec<FrameRecord>) {
         1737401.7373999998,
         "count = 40\nspacing = \"linear\"\nstart_s = 0.0\nend_s = 1.0e8",
     );
+    let frames = run(&plan);
+    (plan, frames)
+}
+
+/// Every frame of `plan`, computed frame by frame.
+fn run(plan: &lunacam::config::Plan) -> Vec<FrameRecord> {
     let mut frames = Vec::new();
-    run_frames::<anyhow::Error>(&plan, &AtomicBool::new(false), |r| {
+    run_frames::<anyhow::Error>(plan, &AtomicBool::new(false), |r| {
         frames.push(*r);
         Ok(())
     })
     .unwrap();
-    (plan, frames)
+    frames
 }
 
 #[test]
@@ -220,19 +350,33 @@ fn crescent_plan() -> lunacam::config::Plan {
 /// 1e-12) at phase `g`, on a straight line out from `start_m` at 2.4 km/s, with `frames` as
 /// the [frames] table's keys.
 fn lambert_plan(g: f64, start_m: f64, frames: &str) -> lunacam::config::Plan {
+    sunlit_plan("lambertian", g, 1e-5, 1e-12, start_m, frames)
+}
+
+/// A sunlit Moon of law `model` (albedo 0.12, E = 1361 W m⁻², f = 0.05 m, pixel pitch
+/// `pitch_m`, irradiance weighting, the adaptive integrator at `tol`) at phase `g`, on a
+/// straight line out from `start_m` at 2.4 km/s, with `frames` as the [frames] table's keys.
+fn sunlit_plan(
+    model: &str,
+    g: f64,
+    pitch_m: f64,
+    tol: f64,
+    start_m: f64,
+    frames: &str,
+) -> lunacam::config::Plan {
     let text = format!(
         r#"name = "t"
 [body]
 radius_m = 1737400.0
 [surface]
-model = "lambertian"
+model = "{model}"
 albedo = 0.12
 [sun]
 irradiance_w_m2 = 1361.0
 phase_angle_deg = {g:?}
 [camera]
 focal_length_m = 0.05
-pixel_pitch_m = 1e-05
+pixel_pitch_m = {pitch_m:?}
 weighting = "irradiance"
 [trajectory]
 kind = "linear"
@@ -242,7 +386,7 @@ speed_m_s = 2400.0
 {frames}
 [integrator]
 method = "adaptive"
-tolerance = 1e-12
+tolerance = {tol:?}
 "#
     );
     parse_plan(&text, Path::new("t.toml")).expect("valid plan")

@@ -136,6 +136,40 @@ fn grade_toward_limb(cot_alpha: f64, pts: &mut Vec<(Emission, bool)>) {
     }
 }
 
+/// Grading on the fully lit side of the terminator's tangency χ* (in χ = π/2 − ψ) when the
+/// tangency lies near the limb (g within a few degrees above α: the terminator touches the
+/// visible cap's edge). With the sun above the sub-camera point's horizon (s_z > 0) the
+/// circles with γ < γ* are lit all round, and there a ratio law's Φ holds
+/// 2π·μ/√((B + μ)² − A²) (∫ dφ′/(p + q cos φ′) over the whole circle): analytic at χ*, since
+/// B + μ − A = μ > 0 there, but with a branch point where B + μ = A, on the other side of χ*,
+/// where the pole μ₀ = −μ of μ₀/(μ₀ + μ) reaches the circle's point opposite the sun. With
+/// s⊥ = sin η, s_z = cos η, B − A = cos(γ + η), so the branch point solves
+/// F(χ) = 2χ + θ(χ) = η (θ the image angle, sin θ = sin α cos χ), while the tangency solves
+/// χ + θ(χ) = η, i.e. F(χ*) = η + χ*: as 1 ≤ F′ ≤ 2 (θ′ ∈ [−1, 0]), the branch point lies
+/// between χ*/2 and 0 below χ*, at χ*/2 or below. Its amplitude is not small
+/// (~√(χ*/B)), yet a region [χ*, π/4] sees it at a relative distance ~χ*/(2L): K21 and G10
+/// then agree early while neither converges geometrically, and QUADPACK's
+/// (200·|K − G|/resasc)^{3/2} under-reports (Lommel–Seeliger's whole disk at g = 60°,
+/// d/R = 1.1561, χ* = 2.1e-3: 4.4e-12 relative off mpmath against an estimate of 1.2e-12, the
+/// `body-irradiance` check failed at tolerance 1e-11). Points at χ*/2 + (to − χ*/2)/3ᵏ,
+/// k ≥ 1, down to the first within 3·(from − χ*/2) of χ*/2: each region [χ*/2 + D/3,
+/// χ*/2 + D] then lies its own half-length or more from the branch point (Bernstein
+/// ϱ ≥ 2 + √3), and so does the last, [from, …]; a region [from, to] that does already gets
+/// no point. `from` is the lowest χ of the lit side inside the region (χ*, or the pixel's
+/// top where that lies beyond the tangency), `to` the χ where the variable changes to ψ.
+fn grade_lit_side(chi_t: f64, from: f64, to: f64, pts: &mut Vec<(Emission, bool)>) {
+    let branch = 0.5 * chi_t;
+    let near = from - branch;
+    let mut d = to - branch;
+    // (false for a NaN as well)
+    while d > 3.0 * near {
+        d /= 3.0;
+        // d > near: the point lies above `from`; χ = x: (sin ψ, cos ψ) = (cos χ, sin χ)
+        let (s, c) = (branch + d).sin_cos();
+        pts.push((Emission::new(c, s), false));
+    }
+}
+
 impl Problem<'_, '_> {
     /// The regions and panels of the ψ integral (the breakpoints of the module docs), as the
     /// regions and the breakpoints in the quadrature variable τ (region i is τ ∈ [i, i + 1]).
@@ -170,7 +204,9 @@ impl Problem<'_, '_> {
             }
         };
         pts.push((top, false));
-        // the terminator tangent to the circle: tan γ* = |s_z|/s⊥, η* = π/2 − γ*
+        // the terminator tangent to the circle: tan γ* = |s_z|/s⊥, η* = π/2 − γ*; with the sun
+        // above the sub-camera point's horizon the circles inside it are lit all round
+        let mut lit_tangent = None;
         if self.s_perp > 0.0 {
             let alpha = self.fp.view.angular_radius_rad();
             let eta = self.s_perp.atan2(self.sz.abs());
@@ -179,6 +215,7 @@ impl Problem<'_, '_> {
                 let tangent = Emission::new(eta.cos(), den);
                 pts.push((tangent, true));
                 grade_from_tangency(tangent, top, &mut pts);
+                lit_tangent = (self.sz > 0.0).then_some(tangent);
             }
         }
         // a camera a hair above the surface: cos θ = √(cos²α + sin²α sin²χ) has its branch
@@ -205,6 +242,14 @@ impl Problem<'_, '_> {
             pts.push((e, false));
             e
         });
+        // a ratio law's lit side of a tangency near the limb (see `grade_lit_side`), up to the
+        // switch (beyond it, in ψ, the branch point lies χ*/2 ≥ 0.27 away or more)
+        if let Some(t) = lit_tangent {
+            let from = t.chi.max(top.chi);
+            if self.fp.surface.depends_on_mu() && from < switch.chi {
+                grade_lit_side(t.chi, from, switch.chi, &mut pts);
+            }
+        }
         let mut kinks: Vec<Emission> = Vec::new();
         if self.half.is_some() {
             if let Some(s) = self.fp.sun {

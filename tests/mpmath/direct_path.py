@@ -30,6 +30,24 @@ def sun(gdeg):
     g = radians(mpf(float(gdeg)))
     return sin(g), cos(g)
 
+def sun_f64(gdeg):
+    """The sun as lunacam's `Sun::direction` builds it: the angle from the nearest of 0°, 90°,
+    180° (exact in f64 there), converted to radians in f64 as Rust's to_radians does
+    (x·(π/180), each rounded), then its sine and cosine exactly. It differs from `sun` by
+    the rounding of that f64 angle, which a thin crescent (g = 179.9°) amplifies."""
+    import math
+    g = float(gdeg)
+    if g == 90.0:
+        return mpf(1), mpf(0)
+    if 135.0 <= g <= 180.0:
+        r = mpf((180.0 - g) * (math.pi / 180.0))
+        return sin(r), -cos(r)
+    if 45.0 <= g < 135.0:
+        r = mpf((g - 90.0) * (math.pi / 180.0))
+        return cos(r), -sin(r)
+    r = mpf(g * (math.pi / 180.0))
+    return sin(r), cos(r)
+
 def lambert_surface(R, d, gdeg, A=mpf('0.12'), Es=mpf(1361)):
     R, d = mpf(R), mpf(d)
     sx, sz = sun(gdeg)
@@ -46,7 +64,7 @@ def lambert_surface(R, d, gdeg, A=mpf('0.12'), Es=mpf(1361)):
         pts = [mpf(0), gk, gmax]
     return A/pi*Es*quad(f, pts)
 
-def lommel_surface(R, d, gdeg, A=mpf('0.12'), Es=mpf(1361)):
+def lommel_surface(R, d, gdeg, A=mpf('0.12'), Es=mpf(1361), sun=sun):
     R, d = mpf(R), mpf(d)
     sx, sz = sun(gdeg)
     gmax = acos(R/d)
@@ -158,8 +176,29 @@ BODY = [('lambertian', 0.0, 1737401.7373999998), ('lambertian', 60.0, 1737401.73
         ('lambertian', 45.0, 1737413.142680237), ('lambertian', 45.0, 1737417.4656818288),
         ('lommel-seeliger', 0.0, 1737404.4967093233), ('lommel-seeliger', 45.0, 1737417.4656818288)]
 PIXEL = [(89.999, 437623317.3790146, 1e-4), (90.001, 437623317.3790146, 1e-4)]
+# Lommel–Seeliger's whole disk where the terminator touches the limb (g a hair above α, the
+# angular radius): the repro of session 7 (g = 60°, d = 1.1561 R) and the worst two of a sweep
+# of g = α + 1e-4 … 3° at d/R = 1.0001 … 58 (g = α + 0.1° at d = 1.8e6 m; α + 0.001° at
+# 3.47e6 m), printed to 40 digits; the sun as lunacam builds it (`sun_f64`)
+BODY_LS_TANGENT = [(60.0, 2008643.9812425086), (74.94502246566508, 1.8e6),
+                   (30.046769268770866, 3.47e6)]
+# Lommel–Seeliger's whole disk at g = 179.9°: frames 250, 253, 265, 302, 349 of
+# configs/half-moon.toml with the law and the phase changed (the crescent 3e-4 rad wide)
+BODY_LS_CRESCENT = [1047202167.3667054, 1223476616.4888034, 2280268923.026198,
+                    15570042883.492418, 178811692969.4938]
 
 if __name__ == '__main__':
+    # `direct_path.py ls` prints the Lommel–Seeliger tables alone (about two minutes)
+    if sys.argv[1:] == ['ls']:
+        for g, d in BODY_LS_TANGENT:
+            mp.dps = 45
+            v = lommel_surface(R, mpf(d), repr(g), sun=sun_f64)
+            print('lommel-seeliger', g, repr(d), mp.nstr(v, 40, min_fixed=-5), flush=True)
+        for d in BODY_LS_CRESCENT:
+            mp.dps = 45
+            v = lommel_surface(R, mpf(d), '179.9', sun=sun_f64)
+            print('lommel-seeliger', 179.9, repr(d), mp.nstr(v, 40, min_fixed=-5), flush=True)
+        sys.exit(0)
     for law, g, d in BODY:
         mp.dps = 50 if law == 'lambertian' else 30
         f = lambert_surface if law == 'lambertian' else lommel_surface
