@@ -157,6 +157,16 @@ const LS_CRESCENT: [(f64, f64); 5] = [
     ),
 ];
 
+/// The centre pixel (u = 1e-4) of frames 302 (transition) and 349 (falloff) of that run:
+/// (distance [m], mpmath's value [W m⁻² sr⁻¹]), from the same command (the falloff one is
+/// the whole disk over ∫W of the pixel to all 24 digits printed). The check's reference is
+/// 2.9e-14 and 2.4e-14 off there, 1.9× and 3.5× its estimate.
+#[allow(clippy::excessive_precision)] // mpmath's digits, kept as printed
+const LS_CRESCENT_PIXEL: [(f64, f64); 2] = [
+    (15570042883.492418, 1.11106801284491186398028482073e-6),
+    (178811692969.4938, 2.41172133376476258658163104093e-8),
+];
+
 /// (phase [°], distance [m], the pixel's half-width u on the image plane (f = 1), mpmath's centre-pixel value [W m⁻² sr⁻¹], irradiance weighting).
 #[allow(clippy::excessive_precision)] // mpmath's digits, kept as printed
 const PIXEL: [(f64, f64, f64, f64); 2] = [
@@ -246,8 +256,8 @@ fn the_lommel_seeliger_crescent_at_179_9_is_within_its_estimate_of_mpmath() {
     // reference is what misses there)
     let g = 179.9;
     let surface = Surface::sunlit("lommel-seeliger", 0.12, 1361.0, g).unwrap();
-    for (d, want) in LS_CRESCENT {
-        for tol in [1e-10, 1e-12] {
+    for tol in [1e-10, 1e-12] {
+        for (d, want) in LS_CRESCENT {
             let e = footprint(&surface, g, d, 1e-4).disk_integral(tol);
             let err = (e.value - want).abs();
             assert!(
@@ -255,6 +265,16 @@ fn the_lommel_seeliger_crescent_at_179_9_is_within_its_estimate_of_mpmath() {
                 "d={d} tol {tol:e}: true error {:e} > estimate {:e} (relative)",
                 err / want,
                 e.error / want
+            );
+        }
+        for (d, want) in LS_CRESCENT_PIXEL {
+            let p = footprint(&surface, g, d, 1e-4).pixel_value(tol);
+            let err = (p.value - want).abs();
+            assert!(
+                p.converged && err <= p.error,
+                "pixel d={d} tol {tol:e}: true error {:e} > estimate {:e} (relative)",
+                err / want,
+                p.error / want
             );
         }
     }

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """The 40-digit references of tests/direct_path.rs (the frame-by-frame path's near-surface
-whole disk and the centre pixel at g = 89.999° and 90.001°), independent of lunacam's code.
+whole disk, the centre pixel at g = 89.999° and 90.001°, Lommel–Seeliger's whole disk where
+the terminator touches the limb and its crescent at g = 179.9°), independent of lunacam's code.
 
 Whole disk, E = ∫ L cos θ dω over the visible, sunlit cap: a surface integral in the
 colatitude γ about the sub-camera point (dω = μ dA/D², cos θ = (d − R cos γ)/D,
@@ -9,10 +10,13 @@ in closed form, the γ range split where the terminator touches the circle; Lomm
 a nested 2-D quad. A second, unrelated method (image-plane polar (θ, φ) with an explicit
 ray–sphere intersection, `lambert_image`) agreed to 1e-27 at d/R − 1 = 7.6e-6, g = 0° and 45°.
 Pixel: image-plane (x, y) over [−a, a]², each row clipped to the disk and to the lit side of
-the terminator (found by bisection), W = 1/(1 + r²)², divided by G_pix = 4(a/s)atan(a/s).
+the terminator (found by bisection), W = 1/(1 + r²)², divided by G_pix = 4(a/s)atan(a/s);
+Lommel–Seeliger's with μ₀/(μ₀ + μ) in place of μ₀ (`lommel`).
 Inputs are the f64 values exactly (R = 1737.4e3 m, d as printed, g = the f64 nearest the
-decimal degrees); albedo 0.12, E = 1361 W m⁻². Run: python3 tests/mpmath/direct_path.py
-(mpmath ≥ 1.3; about a minute).
+decimal degrees; the Lommel–Seeliger tables take the sun as lunacam builds it from g,
+`sun_f64`); albedo 0.12, E = 1361 W m⁻². Run: python3 tests/mpmath/direct_path.py
+(mpmath ≥ 1.3; about a minute), or `python3 tests/mpmath/direct_path.py ls` for the
+Lommel–Seeliger tables alone.
 """
 import sys
 from mpmath import mp, mpf, sqrt, sin, cos, acos, asin, atan, pi, quad, radians, atan2, findroot
@@ -110,10 +114,11 @@ def lambert_image(R, d, gdeg, A=mpf('0.12'), Es=mpf(1361)):
 # --- the pixel ---
 
 
-def pixel(R, d, gdeg, a, A=mpf('0.12'), E=mpf(1361)):
+def pixel(R, d, gdeg, a, A=mpf('0.12'), E=mpf(1361), sun=sun, lommel=False):
+    """Lambert's centre pixel, or with `lommel` Lommel–Seeliger's: L = A/(4π)·E·μ₀/(μ₀ + μ),
+    μ = √disc/(R√q) at the hit point (d − t·q = √disc exactly, t the ray's parameter)."""
     R, d, a = mpf(R), mpf(d), mpf(a)
-    g = radians(mpf(float(gdeg)))
-    sx, sz = sin(g), cos(g)
+    sx, sz = sun(gdeg)
     h2 = (d - R) * (d + R)
     rho = R / sqrt(h2)
     def mu0(x, y):
@@ -121,8 +126,15 @@ def pixel(R, d, gdeg, a, A=mpf('0.12'), E=mpf(1361)):
         disc = R * R * q - d * d * (x * x + y * y)
         t = h2 / (d + sqrt(max(disc, mpf(0))))
         return (sx * t * x + sz * (d - t)) / R
+    def mu(x, y):
+        q = 1 + x * x + y * y
+        disc = R * R * q - d * d * (x * x + y * y)
+        return sqrt(max(disc, mpf(0))) / (R * sqrt(q))
     xl = lambda y: sqrt(max(rho * rho - y * y, mpf(0)))
-    W = lambda x, y: 1 / (1 + x * x + y * y) ** 2
+    if lommel:
+        W = lambda x, y: 1 / (1 + x * x + y * y) ** 2 / (mu0(x, y) + mu(x, y))
+    else:
+        W = lambda x, y: 1 / (1 + x * x + y * y) ** 2
     def root(f, lo, hi):
         flo = f(lo)
         for _ in range(mp.prec + 10):
@@ -166,7 +178,7 @@ def pixel(R, d, gdeg, a, A=mpf('0.12'), E=mpf(1361)):
     num = 2 * quad(inner, pts)
     s = sqrt(a * a + 1)
     den = 4 * (a / s) * atan(a / s)
-    return A / pi * E * num / den, pts
+    return (A / (4 * pi) if lommel else A / pi) * E * num / den, pts
 
 
 R = 1737400.0
@@ -186,9 +198,11 @@ BODY_LS_TANGENT = [(60.0, 2008643.9812425086), (74.94502246566508, 1.8e6),
 # configs/half-moon.toml with the law and the phase changed (the crescent 3e-4 rad wide)
 BODY_LS_CRESCENT = [1047202167.3667054, 1223476616.4888034, 2280268923.026198,
                     15570042883.492418, 178811692969.4938]
+# and the centre pixel (u = 1e-4) of frames 302 (transition) and 349 (falloff) of that run
+PIXEL_LS_CRESCENT = [15570042883.492418, 178811692969.4938]
 
 if __name__ == '__main__':
-    # `direct_path.py ls` prints the Lommel–Seeliger tables alone (about two minutes)
+    # `direct_path.py ls` prints the Lommel–Seeliger tables alone (about four minutes)
     if sys.argv[1:] == ['ls']:
         for g, d in BODY_LS_TANGENT:
             mp.dps = 45
@@ -198,6 +212,11 @@ if __name__ == '__main__':
             mp.dps = 45
             v = lommel_surface(R, mpf(d), '179.9', sun=sun_f64)
             print('lommel-seeliger', 179.9, repr(d), mp.nstr(v, 40, min_fixed=-5), flush=True)
+        for d in PIXEL_LS_CRESCENT:
+            mp.dps = 40
+            v, _ = pixel(R, d, '179.9', 1e-4, sun=sun_f64, lommel=True)
+            print('pixel lommel-seeliger', 179.9, repr(d), 1e-4, mp.nstr(v, 30, min_fixed=-5),
+                  flush=True)
         sys.exit(0)
     for law, g, d in BODY:
         mp.dps = 50 if law == 'lambertian' else 30
