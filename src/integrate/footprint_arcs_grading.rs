@@ -145,8 +145,8 @@ fn grade_toward_limb(cot_alpha: f64, pts: &mut Vec<(Emission, bool)>) {
 /// where the pole μ₀ = −μ of μ₀/(μ₀ + μ) reaches the circle's point opposite the sun. With
 /// s⊥ = sin η, s_z = cos η, B − A = cos(γ + η), so the branch point solves
 /// F(χ) = 2χ + θ(χ) = η (θ the image angle, sin θ = sin α cos χ), while the tangency solves
-/// χ + θ(χ) = η, i.e. F(χ*) = η + χ*: as 1 ≤ F′ ≤ 2 (θ′ ∈ [−1, 0]), the branch point lies
-/// between χ*/2 and 0 below χ*, at χ*/2 or below. Its amplitude is not small
+/// χ + θ(χ) = η, i.e. F(χ*) = η + χ*: as 1 ≤ F′ ≤ 2 (θ′ = −sin α sin χ/cos θ ∈ [−1, 0]),
+/// the branch point lies in [0, χ*/2], χ*/2 or more below χ*. Its amplitude is not small
 /// (~√(χ*/B)), yet a region [χ*, π/4] sees it at a relative distance ~χ*/(2L): K21 and G10
 /// then agree early while neither converges geometrically, and QUADPACK's
 /// (200·|K − G|/resasc)^{3/2} under-reports (Lommel–Seeliger's whole disk at g = 60°,
