@@ -32,7 +32,7 @@ thread_local! {
     static LAST_CERTAIN: LastCertain = const {
         LastCertain {
             key: Cell::new((NO_EVALUATOR, 0)),
-            record: Cell::new(SensorRecord::NONE),
+            record: Cell::new(SensorRecord::ZEROS),
         }
     };
 }
@@ -62,9 +62,9 @@ const NO_EVALUATOR: u64 = u64::MAX;
 const NO_REUSE: u64 = u64::MAX - 1;
 
 impl SensorRecord {
-    /// A record of zeros (what `LAST_CERTAIN` holds before a frame is recorded: never read,
-    /// its key is [`NO_EVALUATOR`]).
-    const NONE: SensorRecord = SensorRecord {
+    /// A record of zeros: what `LAST_CERTAIN` holds before a frame is recorded (never read,
+    /// its key is [`NO_EVALUATOR`]), and the record curve.csv's sensor block starts from.
+    pub const ZEROS: SensorRecord = SensorRecord {
         expected: Expected {
             signal_e: 0.0,
             dark_e: 0.0,

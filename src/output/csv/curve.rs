@@ -2,7 +2,6 @@
 //! the module above).
 
 use super::table::{write_shortest, write_u64, Cell, Table};
-use crate::camera::sensor::Expected;
 use crate::pipeline::sensor::SensorRecord;
 use crate::pipeline::sequence::FrameRecord;
 use std::io::Write;
@@ -261,18 +260,7 @@ impl SensorText {
             exposure_end: 0,
             dark: Field::EMPTY,
         };
-        t.fill(&SensorRecord {
-            expected: Expected {
-                signal_e: 0.0,
-                dark_e: 0.0,
-                noise_e: 0.0,
-                snr: 0.0,
-                dn_mean: 0.0,
-                saturated: false,
-                exposure_s: 0.0,
-            },
-            dn: 0.0,
-        });
+        t.fill(&SensorRecord::ZEROS);
         t
     }
 
@@ -445,6 +433,7 @@ pub fn parse_row(header: &[&str], line: &str, tolerance: f64) -> Option<FrameRec
 mod tests {
     use super::*;
     use crate::camera::regime::Regime;
+    use crate::camera::sensor::Expected;
     use crate::integrate::footprint::PixelValue;
 
     fn pv(value: f64, error: f64, evaluations: u64) -> PixelValue {
@@ -585,18 +574,7 @@ mod tests {
         let x = j as f64;
         if j % 41 == 0 {
             // the all-zero record (the first row is one): the block it starts with
-            return SensorRecord {
-                expected: Expected {
-                    signal_e: 0.0,
-                    dark_e: 0.0,
-                    noise_e: 0.0,
-                    snr: 0.0,
-                    dn_mean: 0.0,
-                    saturated: false,
-                    exposure_s: 0.0,
-                },
-                dn: 0.0,
-            };
+            return SensorRecord::ZEROS;
         }
         // a fixed exposure, an automatic one (a new one every row) and one held for 9 rows
         let exposure_s = match (j / 200) % 3 {
