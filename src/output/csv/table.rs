@@ -213,8 +213,12 @@ fn needs_quotes(s: &[u8]) -> bool {
 /// copies (one of half this size, or two that overlap).
 pub(super) const SHORT_BLOCK: usize = 128;
 
-/// Size of a table's buffer \[bytes\].
-const BUFFER: usize = 1 << 16;
+/// Size of a table's buffer \[bytes\]: 1 MiB, because the kernel's cost of a buffered write
+/// falls with its size (a 40 MB file on this project's CI-class machine: 17.5 ms of system
+/// time in 64 KiB writes, 14.0 ms in 1 MiB writes, 13.3 ms in 4 MiB writes), and a long run's
+/// curve.csv is tens of MB (200 000 frames with the sensor: 41 MB). A killed run loses at most
+/// this buffer's rows, which `--resume` computes again.
+const BUFFER: usize = 1 << 20;
 /// Room made free in the buffer before each field: the longest number cell (24 bytes) and
 /// its comma, copied as a fixed 24-byte block and cut to length.
 const SLACK: usize = 32;
@@ -655,7 +659,8 @@ mod tests {
         }
         let mut fast = Table::append(Vec::new());
         let mut slow = Table::append(Vec::new());
-        for round in 0..5000 {
+        // about 73 bytes a round: enough rounds for the rows to flush the buffer four times
+        for round in 0..5000 * (BUFFER >> 16) {
             let len = round % (SHORT_BLOCK + 10);
             fast.u64(round as u64).unwrap();
             slow.u64(round as u64).unwrap();
