@@ -42,7 +42,7 @@
 //! the tolerance the caller falls back to the polar path and counts these evaluations.
 
 use super::footprint::Footprint;
-use super::footprint_arcs_grading::Panel;
+use super::footprint_arcs_grading::{Panel, PanelGeometry};
 use super::gauss_kronrod::{integrate_nodes, Estimate, Nodes, Tolerance, K21};
 use crate::camera::Weighting;
 use crate::scene::surface::Surface;
@@ -317,7 +317,7 @@ pub(super) fn scaled_integral(
         half,
         mirror,
     };
-    let (panels, breaks) = prob.panels();
+    let (panels, breaks) = prob.panel_geometry().panels();
     if panels.is_empty() {
         return Some(Ok(Estimate {
             converged: true,
@@ -359,7 +359,19 @@ struct Geom {
     dx: f64,
 }
 
-impl Problem<'_, '_> {
+impl<'f, 'a> Problem<'f, 'a> {
+    /// What the panels of the ψ integral are laid from ([`PanelGeometry::panels`]).
+    fn panel_geometry(&self) -> PanelGeometry<'f, 'a> {
+        PanelGeometry {
+            fp: self.fp,
+            sa: self.sa,
+            ca: self.ca,
+            s_perp: self.s_perp,
+            sz: self.sz,
+            half: self.half,
+        }
+    }
+
     /// The integrand times dx/dτ, with its rounding bound, at a panel's nodes τ (region i is
     /// τ ∈ [i, i + 1]). In three passes over the nodes, the circles' geometry, their constants
     /// and lit ends, and then their azimuth integrals: each node is a serial chain of square roots, divisions and library

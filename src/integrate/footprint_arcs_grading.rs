@@ -7,17 +7,16 @@
 //! analytic between the ψ where the arcs change shape; this module lays the regions between
 //! those points and the panels inside them, and `footprint_arcs` integrates them.
 
-use super::footprint::Emission;
-use super::footprint_arcs::Problem;
+use super::footprint::{Emission, Footprint};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
 /// How far from π/4 a breakpoint may take over as the point where the variable changes from
-/// ψ to χ (`Problem::panels`).
+/// ψ to χ ([`PanelGeometry::panels`]).
 const SWITCH_WINDOW: f64 = 0.25;
 
 /// One panel of the ψ integral in the variable u = tan(x/2) from `lo` to `hi`, x = ψ or
 /// χ = π/2 − ψ (`in_chi`): sin x and cos x are then rational in u, with no trigonometric call
-/// at the nodes (`Problem::mapped`). `limb` for the panel that ends at the limb (χ = 0) of a
+/// at the nodes (`footprint_arcs`' `Problem::mapped`). `limb` for the panel that ends at the limb (χ = 0) of a
 /// law with the χ ln χ term (u ln u in u).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Panel {
@@ -170,7 +169,22 @@ fn grade_lit_side(chi_t: f64, from: f64, to: f64, pts: &mut Vec<(Emission, bool)
     }
 }
 
-impl Problem<'_, '_> {
+/// What [`PanelGeometry::panels`] needs of the arcs path's problem (`footprint_arcs`'
+/// `Problem`, which builds it): the footprint, the angular radius's sine and cosine, the
+/// sun's components across and along the view, and the centred pixel's half-widths (None for
+/// the whole disk). Its own type so that this module does not import the problem, which
+/// imports its panels.
+#[derive(Clone, Copy)]
+pub(super) struct PanelGeometry<'f, 'a> {
+    pub(super) fp: &'f Footprint<'a>,
+    pub(super) sa: f64,
+    pub(super) ca: f64,
+    pub(super) s_perp: f64,
+    pub(super) sz: f64,
+    pub(super) half: Option<(f64, f64)>,
+}
+
+impl PanelGeometry<'_, '_> {
     /// The regions and panels of the ψ integral (the breakpoints of the module docs), as the
     /// regions and the breakpoints in the quadrature variable τ (region i is τ ∈ [i, i + 1]).
     ///
