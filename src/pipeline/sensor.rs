@@ -320,8 +320,8 @@ impl<'a> SensorEvaluator<'a> {
         // The same arithmetic as `record_expected` with the run's constants (bit for bit: the
         // `sensor_cli` tests compare both paths).
         let signal_e = self.rate_per_radiance * pixel_value * f.exposure_s;
-        // the DN, and whether it needed no draw (noiseless, or full scale for certain: what
-        // `certain_dn` tells, decided once inside `draw_or_certain`); drawn before the
+        // the DN, and whether it needed no draw (noiseless, or full scale for certain,
+        // decided once inside `draw_or_certain`); drawn before the
         // expected values are worked out, which then need not be kept across the draw's call
         let (dn, certain) = if self.sensor.noise {
             self.sampler

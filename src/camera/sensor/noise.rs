@@ -73,16 +73,6 @@ pub fn sample_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64, key: DrawKey) 
     Sampler::new(&keyed).sample_dn(signal_e, dark_e, key.frame, key.pixel)
 }
 
-/// The DN of `signal_e`, `dark_e` when no draw can change it: full scale for certain
-/// ([`CERTAIN_SIGMAS`]), the one [`sample_dn`] returns then whatever its key; else None.
-pub fn certain_dn(sensor: &SensorPlan, signal_e: f64, dark_e: f64) -> Option<f64> {
-    let sampler = Sampler::new(sensor);
-    sampler
-        .certain(signal_e + dark_e)
-        .0
-        .then_some(sampler.adc.full_scale)
-}
-
 /// λ − k√λ: the count a Poisson draw of mean λ is taken never to fall below
 /// ([`CERTAIN_SIGMAS`]).
 #[inline]
@@ -188,8 +178,8 @@ impl Sampler {
         self.draw_or_certain(signal_e, dark_e, frame, pixel).0
     }
 
-    /// [`Sampler::sample_dn`], and whether its DN needed no draw (full scale for certain: what
-    /// [`certain_dn`] tells, decided here once).
+    /// [`Sampler::sample_dn`], and whether its DN needed no draw (full scale for certain,
+    /// decided here once).
     #[inline]
     pub fn draw_or_certain(
         &self,
