@@ -11,7 +11,7 @@ pub mod report;
 pub mod resume;
 
 use crate::config::Plan;
-use crate::output::csv::CurveWriter;
+use crate::output::csv::{BackgroundWriter, CurveWriter};
 use crate::output::frame_sink::FrameSink;
 use crate::output::OutputDir;
 use crate::pipeline::check::{CheckKind, CheckStatus, Checker, Verify};
@@ -136,10 +136,12 @@ pub fn run_with(
             let f = std::fs::OpenOptions::new()
                 .append(true)
                 .open(o.staged("curve.csv"))?;
-            Some(CurveWriter::append(f, columns))
+            Some(CurveWriter::append(BackgroundWriter::new(f)?, columns))
         }
         Some(o) => Some(CurveWriter::new(
-            std::fs::File::create(o.staged("curve.csv")).context("creating curve.csv")?,
+            BackgroundWriter::new(
+                std::fs::File::create(o.staged("curve.csv")).context("creating curve.csv")?,
+            )?,
             columns,
         )?),
         None => None,

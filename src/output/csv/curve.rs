@@ -1,10 +1,9 @@
 //! curve.csv's columns, its rows, its streaming writer and the reading back of a row (see
 //! the module above).
 
-use super::table::{write_shortest, write_u64, Cell, Table};
+use super::table::{write_shortest, write_u64, BlockSink, Cell, Table};
 use crate::pipeline::sensor::SensorRecord;
 use crate::pipeline::sequence::FrameRecord;
-use std::io::Write;
 
 /// The sensor's columns (only with `[sensor]`; docs/sensor.md), last.
 pub const SENSOR_COLUMNS: [&str; 8] = [
@@ -154,7 +153,7 @@ fn same_bits(a: &[u64; 8], b: &[u64; 8]) -> bool {
 }
 
 /// A buffered streaming writer of curve.csv.
-pub struct CurveWriter<W: Write> {
+pub struct CurveWriter<W: BlockSink> {
     table: Table<W>,
     columns: CurveColumns,
     /// The sensor columns of the row before ([`SensorText`]).
@@ -295,7 +294,7 @@ impl SensorText {
     }
 }
 
-impl<W: Write> CurveWriter<W> {
+impl<W: BlockSink> CurveWriter<W> {
     /// Continue a curve whose header (and some rows) are already written.
     pub fn append(w: W, columns: CurveColumns) -> Self {
         CurveWriter {
@@ -360,7 +359,7 @@ impl<W: Write> CurveWriter<W> {
 
     /// Flush the rows and the writer beneath.
     pub fn finish(self) -> std::io::Result<()> {
-        self.table.finish()?.flush()
+        self.table.finish().map(drop)
     }
 }
 

@@ -13,8 +13,10 @@
 //! row before (a constant exposure, a saturated plateau) copies the text formatted then;
 //! curve.csv's eight sensor columns, when all eight repeat, are copied as one block.
 
+mod background;
 mod curve;
 mod table;
 
+pub use background::*;
 pub use curve::*;
 pub use table::*;

@@ -234,10 +234,10 @@ const SLACK: usize = 32;
 /// is a fixed-size copy at a position and a new length, with no capacity to check and no
 /// `truncate` after, and a group of fields can be copied as two fixed-size halves that
 /// overlap ([`Table::repeat_block`]), which a `Vec` cannot do without `unsafe`.
-pub struct Table<W: Write> {
+pub struct Table<W: BlockSink> {
     out: W,
     /// Bytes not yet handed to `out`: the first `len` (flushed when a field would not fit).
-    buf: Box<[u8; BUFFER]>,
+    buf: Block,
     len: usize,
     /// Per column, the last float written there.
     last: Vec<Option<Formatted>>,
@@ -249,15 +249,12 @@ pub struct Table<W: Write> {
     wrote: bool,
 }
 
-impl<W: Write> Table<W> {
+impl<W: BlockSink> Table<W> {
     /// A table whose header is already written (continuing an interrupted file).
     pub fn append(w: W) -> Self {
         Table {
             out: w,
-            buf: vec![0; BUFFER]
-                .into_boxed_slice()
-                .try_into()
-                .expect("a buffer of BUFFER bytes"),
+            buf: new_block(),
             len: 0,
             last: Vec::new(),
             fields: None,
@@ -354,7 +351,7 @@ impl<W: Write> Table<W> {
         if bytes.len() > BUFFER - self.len {
             self.flush_buf()?;
             if bytes.len() > BUFFER {
-                return self.out.write_all(bytes);
+                return self.out.put_bytes(bytes);
             }
         }
         self.buf[self.len..self.len + bytes.len()].copy_from_slice(bytes);
@@ -459,16 +456,61 @@ impl<W: Write> Table<W> {
 
     /// Hand the buffered bytes to the writer.
     fn flush_buf(&mut self) -> std::io::Result<()> {
-        self.out.write_all(&self.buf[..self.len])?;
+        self.out.put_block(&mut self.buf, self.len)?;
         self.len = 0;
         Ok(())
     }
 
-    /// Flush everything and hand back the writer.
+    /// The writer (for tests of what it has been handed).
+    #[cfg(test)]
+    pub(super) fn writer(&self) -> &W {
+        &self.out
+    }
+
+    /// Flush everything (every byte written: [`BlockSink::flush_all`]) and hand back the
+    /// writer.
     pub fn finish(mut self) -> std::io::Result<W> {
         self.flush_buf()?;
-        self.out.flush()?;
+        self.out.flush_all()?;
         Ok(self.out)
+    }
+}
+
+/// A table's buffer: [`BUFFER`] bytes.
+pub type Block = Box<[u8; BUFFER]>;
+
+/// A new, zeroed [`Block`].
+pub(super) fn new_block() -> Block {
+    vec![0; BUFFER]
+        .into_boxed_slice()
+        .try_into()
+        .expect("a buffer of BUFFER bytes")
+}
+
+/// Where a [`Table`]'s bytes go: every `Write` (written where handed), and
+/// [`BackgroundWriter`](super::BackgroundWriter), which hands the full buffer to a thread of
+/// its own and gives the table an empty one back.
+pub trait BlockSink {
+    /// The first `len` bytes of `block`, after every byte handed before; `block` may be
+    /// exchanged for another (its contents are then the table's to overwrite).
+    fn put_block(&mut self, block: &mut Block, len: usize) -> std::io::Result<()>;
+    /// `bytes` (longer than a block), after every byte handed before.
+    fn put_bytes(&mut self, bytes: &[u8]) -> std::io::Result<()>;
+    /// Every byte handed is written to its destination and flushed.
+    fn flush_all(&mut self) -> std::io::Result<()>;
+}
+
+impl<W: Write> BlockSink for W {
+    fn put_block(&mut self, block: &mut Block, len: usize) -> std::io::Result<()> {
+        self.write_all(&block[..len])
+    }
+
+    fn put_bytes(&mut self, bytes: &[u8]) -> std::io::Result<()> {
+        self.write_all(bytes)
+    }
+
+    fn flush_all(&mut self) -> std::io::Result<()> {
+        self.flush()
     }
 }
 

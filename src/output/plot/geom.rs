@@ -158,3 +158,43 @@ pub(super) fn box_hits(b: &[i32; 4], lines: &[Vec<(f64, f64)>], grow: i32) -> us
         })
         .sum()
 }
+
+/// The points of the polyline `line` that a rasteriser needs, by the M4 rule (Jugel et al.,
+/// "M4: A Visualization-Oriented Time Series Data Aggregation", VLDB 2014): of each run of
+/// consecutive points that fall in one pixel column (`columns[i]`, the column of `line[i]`),
+/// its first, last, lowest and highest, in their order. What is dropped lies inside its
+/// column's vertical span between points that are kept, so a one-pixel line drawn through the
+/// rest covers the same pixels (a test draws both); a run of 4000 frames over a panel 600
+/// pixels wide keeps about 2 points a column where it is monotone instead of 6 or more. The
+/// points kept are not moved.
+pub(super) fn m4_thin(line: &[(f64, f64)], columns: &[i32]) -> Vec<(f64, f64)> {
+    assert_eq!(line.len(), columns.len(), "a column per point");
+    let mut out = Vec::with_capacity(line.len().min(4 * 4096));
+    let mut i = 0;
+    while i < line.len() {
+        let c = columns[i];
+        let mut j = i + 1;
+        let (mut lo, mut hi) = (i, i);
+        while j < line.len() && columns[j] == c {
+            if line[j].1 < line[lo].1 {
+                lo = j;
+            }
+            if line[j].1 > line[hi].1 {
+                hi = j;
+            }
+            j += 1;
+        }
+        let (a, b) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+        // i ≤ a ≤ b ≤ j − 1: each index once, in order
+        let mut prev = i;
+        out.push(line[i]);
+        for k in [a, b, j - 1] {
+            if k > prev {
+                out.push(line[k]);
+                prev = k;
+            }
+        }
+        i = j;
+    }
+    out
+}

@@ -4,6 +4,7 @@
 //! (by `lunacam demo`) and below the radiance panel of curve.png and curve.svg (`lunacam run`).
 
 use super::axes::{house_mesh, with_keys};
+use super::geom::m4_thin;
 use super::glyphs::FastHasher;
 use super::legend::{draw_header, LegendItem, Swatch};
 use super::panel::body_below;
@@ -182,15 +183,28 @@ where
     if idx.is_empty() {
         return Ok(());
     }
-    let band: Vec<(f64, f64)> = idx
+    // The band's edges and the mean line as the rasteriser needs them: a long run's 4000
+    // plotted frames over a panel some 600 pixels wide keep about two points a pixel column
+    // (M4, [`m4_thin`]), which the polygon filler and the line drawer would otherwise walk
+    // vertex by vertex (and curve.svg would list).
+    let columns: Vec<i32> = idx
         .iter()
-        .map(|&(i, x)| (x, (s.dn_mean[i] + s.sigma_dn[i]).clamp(0.0, ymax)))
-        .chain(
-            idx.iter()
-                .rev()
-                .map(|&(i, x)| (x, (s.dn_mean[i] - s.sigma_dn[i]).clamp(0.0, ymax))),
-        )
+        .map(|&(_, x)| chart.backend_coord(&(x, 0.0)).0)
         .collect();
+    let edge = |sign: f64| -> Vec<(f64, f64)> {
+        let e: Vec<(f64, f64)> = idx
+            .iter()
+            .map(|&(i, x)| (x, (s.dn_mean[i] + sign * s.sigma_dn[i]).clamp(0.0, ymax)))
+            .collect();
+        m4_thin(&e, &columns)
+    };
+    let mut band = edge(1.0);
+    band.extend(edge(-1.0).into_iter().rev());
+    let mean: Vec<(f64, f64)> = idx
+        .iter()
+        .map(|&(i, x)| (x, s.dn_mean[i].min(ymax)))
+        .collect();
+    let mean = m4_thin(&mean, &columns);
     chart.draw_series(std::iter::once(Polygon::new(band, BAND.mix(0.7).filled())))?;
     for (y, colour) in [(s.full_scale_dn, FULL), (s.noise_floor_dn, FLOOR)] {
         chart.draw_series(std::iter::once(PathElement::new(
@@ -212,9 +226,7 @@ where
         }
     }
     chart.draw_series(std::iter::once(PathElement::new(
-        idx.iter()
-            .map(|&(i, x)| (x, s.dn_mean[i].min(ymax)))
-            .collect::<Vec<_>>(),
+        mean,
         MEAN.stroke_width(st.line),
     )))?;
     // One dot per pixel it lands on: of a long run's 4000 plotted frames most fall on a pixel

@@ -567,3 +567,61 @@ fn the_svg_backend_writes_every_element_as_plotters_does() {
     assert_eq!(got, want);
     assert!(want.contains("&lt;b&gt; &amp; &quot;c&quot; &apos;d&apos;"));
 }
+
+/// A noisy curve: `n` points over x ∈ [0, 1], a random walk in y ∈ [0, 1] (an LCG's).
+fn walk(n: usize) -> Vec<(f64, f64)> {
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut y = 0.5f64;
+    (0..n)
+        .map(|i| {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            y = (y + ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.05).clamp(0.0, 1.0);
+            (i as f64 / (n - 1) as f64, y)
+        })
+        .collect()
+}
+
+#[test]
+fn an_m4_thinned_line_draws_the_pixels_of_the_whole_line() {
+    // 4000 points over a 600-pixel-wide chart: the thinned line (about 4 points a column)
+    // draws the same pixels as all 4000, one pixel wide
+    use super::geom::m4_thin;
+    use plotters::prelude::*;
+    let pts = walk(4000);
+    let draw = |thin: bool| {
+        plotters_rgb(640, 300, |root, _| {
+            let mut chart = ChartBuilder::on(root)
+                .margin(20)
+                .build_cartesian_2d(0.0..1.0, 0.0..1.0)?;
+            let line = if thin {
+                let columns: Vec<i32> = pts.iter().map(|p| chart.backend_coord(p).0).collect();
+                let kept = m4_thin(&pts, &columns);
+                assert!(
+                    kept.len() < pts.len() / 2,
+                    "{} of {} kept",
+                    kept.len(),
+                    pts.len()
+                );
+                kept
+            } else {
+                pts.clone()
+            };
+            chart.draw_series(std::iter::once(PathElement::new(
+                line,
+                BLACK.stroke_width(1),
+            )))?;
+            Ok(())
+        })
+    };
+    let (all, thinned) = (draw(false), draw(true));
+    let differ = all
+        .chunks(3)
+        .zip(thinned.chunks(3))
+        .filter(|(a, b)| a != b)
+        .count();
+    let inked = all.chunks(3).filter(|p| p != &[255, 255, 255]).count();
+    assert!(inked > 5000, "{inked} pixels drawn");
+    assert_eq!(differ, 0, "pixels that differ");
+}
