@@ -105,6 +105,10 @@ pub struct OverheadResult {
     pub threads: usize,
     /// Frames per run.
     pub frames: u64,
+    /// How a whole run's curve.csv reached the kernel: by a thread of its own (`own thread`,
+    /// more than one core: [`crate::output::csv::writes_in_background`]), or from the run's
+    /// thread (`inline`, one core); `—` for the frames alone.
+    pub csv_writer: &'static str,
     /// Every repeat's wall time without the sensor, in the order measured \[s\].
     pub without_s: Vec<f64>,
     /// Every repeat's wall time with the sensor, each measured right after the same index of
@@ -197,6 +201,11 @@ pub fn time_overhead(
         },
         threads,
         frames: plans[0].frames.count,
+        csv_writer: match (case.whole_run, crate::output::csv::writes_in_background()) {
+            (false, _) => "—",
+            (true, true) => "own thread",
+            (true, false) => "inline",
+        },
         overhead_median: median(&ratios) - 1.0,
         overhead_fastest: fastest(&with) / fastest(&without) - 1.0,
         without_s: without,
@@ -223,14 +232,15 @@ pub fn run_overhead(
 /// The sensor-overhead table: median and fastest of the repeats without and with the sensor,
 /// and the overhead (the median of the paired ratios, and fastest against fastest).
 pub fn markdown_overhead(results: &[OverheadResult]) -> String {
-    let mut md = String::from("| scene | timed | threads | frames | pairs | without: median [s] | with: median [s] | without: fastest [s] | with: fastest [s] | sensor overhead (median of pairs) | sensor overhead (fastest) |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    let mut md = String::from("| scene | timed | threads | curve.csv writer | frames | pairs | without: median [s] | with: median [s] | without: fastest [s] | with: fastest [s] | sensor overhead (median of pairs) | sensor overhead (fastest) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     let fastest = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
     for r in results {
         md.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {:.4} | {:+.1} % | {:+.1} % |\n",
+            "| {} | {} | {} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {:.4} | {:+.1} % | {:+.1} % |\n",
             r.name,
             r.timed,
             r.threads,
+            r.csv_writer,
             r.frames,
             r.without_s.len(),
             median(&r.without_s),

@@ -60,10 +60,10 @@ enum Mode<W: Write + Send + 'static> {
 }
 
 impl<W: Write + Send + 'static> BackgroundWriter<W> {
-    /// Blocks for `out`: by a thread where the machine has more than one core.
+    /// Blocks for `out`: by a thread where the machine has more than one core
+    /// ([`writes_in_background`]).
     pub fn new(out: W) -> std::io::Result<Self> {
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        Self::with_thread(out, cores > 1)
+        Self::with_thread(out, writes_in_background())
     }
 
     /// Blocks for `out`, by a thread of their own if `thread` (else where handed).
@@ -124,6 +124,13 @@ impl<W: Write + Send + 'static> BackgroundWriter<W> {
             _ => Err(stopped()),
         }
     }
+}
+
+/// Whether [`BackgroundWriter::new`] writes by a thread of its own: where this process may
+/// run on more than one core (`std::thread::available_parallelism`, which counts the cores
+/// the process is allowed: under `taskset -c 0` one).
+pub fn writes_in_background() -> bool {
+    std::thread::available_parallelism().map_or(1, |n| n.get()) > 1
 }
 
 /// The error of a writer whose thread has already stopped and reported why.

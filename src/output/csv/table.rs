@@ -217,7 +217,9 @@ pub(super) const SHORT_BLOCK: usize = 128;
 /// falls with its size (a 40 MB file on this project's CI-class machine: 17.5 ms of system
 /// time in 64 KiB writes, 14.0 ms in 1 MiB writes, 13.3 ms in 4 MiB writes), and a long run's
 /// curve.csv is tens of MB (200 000 frames with the sensor: 41 MB). A killed run loses at most
-/// this buffer's rows, which `--resume` computes again.
+/// this buffer's rows (and, where a [`BackgroundWriter`](super::BackgroundWriter) writes them,
+/// the blocks still queued for its thread: at most 3 MiB more), which `--resume` computes
+/// again.
 const BUFFER: usize = 1 << 20;
 /// Room made free in the buffer before each field: the longest number cell (24 bytes) and
 /// its comma, copied as a fixed 24-byte block and cut to length.
