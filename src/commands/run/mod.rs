@@ -136,12 +136,12 @@ pub fn run_with(
             let f = std::fs::OpenOptions::new()
                 .append(true)
                 .open(o.staged("curve.csv"))?;
-            Some(CurveWriter::append(BackgroundWriter::new(f)?, columns))
+            Some(CurveWriter::append(BackgroundWriter::new(f), columns))
         }
         Some(o) => Some(CurveWriter::new(
             BackgroundWriter::new(
                 std::fs::File::create(o.staged("curve.csv")).context("creating curve.csv")?,
-            )?,
+            ),
             columns,
         )?),
         None => None,

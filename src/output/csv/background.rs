@@ -62,22 +62,30 @@ enum Mode<W: Write + Send + 'static> {
 impl<W: Write + Send + 'static> BackgroundWriter<W> {
     /// Blocks for `out`: by a thread where the machine has more than one core
     /// ([`writes_in_background`]).
-    pub fn new(out: W) -> std::io::Result<Self> {
+    pub fn new(out: W) -> Self {
         Self::with_thread(out, writes_in_background())
     }
 
-    /// Blocks for `out`, by a thread of their own if `thread` (else where handed).
-    pub fn with_thread(mut out: W, thread: bool) -> std::io::Result<Self> {
+    /// Blocks for `out`, by a thread of their own if `thread` and the thread can be started
+    /// (else where handed: a process at its thread limit still writes its table).
+    pub fn with_thread(out: W, thread: bool) -> Self {
         if !thread {
-            return Ok(BackgroundWriter {
+            return BackgroundWriter {
                 mode: Mode::Inline(out),
-            });
+            };
         }
         let (queue, pieces) = sync_channel::<Piece>(QUEUED);
         let (give_back, free) = sync_channel::<Block>(QUEUED + 2);
-        let thread = std::thread::Builder::new()
+        // the writer reaches the thread once it runs, so that a thread that cannot be
+        // started leaves it here
+        let (hand_over, take) = sync_channel::<W>(1);
+        let started = std::thread::Builder::new()
             .name("lunacam-csv-writer".into())
+            .stack_size(256 << 10)
             .spawn(move || -> std::io::Result<W> {
+                let mut out = take
+                    .recv()
+                    .map_err(|_| std::io::Error::other("the table's writer was not handed over"))?;
                 for piece in pieces {
                     match piece {
                         Piece::Block(block, len) => {
@@ -91,14 +99,25 @@ impl<W: Write + Send + 'static> BackgroundWriter<W> {
                 }
                 out.flush()?;
                 Ok(out)
-            })?;
-        Ok(BackgroundWriter {
-            mode: Mode::Thread(Worker {
-                queue,
-                free,
-                thread,
-            }),
-        })
+            });
+        let Ok(thread) = started else {
+            return BackgroundWriter {
+                mode: Mode::Inline(out),
+            };
+        };
+        match hand_over.send(out) {
+            Ok(()) => BackgroundWriter {
+                mode: Mode::Thread(Worker {
+                    queue,
+                    free,
+                    thread,
+                }),
+            },
+            // the thread ended before it took the writer (it cannot, but then: inline)
+            Err(std::sync::mpsc::SendError(out)) => BackgroundWriter {
+                mode: Mode::Inline(out),
+            },
+        }
     }
 
     /// Every byte handed written and flushed; the writer back, or the first error.
@@ -274,7 +293,7 @@ mod tests {
         assert!(want.len() > 12 << 20, "{} bytes", want.len());
         for thread in [true, false] {
             let out = Shared::new(usize::MAX);
-            let mut t = Table::append(BackgroundWriter::with_thread(out.clone(), thread).unwrap());
+            let mut t = Table::append(BackgroundWriter::with_thread(out.clone(), thread));
             write_rows(&mut t).unwrap();
             t.finish().unwrap().finish().unwrap();
             assert!(out.taken() == want, "thread {thread}: the bytes differ");
@@ -287,7 +306,7 @@ mod tests {
         // writer's own error (what `lunacam run` reports: "No space left on device")
         for thread in [true, false] {
             let out = Shared::new(5 << 20);
-            let mut t = Table::append(BackgroundWriter::with_thread(out.clone(), thread).unwrap());
+            let mut t = Table::append(BackgroundWriter::with_thread(out.clone(), thread));
             let err = write_rows(&mut t)
                 .and_then(|_| t.finish().map(drop))
                 .expect_err("a full disk is an error");
@@ -304,7 +323,7 @@ mod tests {
     fn a_panicking_writer_is_an_error_not_a_panic() {
         let mut out = Shared::new(3 << 20);
         out.panic = true;
-        let mut t = Table::append(BackgroundWriter::with_thread(out, true).unwrap());
+        let mut t = Table::append(BackgroundWriter::with_thread(out, true));
         let err = write_rows(&mut t)
             .and_then(|_| t.finish().map(drop))
             .expect_err("a writer that panicked is an error");
@@ -318,7 +337,7 @@ mod tests {
         // the table is dropped)
         let mut out = Shared::new(usize::MAX);
         out.delay = std::time::Duration::from_millis(20);
-        let mut t = Table::append(BackgroundWriter::with_thread(out.clone(), true).unwrap());
+        let mut t = Table::append(BackgroundWriter::with_thread(out.clone(), true));
         write_rows(&mut t).unwrap();
         drop(t);
         let got = out.taken();
