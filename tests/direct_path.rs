@@ -15,7 +15,10 @@
 //!   angular radius α; review of session 7: g = 60°, d = 1.1561 R): 4.4e-12 relative off,
 //!   3.6× its estimate, and up to 430× in a sweep (the branch point of the circles lit all
 //!   round, χ*/2 or more beyond the tangency χ*; `footprint_arcs_grading::grade_lit_side`);
-//!   the run's `body-irradiance` check failed at tolerance 1e-11.
+//!   the run's `body-irradiance` check failed at tolerance 1e-11; and the same far out
+//!   (α ≈ 1°, d = 1e8 m), on the polar path: up to 1.7e-11 off, 6.7× its estimate (the
+//!   pole μ₀ + μ = 0 a hair beyond the Duffy corner where the terminator grazes the limb;
+//!   `Prepared::duffy` in src/integrate/footprint_fixed.rs).
 //!
 //! References: tests/mpmath/direct_path.py (prints every literal below; the whole disk by a
 //! surface integral over the visible cap with Lambert's azimuth integral in closed form,
@@ -128,6 +131,33 @@ const LS_TANGENT: [(f64, f64, f64); 3] = [
     ),
 ];
 
+/// The same far out (α ≈ 1° and below), where the limb's largest μ₀ is below 0.05 and the arcs
+/// path declines the disk (`MIN_LIMB_MU0`): the polar path's fixed rules take it, and their
+/// Duffy rule at the corner where the terminator meets the limb (at a grazing angle) is graded
+/// toward the ratio law's pole. (phase [°], distance [m], mpmath's irradiance [W m⁻²]) from
+/// the same command; g is lunacam's α in degrees plus 0.001°, 0.003° and 0.001°.
+#[allow(clippy::excessive_precision)] // mpmath's digits, kept as printed
+const LS_TANGENT_FAR: [(f64, f64, f64); 3] = [
+    // the open defect of docs/numerics.md: were 1.30e-12 off at tolerance 1e-11 (6.3× the
+    // estimate) and 1.74e-11 at 1e-10 (6.7×)
+    (
+        0.9965069608153241,
+        1e8,
+        0.006227995497927622211367160496711327193933,
+    ),
+    (
+        0.9985069608153241,
+        1e8,
+        0.006227988036126447891454775188185821614876,
+    ),
+    // the worst of the sweep g = α + 1e-4° … 3°, d = 1e7 … 1e9 m: was 3.9e-12 off, 7.8×
+    (
+        0.10054573740684834,
+        1e9,
+        6.169435367740203537530108276212093496946e-5,
+    ),
+];
+
 /// Lommel–Seeliger's whole disk at g = 179.9° (configs/half-moon.toml with the law and the
 /// phase changed; frames 250, 253, 265, 302, 349): (distance [m], mpmath's irradiance
 /// [W m⁻²]), from the same command. The run's `body-irradiance` check fails on 36 of its 400
@@ -230,7 +260,7 @@ fn the_lambertian_pixel_next_to_half_phase_is_within_its_estimate_of_mpmath() {
 
 #[test]
 fn the_lommel_seeliger_disk_with_the_terminator_at_the_limb_is_within_its_estimate_of_mpmath() {
-    for (g, d, want) in LS_TANGENT {
+    for (g, d, want) in LS_TANGENT.into_iter().chain(LS_TANGENT_FAR) {
         let surface = Surface::sunlit("lommel-seeliger", 0.12, 1361.0, g).unwrap();
         for tol in [1e-10, 1e-11, 1e-12, 1e-13] {
             let e = footprint(&surface, g, d, 1e-4).disk_integral(tol);

@@ -577,7 +577,9 @@ impl Prepared<'_, '_> {
     /// along every ray from it. Splitting the square along its diagonal and mapping each
     /// triangle to the unit square by (s, t) ↦ (s, s·t) (Jacobian s) blows the corner up into
     /// an edge, and the integrand becomes analytic: an n × n Gauss–Legendre rule on each
-    /// triangle converges geometrically.
+    /// triangle converges geometrically, but for the ratio law's pole μ₀ + μ = 0 beyond the
+    /// limb-side end of each column of the first triangle, which is graded toward where it
+    /// lies close (a terminator grazing the limb).
     fn duffy(&self, phi_b: f64, w: f64, n: usize, evaluations: &mut u64) -> f64 {
         let g = rule(n);
         let node = |x: f64| 0.5 * (1.0 + x);
@@ -603,9 +605,37 @@ impl Prepared<'_, '_> {
             let Some(p) = piece(phi_b + w * sv) else {
                 continue;
             };
+            // The pole μ₀ + μ = 0 lies (μ₀ + μ)/2 or more beyond the piece's limb-side end (as
+            // in `inner_pieces`), which is a distance ε = that/(s·length) in t: where the
+            // terminator meets the limb at a grazing angle (g a hair above α, far out) μ₀ and
+            // μ are far from homogeneous of one scale in (Δ, x), and ε ~ 1e-5 is a
+            // near-singularity at t = 0 that the rule converges to slowly while its rungs
+            // agree (Lommel–Seeliger's whole disk at g = α + 0.001°, d = 1e8 m: 1.3e-12
+            // off, 6.3× its estimate). Graded geometrically from t = 0 there: sub-pieces
+            // ε, ε, 2ε, 4ε, …, each seeing the pole at least its own length away.
+            let (u_lo, u_hi, b) = p;
+            let (m0, m) = self.fp.mu_pair_at(2.0 * u_lo.atan(), true, b, self.sz);
+            // the distance in χ, in u = tan(χ/2) (du/dχ = (1 + u²)/2), then in t
+            let dist_u = 0.25 * (m0.max(0.0) + m) * (1.0 + u_lo * u_lo);
+            let eps = dist_u / (sv * (u_hi - u_lo));
             let mut col = 0.0;
-            for (&tj, &wj) in g.x.iter().zip(&g.w) {
-                col += wj * value(p, sv * node(tj));
+            if !(self.ratio_law && eps < 1.0) {
+                for (&tj, &wj) in g.x.iter().zip(&g.w) {
+                    col += wj * value(p, sv * node(tj));
+                }
+            } else {
+                let (mut near, mut step) = (0.0, eps.max(f64::EPSILON));
+                while near < 1.0 {
+                    let far = step.min(1.0);
+                    for (&tj, &wj) in g.x.iter().zip(&g.w) {
+                        col += wj * (far - near) * value(p, sv * (near + (far - near) * node(tj)));
+                    }
+                    if near > 0.0 {
+                        *evaluations += n as u64;
+                    }
+                    near = far;
+                    step *= 2.0;
+                }
             }
             total += wi * sv * col;
         }

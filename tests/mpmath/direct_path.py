@@ -194,6 +194,12 @@ PIXEL = [(89.999, 437623317.3790146, 1e-4), (90.001, 437623317.3790146, 1e-4)]
 # 3.47e6 m), printed to 40 digits; the sun as lunacam builds it (`sun_f64`)
 BODY_LS_TANGENT = [(60.0, 2008643.9812425086), (74.94502246566508, 1.8e6),
                    (30.046769268770866, 3.47e6)]
+# the same far out (α ≈ 1° and below), where the arcs path declines the disk (the limb's largest
+# μ₀ below 0.05) and the polar path's Duffy corner takes the tangency: g = α + 0.001° and
+# α + 0.003° at d = 1e8 m (the open defect of docs/numerics.md), and α + 0.001° at 1e9 m (the
+# worst of a sweep g = α + 1e-4 … 3°, d = 1e7 … 1e9 m); g as lunacam's α in degrees plus the step
+BODY_LS_TANGENT_FAR = [(0.9965069608153241, 1e8), (0.9985069608153241, 1e8),
+                       (0.10054573740684834, 1e9)]
 # Lommel–Seeliger's whole disk at g = 179.9°: frames 250, 253, 265, 302, 349 of
 # configs/half-moon.toml with the law and the phase changed (the crescent 3e-4 rad wide)
 BODY_LS_CRESCENT = [1047202167.3667054, 1223476616.4888034, 2280268923.026198,
@@ -204,7 +210,7 @@ PIXEL_LS_CRESCENT = [15570042883.492418, 178811692969.4938]
 if __name__ == '__main__':
     # `direct_path.py ls` prints the Lommel–Seeliger tables alone (about four minutes)
     if sys.argv[1:] == ['ls']:
-        for g, d in BODY_LS_TANGENT:
+        for g, d in BODY_LS_TANGENT + BODY_LS_TANGENT_FAR:
             mp.dps = 45
             v = lommel_surface(R, mpf(d), repr(g), sun=sun_f64)
             print('lommel-seeliger', g, repr(d), mp.nstr(v, 40, min_fixed=-5), flush=True)
