@@ -158,6 +158,26 @@ const LS_TANGENT_FAR: [(f64, f64, f64); 3] = [
     ),
 ];
 
+/// The centre pixel at the first of those frames, reaching the corner (the same Duffy rule):
+/// (phase [°], distance [m], half-width a/f = 1.1·ρ and 0.9995·ρ, mpmath's value
+/// [W m⁻² sr⁻¹]), from the same command. Were 1.3e-12 relative off at tolerance 1e-11 (6.3×
+/// the estimate; 1.1·ρ) and 5.3e-14 at 1e-12 (1.9×; 0.9995·ρ).
+#[allow(clippy::excessive_precision)] // mpmath's digits, kept as printed
+const LS_TANGENT_FAR_PIXEL: [(f64, f64, f64, f64); 2] = [
+    (
+        0.9965069608153241,
+        1e8,
+        0.019114285097373424,
+        4.26367100284373722816219462713,
+    ),
+    (
+        0.9965069608153241,
+        1e8,
+        0.017367934504386125,
+        5.16358811480790683251043227137,
+    ),
+];
+
 /// Lommel–Seeliger's whole disk at g = 179.9° (configs/half-moon.toml with the law and the
 /// phase changed; frames 250, 253, 265, 302, 349): (distance [m], mpmath's irradiance
 /// [W m⁻²]), from the same command. The run's `body-irradiance` check fails on 36 of its 400
@@ -276,6 +296,24 @@ fn the_lommel_seeliger_disk_with_the_terminator_at_the_limb_is_within_its_estima
                 "g={g} d={d} tol {tol:e}: {:e}",
                 err / want
             );
+        }
+    }
+}
+
+#[test]
+fn the_lommel_seeliger_pixel_at_the_grazing_corner_is_within_its_estimate_of_mpmath() {
+    for (g, d, u, want) in LS_TANGENT_FAR_PIXEL {
+        let surface = Surface::sunlit("lommel-seeliger", 0.12, 1361.0, g).unwrap();
+        for tol in [1e-10, 1e-11, 1e-12, 1e-13] {
+            let p = footprint(&surface, g, d, u).pixel_value(tol);
+            let err = (p.value - want).abs();
+            assert!(
+                p.converged && err <= p.error,
+                "u={u} tol {tol:e}: true error {:e} > estimate {:e} (relative)",
+                err / want,
+                p.error / want
+            );
+            assert!(err <= 1e-14 * want, "u={u} tol {tol:e}: {:e}", err / want);
         }
     }
 }

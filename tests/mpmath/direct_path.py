@@ -200,6 +200,10 @@ BODY_LS_TANGENT = [(60.0, 2008643.9812425086), (74.94502246566508, 1.8e6),
 # worst of a sweep g = α + 1e-4 … 3°, d = 1e7 … 1e9 m); g as lunacam's α in degrees plus the step
 BODY_LS_TANGENT_FAR = [(0.9965069608153241, 1e8), (0.9985069608153241, 1e8),
                        (0.10054573740684834, 1e9)]
+# and the centre pixel there (g = α + 0.001° at 1e8 m) reaching the terminator–limb corner: a/f =
+# 1.1·ρ (the whole disk inside) and 0.9995·ρ (the limb crossing the edges), ρ = tan α
+PIXEL_LS_TANGENT_FAR = [(0.9965069608153241, 1e8, 0.019114285097373424),
+                        (0.9965069608153241, 1e8, 0.017367934504386125)]
 # Lommel–Seeliger's whole disk at g = 179.9°: frames 250, 253, 265, 302, 349 of
 # configs/half-moon.toml with the law and the phase changed (the crescent 3e-4 rad wide)
 BODY_LS_CRESCENT = [1047202167.3667054, 1223476616.4888034, 2280268923.026198,
@@ -222,6 +226,11 @@ if __name__ == '__main__':
             mp.dps = 40
             v, _ = pixel(R, d, '179.9', 1e-4, sun=sun_f64, lommel=True)
             print('pixel lommel-seeliger', 179.9, repr(d), 1e-4, mp.nstr(v, 30, min_fixed=-5),
+                  flush=True)
+        for g, d, a in PIXEL_LS_TANGENT_FAR:
+            mp.dps = 40
+            v, _ = pixel(R, d, repr(g), a, sun=sun_f64, lommel=True)
+            print('pixel lommel-seeliger', g, repr(d), a, mp.nstr(v, 30, min_fixed=-5),
                   flush=True)
         sys.exit(0)
     for law, g, d in BODY:
