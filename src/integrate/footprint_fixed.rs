@@ -613,17 +613,18 @@ impl Prepared<'_, '_> {
             // agree (Lommel–Seeliger's whole disk at g = α + 0.001°, d = 1e8 m: 1.3e-12
             // off, 6.3× its estimate). Graded geometrically from t = 0 there: sub-pieces
             // ε, ε, 2ε, 4ε, …, each seeing the pole at least its own length away.
-            let (u_lo, u_hi, b) = p;
-            let (m0, m) = self.fp.mu_pair_at(2.0 * u_lo.atan(), true, b, self.sz);
-            // the distance in χ, in u = tan(χ/2) (du/dχ = (1 + u²)/2), then in t
-            let dist_u = 0.25 * (m0.max(0.0) + m) * (1.0 + u_lo * u_lo);
-            let eps = dist_u / (sv * (u_hi - u_lo));
-            let mut col = 0.0;
-            if !(self.ratio_law && eps < 1.0) {
-                for (&tj, &wj) in g.x.iter().zip(&g.w) {
-                    col += wj * value(p, sv * node(tj));
-                }
+            // (no pole, so nothing to grade toward, for Lambert: ε = ∞, the μ's not computed)
+            let eps = if self.ratio_law {
+                let (u_lo, u_hi, b) = p;
+                let (m0, m) = self.fp.mu_pair_at(2.0 * u_lo.atan(), true, b, self.sz);
+                // the distance in χ, in u = tan(χ/2) (du/dχ = (1 + u²)/2), then in t
+                let dist_u = 0.25 * (m0.max(0.0) + m) * (1.0 + u_lo * u_lo);
+                dist_u / (sv * (u_hi - u_lo))
             } else {
+                f64::INFINITY
+            };
+            let mut col = 0.0;
+            if eps < 1.0 {
                 let (mut near, mut step) = (0.0, eps.max(f64::EPSILON));
                 while near < 1.0 {
                     let far = step.min(1.0);
@@ -635,6 +636,10 @@ impl Prepared<'_, '_> {
                     }
                     near = far;
                     step *= 2.0;
+                }
+            } else {
+                for (&tj, &wj) in g.x.iter().zip(&g.w) {
+                    col += wj * value(p, sv * node(tj));
                 }
             }
             total += wi * sv * col;

@@ -18,7 +18,8 @@ use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::thread::JoinHandle;
 
 /// Full blocks waiting for the writer thread, beyond the one it is writing: with the block
-/// being filled, at most this + 2 blocks (4 MiB) are in memory.
+/// being filled, at most this + 2 blocks (4 MiB) hold rows not yet written (one more, empty,
+/// is made while a hand-over waits for room in the queue).
 const QUEUED: usize = 2;
 
 /// What the writer thread is handed: a block and how many of its bytes are the table's, or
@@ -183,8 +184,9 @@ impl<W: Write + Send + 'static> BlockSink for BackgroundWriter<W> {
             Mode::Thread(worker) => worker.free.try_recv().ok(),
             Mode::Done => return Err(stopped()),
         };
-        // a block given back, else a new one (at most QUEUED + 2 are ever made: the queue
-        // holds QUEUED, the thread one, the table one, and `send` waits while it is full)
+        // a block given back, else a new one (at most QUEUED + 3 are ever made: the queue
+        // holds QUEUED, the thread one, the table the full one and the new one while `send`
+        // waits for room)
         let mut next = next.unwrap_or_else(super::table::new_block);
         std::mem::swap(block, &mut next);
         self.send(Piece::Block(next, len))
